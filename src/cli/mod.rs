@@ -1,0 +1,57 @@
+//! Flags → validated settings → work. Bad input exits 2, internal failure 1.
+
+mod progress;
+mod sample;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "comply",
+    version,
+    about = "Compliance maps for force-controlled robotic assembly"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Sample touch states of a task and report their counts.
+    Sample(sample::SampleArgs),
+}
+
+/// Where sampling runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Backend {
+    /// A hardware GPU when present, else the CPU.
+    Auto,
+    /// Any wgpu adapter, software ones included.
+    Gpu,
+    /// The rayon CPU path.
+    Cpu,
+}
+
+/// An error that is the user's to fix (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct BadInput(pub String);
+
+pub fn run() -> anyhow::Result<ExitCode> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Sample(args) => sample::run(args),
+    }
+}
+
+/// 2 for bad input (task files, flags, unwritable outputs), 1 for anything else.
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    let user = e.chain().any(|c| {
+        c.is::<comply::task::TaskError>()
+            || c.is::<comply::output::OutputError>()
+            || c.is::<BadInput>()
+    });
+    if user { 2 } else { 1 }
+}

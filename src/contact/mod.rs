@@ -1,0 +1,13 @@
+//! Elementary contacts (`SV`, `EE`) and contact states (DESIGN §4).
+
+mod classify;
+mod form;
+mod id;
+mod label;
+mod state;
+
+pub use classify::{Classifier, Contact, PARALLEL_EDGES};
+pub use form::form;
+pub use id::{ContactId, ContactKind};
+pub use label::{ContactLabel, LabelledContactError, parse_contact_label};
+pub use state::{ContactState, MAX_CONTACTS};

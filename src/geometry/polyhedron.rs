@@ -1,0 +1,309 @@
+//! A convex polyhedron with vertices, edges and faces, each with a stable label.
+
+use crate::math::{Pose, Pt3, Vec3};
+use std::collections::HashMap;
+
+/// An edge: two vertex indices and the two faces that meet there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Edge {
+    pub vertices: [usize; 2],
+    pub faces: [usize; 2],
+}
+
+/// A planar convex face.
+///
+/// `vertices` run counter-clockwise seen from outside. Points `x` on the plane satisfy
+/// `normal · x = offset`; `normal` is the outward unit normal. `side_normals[j]` is the in-plane
+/// outward unit normal of the side from `vertices[j]` to `vertices[j + 1]`, and
+/// `side_offsets[j] = side_normals[j] · vertices[j]`, so a point is over the face when
+/// `side_normals[j] · x ≤ side_offsets[j]` for every `j`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Face {
+    pub vertices: Vec<usize>,
+    pub normal: Vec3,
+    pub offset: f64,
+    pub side_normals: Vec<Vec3>,
+    pub side_offsets: Vec<f64>,
+}
+
+impl Face {
+    /// Signed distance (m) of `x` to the face's plane, positive outside.
+    pub fn plane_distance(&self, x: &Pt3) -> f64 {
+        self.normal.dot(&x.coords) - self.offset
+    }
+
+    /// Whether the projection of `x` on the plane lies inside the face polygon grown by `grow` (m).
+    pub fn covers(&self, x: &Pt3, grow: f64) -> bool {
+        self.side_normals
+            .iter()
+            .zip(&self.side_offsets)
+            .all(|(m, c)| m.dot(&x.coords) - c <= grow)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum FeatureKind {
+    Vertex,
+    Edge,
+    Face,
+}
+
+/// A feature of one polyhedron: its kind and its index among the features of that kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Feature {
+    pub kind: FeatureKind,
+    pub index: usize,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum GeometryError {
+    #[error("the shape has zero volume")]
+    ZeroVolume,
+    #[error("face {0} is degenerate (fewer than 3 distinct vertices or zero area)")]
+    DegenerateFace(usize),
+    #[error("the shape is not convex: vertex {vertex} lies {distance:.3e} m outside face {face}")]
+    NotConvex {
+        vertex: usize,
+        face: usize,
+        distance: f64,
+    },
+    #[error("the shape is not a closed manifold: edge {0:?} is shared by {1} faces")]
+    NotManifold([usize; 2], usize),
+    #[error("the shape has {0} features of one kind; at most {max} are supported", max = Polyhedron::MAX_FEATURES)]
+    TooManyFeatures(usize),
+}
+
+/// A convex polyhedron in some frame, with labelled features (DESIGN §3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polyhedron {
+    pub vertices: Vec<Pt3>,
+    pub edges: Vec<Edge>,
+    pub faces: Vec<Face>,
+    pub vertex_labels: Vec<String>,
+    pub edge_labels: Vec<String>,
+    pub face_labels: Vec<String>,
+}
+
+impl Polyhedron {
+    /// Features of one kind are numbered in 12 bits in a contact id (`contact::ContactId`).
+    pub const MAX_FEATURES: usize = 1 << 12;
+
+    /// Builds a polyhedron from vertices and counter-clockwise (seen from outside) face loops,
+    /// deriving edges, normals and planes, and checking that it is a closed convex solid.
+    /// `edge_label` names the edge between two vertex indices.
+    pub fn from_faces(
+        vertices: Vec<Pt3>,
+        loops: Vec<Vec<usize>>,
+        vertex_labels: Vec<String>,
+        face_labels: Vec<String>,
+        edge_label: impl Fn([usize; 2]) -> String,
+    ) -> Result<Self, GeometryError> {
+        let scale = vertices
+            .iter()
+            .map(|v| v.coords.amax())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        let faces = loops
+            .into_iter()
+            .enumerate()
+            .map(|(i, l)| make_face(&vertices, l, scale).ok_or(GeometryError::DegenerateFace(i)))
+            .collect::<Result<Vec<_>, _>>()?;
+
+        let mut edge_faces: HashMap<[usize; 2], Vec<usize>> = HashMap::new();
+        for (fi, f) in faces.iter().enumerate() {
+            for j in 0..f.vertices.len() {
+                let (a, b) = (f.vertices[j], f.vertices[(j + 1) % f.vertices.len()]);
+                edge_faces.entry([a.min(b), a.max(b)]).or_default().push(fi);
+            }
+        }
+        let mut edges: Vec<Edge> = edge_faces
+            .into_iter()
+            .map(|(v, fs)| match fs[..] {
+                [f0, f1] => Ok(Edge {
+                    vertices: v,
+                    faces: [f0, f1],
+                }),
+                _ => Err(GeometryError::NotManifold(v, fs.len())),
+            })
+            .collect::<Result<_, _>>()?;
+        edges.sort_by_key(|e| e.vertices);
+
+        for (fi, f) in faces.iter().enumerate() {
+            for (vi, v) in vertices.iter().enumerate() {
+                let d = f.plane_distance(v);
+                if d > 1e-9 * scale {
+                    return Err(GeometryError::NotConvex {
+                        vertex: vi,
+                        face: fi,
+                        distance: d,
+                    });
+                }
+            }
+        }
+        let volume: f64 = faces
+            .iter()
+            .map(|f| {
+                let p0 = vertices[f.vertices[0]].coords;
+                (1..f.vertices.len() - 1)
+                    .map(|j| {
+                        let (p1, p2) = (
+                            vertices[f.vertices[j]].coords,
+                            vertices[f.vertices[j + 1]].coords,
+                        );
+                        p0.dot(&p1.cross(&p2)) / 6.0
+                    })
+                    .sum::<f64>()
+            })
+            .sum();
+        if volume.is_nan() || volume <= 1e-12 * scale.powi(3) {
+            return Err(GeometryError::ZeroVolume);
+        }
+        let most = vertices.len().max(edges.len()).max(faces.len());
+        if most > Self::MAX_FEATURES {
+            return Err(GeometryError::TooManyFeatures(most));
+        }
+        let edge_labels = edges.iter().map(|e| edge_label(e.vertices)).collect();
+        Ok(Polyhedron {
+            vertices,
+            edges,
+            faces,
+            vertex_labels,
+            edge_labels,
+            face_labels,
+        })
+    }
+
+    /// The same polyhedron with every vertex, normal and plane moved by `pose`.
+    pub fn transformed(&self, pose: &Pose) -> Polyhedron {
+        let vertices: Vec<Pt3> = self.vertices.iter().map(|v| pose * v).collect();
+        let faces = self
+            .faces
+            .iter()
+            .map(|f| {
+                let normal = pose.rotation * f.normal;
+                let side_normals: Vec<Vec3> =
+                    f.side_normals.iter().map(|m| pose.rotation * m).collect();
+                let side_offsets = side_normals
+                    .iter()
+                    .zip(&f.vertices)
+                    .map(|(m, &v)| m.dot(&vertices[v].coords))
+                    .collect();
+                Face {
+                    vertices: f.vertices.clone(),
+                    normal,
+                    offset: normal.dot(&vertices[f.vertices[0]].coords),
+                    side_normals,
+                    side_offsets,
+                }
+            })
+            .collect();
+        Polyhedron {
+            vertices,
+            faces,
+            ..self.clone()
+        }
+    }
+
+    pub fn label(&self, feature: Feature) -> &str {
+        match feature.kind {
+            FeatureKind::Vertex => &self.vertex_labels[feature.index],
+            FeatureKind::Edge => &self.edge_labels[feature.index],
+            FeatureKind::Face => &self.face_labels[feature.index],
+        }
+    }
+
+    /// The feature with this label, if any.
+    pub fn find(&self, label: &str) -> Option<Feature> {
+        let find = |labels: &[String], kind| {
+            labels
+                .iter()
+                .position(|l| l == label)
+                .map(|index| Feature { kind, index })
+        };
+        find(&self.vertex_labels, FeatureKind::Vertex)
+            .or_else(|| find(&self.edge_labels, FeatureKind::Edge))
+            .or_else(|| find(&self.face_labels, FeatureKind::Face))
+    }
+
+    /// The vertex indices of a feature: one for a vertex, two for an edge, the loop of a face.
+    pub fn feature_vertices(&self, feature: Feature) -> Vec<usize> {
+        match feature.kind {
+            FeatureKind::Vertex => vec![feature.index],
+            FeatureKind::Edge => self.edges[feature.index].vertices.to_vec(),
+            FeatureKind::Face => self.faces[feature.index].vertices.clone(),
+        }
+    }
+
+    /// The lowest-dimensional feature whose vertices include all of `vertices`, if any.
+    pub fn smallest_feature_containing(&self, vertices: &[usize]) -> Option<Feature> {
+        let contains = |fv: &[usize]| vertices.iter().all(|v| fv.contains(v));
+        if let [v] = vertices {
+            return Some(Feature {
+                kind: FeatureKind::Vertex,
+                index: *v,
+            });
+        }
+        let edge = (0..self.edges.len()).find(|&i| contains(&self.edges[i].vertices));
+        if let Some(index) = edge {
+            return Some(Feature {
+                kind: FeatureKind::Edge,
+                index,
+            });
+        }
+        (0..self.faces.len())
+            .find(|&i| contains(&self.faces[i].vertices))
+            .map(|index| Feature {
+                kind: FeatureKind::Face,
+                index,
+            })
+    }
+
+    /// The mean of the vertices: a point strictly inside a convex solid.
+    pub fn centroid(&self) -> Pt3 {
+        let sum: Vec3 = self.vertices.iter().map(|v| v.coords).sum();
+        Pt3::from(sum / self.vertices.len() as f64)
+    }
+}
+
+fn make_face(vertices: &[Pt3], loop_: Vec<usize>, scale: f64) -> Option<Face> {
+    let n = loop_.len();
+    if n < 3 || loop_.iter().any(|&v| v >= vertices.len()) {
+        return None;
+    }
+    // Newell's method: robust for any planar polygon.
+    let mut normal = Vec3::zeros();
+    for j in 0..n {
+        let (a, b) = (vertices[loop_[j]], vertices[loop_[(j + 1) % n]]);
+        normal += Vec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
+    }
+    let area2 = normal.norm();
+    if area2.is_nan() || area2 <= 1e-12 * scale * scale {
+        return None;
+    }
+    normal /= area2;
+    let offset = normal.dot(&vertices[loop_[0]].coords);
+    let mut side_normals = Vec::with_capacity(n);
+    let mut side_offsets = Vec::with_capacity(n);
+    for j in 0..n {
+        let (a, b) = (vertices[loop_[j]], vertices[loop_[(j + 1) % n]]);
+        let m = (b - a).cross(&normal);
+        let len = m.norm();
+        if len.is_nan() || len <= 1e-12 * scale {
+            return None;
+        }
+        let m = m / len;
+        side_normals.push(m);
+        side_offsets.push(m.dot(&a.coords));
+    }
+    Some(Face {
+        vertices: loop_,
+        normal,
+        offset,
+        side_normals,
+        side_offsets,
+    })
+}

@@ -1,0 +1,103 @@
+//! The report (DESIGN §11, `format = "comply-report/1"`).
+
+use crate::contact::{ContactLabel, ContactState, form};
+use crate::sample::StateHistogram;
+use crate::task::Task;
+use serde::{Deserialize, Serialize};
+
+pub const FORMAT: &str = "comply-report/1";
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub format: String,
+    pub task: String,
+    /// `cpu` or `gpu:<adapter>`.
+    pub backend: String,
+    /// Worker threads of the CPU backend.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threads: Option<usize>,
+    pub samples: u64,
+    pub seed: u32,
+    pub missed: u64,
+    pub start_overlap: u64,
+    pub overflow: u64,
+    /// By descending count; the goal state is always listed.
+    pub states: Vec<StateReport>,
+    pub timing: Timing,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StateReport {
+    pub id: usize,
+    pub count: u64,
+    /// `count / samples`.
+    pub fraction: f64,
+    pub contacts: Vec<ContactLabel>,
+    pub form: String,
+    pub goal: bool,
+    /// The smallest sample indices that reached the state (at most `sampling.keep`): each can be
+    /// regenerated exactly from its index.
+    pub representatives: Vec<u64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    /// Wall time of sampling (s).
+    pub sample_s: f64,
+    pub samples_per_s: f64,
+}
+
+impl Report {
+    /// The report of a sampling run; `sample_s` is its wall time (s).
+    pub fn from_histogram(
+        task: &Task,
+        histogram: &StateHistogram,
+        backend: String,
+        threads: Option<usize>,
+        sample_s: f64,
+    ) -> Self {
+        let goal = task.goal.as_ref().map(|g| g.state);
+        let total = histogram.samples.max(1) as f64;
+        let entry = |id, state: &ContactState, count, representatives: Vec<u64>| StateReport {
+            id,
+            count,
+            fraction: count as f64 / total,
+            contacts: state
+                .ids()
+                .map(|c| ContactLabel::of(&task.scene, c))
+                .collect(),
+            form: form(&task.scene, state),
+            goal: goal == Some(*state),
+            representatives,
+        };
+        let mut states: Vec<StateReport> = histogram
+            .sorted()
+            .into_iter()
+            .enumerate()
+            .map(|(id, (s, st))| entry(id, s, st.count, st.representatives.clone()))
+            .collect();
+        if let Some(g) = goal.filter(|g| !histogram.states.contains_key(g)) {
+            states.push(entry(states.len(), &g, 0, Vec::new()));
+        }
+        Report {
+            format: FORMAT.to_string(),
+            task: task.name.clone(),
+            backend,
+            threads,
+            samples: histogram.samples,
+            seed: task.sampling.seed,
+            missed: histogram.missed,
+            start_overlap: histogram.start_overlap,
+            overflow: histogram.overflow,
+            states,
+            timing: Timing {
+                sample_s,
+                samples_per_s: if sample_s > 0.0 {
+                    histogram.samples as f64 / sample_s
+                } else {
+                    0.0
+                },
+            },
+        }
+    }
+}

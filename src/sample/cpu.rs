@@ -1,0 +1,119 @@
+//! The rayon CPU sampler: the reference path.
+
+use super::SampleRange;
+use super::draw::{SampleDraw, draw_sample};
+use super::histogram::StateHistogram;
+use super::sweep::{SweepOutcome, Sweeper};
+use crate::contact::{Classifier, ContactState};
+use crate::math::Pose;
+use crate::task::Task;
+use nalgebra::Translation3;
+use rayon::prelude::*;
+
+/// Indices one rayon job takes: large enough to amortise its scratch and histogram.
+const CHUNK: u64 = 2048;
+
+/// What became of one sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SampleOutcome {
+    /// The touch pose and its state; `state` is `None` for an overflow.
+    Touch {
+        pose: Pose,
+        state: Option<ContactState>,
+    },
+    Missed,
+    StartOverlap,
+}
+
+/// Samples a task on the CPU.
+pub struct CpuSampler<'t> {
+    task: &'t Task,
+    sweeper: Sweeper,
+}
+
+impl<'t> CpuSampler<'t> {
+    pub fn new(task: &'t Task) -> Self {
+        CpuSampler {
+            task,
+            sweeper: Sweeper::new(&task.scene, task.motion.travel),
+        }
+    }
+
+    /// The touch pose of a drawn sample, if it touches.
+    pub fn touch_pose(&self, draw: &SampleDraw) -> Result<Pose, SweepOutcome> {
+        match self.sweeper.sweep(&draw.start, &draw.direction) {
+            SweepOutcome::Touch { s, .. } => {
+                Ok(Translation3::from(draw.direction * s) * draw.start)
+            }
+            other => Err(other),
+        }
+    }
+
+    /// Sample `index` from scratch: draw, sweep, classify.
+    pub fn outcome(&self, index: u64, classifier: &mut Classifier) -> SampleOutcome {
+        let draw = draw_sample(self.task, index);
+        match self.touch_pose(&draw) {
+            Ok(pose) => {
+                let contacts = classifier.classify(&pose);
+                SampleOutcome::Touch {
+                    pose,
+                    state: ContactState::from_ids(contacts.iter().map(|c| c.id)),
+                }
+            }
+            Err(SweepOutcome::StartOverlap) => SampleOutcome::StartOverlap,
+            Err(_) => SampleOutcome::Missed,
+        }
+    }
+
+    pub fn classifier(&self) -> Classifier<'t> {
+        Classifier::new(&self.task.scene, self.task.contact.tolerance)
+    }
+
+    fn chunk(&self, range: SampleRange) -> StateHistogram {
+        let mut h = StateHistogram::new(self.task.sampling.keep);
+        let mut classifier = self.classifier();
+        for index in range.start..range.end {
+            match self.outcome(index, &mut classifier) {
+                SampleOutcome::Touch { state: Some(s), .. } => h.record_state(s, index),
+                SampleOutcome::Touch { state: None, .. } => h.record_overflow(),
+                SampleOutcome::Missed => h.record_missed(),
+                SampleOutcome::StartOverlap => h.record_start_overlap(),
+            }
+        }
+        h
+    }
+
+    /// Samples `range` in batches of `batch` indices (memory stays constant in the range's
+    /// length), calling `progress(done)` after each batch. Runs on the current rayon pool.
+    pub fn run(
+        &self,
+        range: SampleRange,
+        batch: u64,
+        mut progress: impl FnMut(u64),
+    ) -> StateHistogram {
+        let batch = batch.max(1);
+        let mut total = StateHistogram::new(self.task.sampling.keep);
+        let mut start = range.start;
+        while start < range.end {
+            let end = range.end.min(start.saturating_add(batch));
+            let chunks = (end - start).div_ceil(CHUNK);
+            let h = (0..chunks)
+                .into_par_iter()
+                .map(|c| {
+                    let s = start + c * CHUNK;
+                    self.chunk(SampleRange::new(s, end.min(s + CHUNK)))
+                })
+                .reduce(
+                    || StateHistogram::new(self.task.sampling.keep),
+                    |mut a, b| {
+                        a.merge(b);
+                        a
+                    },
+                );
+            total.merge(h);
+            progress(end - range.start);
+            start = end;
+        }
+        total
+    }
+}

@@ -1,0 +1,39 @@
+//! Monte-Carlo sampling of touch states (DESIGN §5): per sample, the start pose and commanded
+//! direction → the sweep to the first touch → the contact state, aggregated into a histogram.
+
+mod cpu;
+mod draw;
+mod histogram;
+mod sweep;
+
+pub use cpu::{CpuSampler, SampleOutcome};
+pub use draw::{SampleDraw, draw_sample, sensor_error};
+pub use histogram::{StateHistogram, StateStats};
+pub use sweep::{SweepOutcome, Sweeper};
+
+/// A contiguous range of sample indices `[start, end)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampleRange {
+    pub start: u64,
+    pub end: u64,
+}
+
+impl SampleRange {
+    pub fn new(start: u64, end: u64) -> Self {
+        assert!(start <= end, "sample range {start}..{end} runs backwards");
+        SampleRange { start, end }
+    }
+
+    /// The first `n` indices.
+    pub fn first(n: u64) -> Self {
+        Self::new(0, n)
+    }
+
+    pub fn len(&self) -> u64 {
+        self.end - self.start
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.start == self.end
+    }
+}

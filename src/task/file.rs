@@ -1,0 +1,102 @@
+//! The task file as written: serde structs that reject unknown keys and keep the byte span of
+//! every value that validation may complain about.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+pub type S<T> = Spanned<T>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskFile {
+    pub name: S<String>,
+    pub moving: PartFile,
+    pub fixed: S<Vec<FixedFile>>,
+    pub motion: MotionFile,
+    pub uncertainty: UncertaintyFile,
+    pub contact: ContactFile,
+    pub goal: Option<GoalFile>,
+    pub sampling: Option<SamplingFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartFile {
+    pub name: S<String>,
+    pub shape: S<ShapeFile>,
+    pub pose: PoseFile,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FixedFile {
+    pub name: S<String>,
+    pub shape: Option<S<ShapeFile>>,
+    pub pieces: Option<S<Vec<PieceFile>>>,
+    #[serde(default)]
+    pub pose: PoseFile,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PieceFile {
+    pub name: S<String>,
+    pub shape: S<ShapeFile>,
+    #[serde(default)]
+    pub pose: PoseFile,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShapeFile {
+    #[serde(rename = "box")]
+    pub box_: Option<S<[S<f64>; 3]>>,
+    pub mesh: Option<S<String>>,
+    pub units: Option<S<String>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PoseFile {
+    pub position: Option<S<[S<f64>; 3]>>,
+    pub rotation: Option<S<[S<f64>; 3]>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionFile {
+    pub direction: S<[S<f64>; 3]>,
+    pub travel: S<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertaintyFile {
+    pub position: S<f64>,
+    pub orientation: S<f64>,
+    pub velocity: S<f64>,
+    pub force: S<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactFile {
+    pub tolerance: S<f64>,
+    pub applied_force: S<f64>,
+    pub length_scale: S<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalFile {
+    pub contacts: S<Vec<S<String>>>,
+    pub track: Option<S<[S<f64>; 3]>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SamplingFile {
+    pub samples: Option<S<i64>>,
+    pub seed: Option<S<i64>>,
+    pub keep: Option<S<i64>>,
+}

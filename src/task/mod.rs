@@ -1,0 +1,94 @@
+//! Task files (DESIGN §10): parsed with serde + toml, validated once at load into a [`Task`]
+//! that the rest of the pipeline trusts.
+
+mod error;
+mod file;
+mod validate;
+
+pub use error::TaskError;
+pub use validate::{load, parse};
+
+use crate::contact::{ContactId, ContactState};
+use crate::geometry::Scene;
+use crate::math::Vec3;
+
+/// A validated task.
+#[derive(Clone, Debug)]
+pub struct Task {
+    pub name: String,
+    pub scene: Scene,
+    pub motion: Motion,
+    pub uncertainty: Uncertainty,
+    pub contact: ContactSettings,
+    pub goal: Option<Goal>,
+    pub sampling: Sampling,
+}
+
+/// The nominal motion of the moving part.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Motion {
+    /// Unit approach direction `d₀`, world axes.
+    pub direction: Vec3,
+    /// The farthest the sweep goes (m).
+    pub travel: f64,
+}
+
+/// Uncertainty bounds (DESIGN §5); zero means none.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Uncertainty {
+    /// Radius of the position-error ball (m).
+    pub position: f64,
+    /// Radius of the rotation-vector ball (rad).
+    pub orientation: f64,
+    /// Half-angle of the commanded-direction cap (rad).
+    pub velocity: f64,
+    /// Radius of the sensor-error 6-ball, scaled wrench units (`[f; m/L]`, N).
+    pub force: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactSettings {
+    /// The contact tolerance δ (m).
+    pub tolerance: f64,
+    /// The force the robot applies along the commanded direction (N).
+    pub applied_force: f64,
+    /// The length scale `L` (m) balancing forces and moments, linear and angular velocities.
+    pub length_scale: f64,
+}
+
+/// The goal contact state and what to do there.
+#[derive(Clone, Debug)]
+pub struct Goal {
+    /// The goal's elementary contacts, as written in the task.
+    pub labels: Vec<String>,
+    pub state: ContactState,
+    /// Unit direction to track while holding the goal state, if any.
+    pub track: Option<Vec3>,
+}
+
+impl Goal {
+    pub fn ids(&self) -> impl Iterator<Item = ContactId> + '_ {
+        self.state.ids()
+    }
+}
+
+/// Sampling settings (`[sampling]`, every key optional).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sampling {
+    /// Number of samples (default: 100 000).
+    pub samples: u64,
+    /// The seed of the counter-based generator (default: 0).
+    pub seed: u32,
+    /// Representative samples kept per state, the smallest indices (default: 64).
+    pub keep: usize,
+}
+
+impl Default for Sampling {
+    fn default() -> Self {
+        Sampling {
+            samples: 100_000,
+            seed: 0,
+            keep: 64,
+        }
+    }
+}

@@ -1,0 +1,371 @@
+//! Loading and validating a task file into a [`Task`].
+
+use super::error::{TaskError, enclosing_table};
+use super::file::*;
+use super::{ContactSettings, Goal, Motion, Sampling, Task, Uncertainty};
+use crate::contact::{ContactState, MAX_CONTACTS, parse_contact_label};
+use crate::geometry::{FixedPiece, MovingPart, Polyhedron, Primitive, Scene, box_polyhedron};
+use crate::math::{Pose, Vec3, pose_from};
+use std::collections::HashSet;
+use std::path::Path;
+
+/// Reads and validates the task file at `path`.
+pub fn load(path: &Path) -> Result<Task, TaskError> {
+    let source = std::fs::read_to_string(path).map_err(|e| TaskError {
+        file: path.to_path_buf(),
+        line: 0,
+        column: 0,
+        key: String::new(),
+        message: format!("cannot read the task file: {e}"),
+    })?;
+    parse(path, &source)
+}
+
+/// Validates task-file text; `path` names it in errors.
+pub fn parse(path: &Path, source: &str) -> Result<Task, TaskError> {
+    let file: TaskFile = toml::from_str(source).map_err(|e| syntax_error(path, source, e))?;
+    Checker { path, source }.task(file)
+}
+
+/// A TOML or schema error from the parser, with serde's "field" said as "key".
+fn syntax_error(path: &Path, source: &str, e: toml::de::Error) -> TaskError {
+    let message = e
+        .message()
+        .replace("unknown field", "unknown key")
+        .replace("missing field", "missing key")
+        .trim()
+        .to_string();
+    let key = e
+        .span()
+        .and_then(|s| enclosing_table(source, s.start))
+        .unwrap_or_default();
+    let message = if key.is_empty() {
+        message
+    } else {
+        format!("in [{key}]: {message}")
+    };
+    TaskError::at(path, source, e.span(), "", message)
+}
+
+struct Checker<'a> {
+    path: &'a Path,
+    source: &'a str,
+}
+
+type R<T> = Result<T, TaskError>;
+
+impl Checker<'_> {
+    fn err<T>(&self, span: std::ops::Range<usize>, key: &str, message: impl Into<String>) -> R<T> {
+        Err(TaskError::at(
+            self.path,
+            self.source,
+            Some(span),
+            key,
+            message.into(),
+        ))
+    }
+
+    /// A finite number in `[lo, hi]`, or above `lo` strictly when `open` is set.
+    fn number(&self, v: &S<f64>, key: &str, lo: f64, open: bool, hi: f64) -> R<f64> {
+        let x = *v.get_ref();
+        if !x.is_finite() {
+            return self.err(v.span(), key, format!("must be a finite number, got {x}"));
+        }
+        let low_ok = if open { x > lo } else { x >= lo };
+        if !low_ok || x > hi {
+            let low = if open { ">" } else { "≥" };
+            let range = if hi.is_finite() {
+                format!("must be {low} {lo} and ≤ {hi}")
+            } else {
+                format!("must be {low} {lo}")
+            };
+            return self.err(v.span(), key, format!("{range}, got {x}"));
+        }
+        Ok(x)
+    }
+
+    fn vector(&self, v: &S<[S<f64>; 3]>, key: &str) -> R<Vec3> {
+        let mut out = Vec3::zeros();
+        for (k, c) in v.get_ref().iter().enumerate() {
+            out[k] = self.number(
+                c,
+                &format!("{key}[{k}]"),
+                f64::NEG_INFINITY,
+                false,
+                f64::INFINITY,
+            )?;
+        }
+        Ok(out)
+    }
+
+    fn unit_vector(&self, v: &S<[S<f64>; 3]>, key: &str) -> R<Vec3> {
+        let x = self.vector(v, key)?;
+        if x.norm() <= 1e-12 {
+            return self.err(v.span(), key, "must be a nonzero direction");
+        }
+        Ok(x.normalize())
+    }
+
+    fn name(&self, v: &S<String>, key: &str) -> R<String> {
+        let n = v.get_ref().trim();
+        if n.is_empty() || n.contains([':', '/', ' ']) || n.contains('.') {
+            return self.err(
+                v.span(),
+                key,
+                format!("`{n}` must be a non-empty name without `:`, `/`, `.` or spaces"),
+            );
+        }
+        Ok(n.to_string())
+    }
+
+    fn pose(&self, p: &PoseFile, key: &str) -> R<Pose> {
+        let position = match &p.position {
+            Some(v) => self.vector(v, &format!("{key}.position"))?,
+            None => Vec3::zeros(),
+        };
+        let rotation = match &p.rotation {
+            Some(v) => self.vector(v, &format!("{key}.rotation"))?,
+            None => Vec3::zeros(),
+        };
+        Ok(pose_from(position, rotation))
+    }
+
+    fn shape(&self, s: &S<ShapeFile>, key: &str) -> R<(Primitive, Polyhedron)> {
+        let shape = s.get_ref();
+        if let Some(mesh) = &shape.mesh {
+            return self.err(
+                mesh.span(),
+                &format!("{key}.mesh"),
+                "mesh parts are not supported by this version of comply; use `box = [x, y, z]`",
+            );
+        }
+        if let Some(units) = &shape.units {
+            return self.err(
+                units.span(),
+                &format!("{key}.units"),
+                "`units` applies to `mesh` shapes only",
+            );
+        }
+        let Some(b) = &shape.box_ else {
+            return self.err(
+                s.span(),
+                key,
+                "missing key `box` (full side lengths [x, y, z] in m)",
+            );
+        };
+        let mut size = [0.0; 3];
+        for (k, c) in b.get_ref().iter().enumerate() {
+            size[k] = self.number(c, &format!("{key}.box[{k}]"), 0.0, true, f64::INFINITY)?;
+        }
+        match box_polyhedron(size) {
+            Ok(p) => Ok((Primitive::Box(size), p)),
+            Err(e) => self.err(b.span(), &format!("{key}.box"), e.to_string()),
+        }
+    }
+
+    fn task(&self, f: TaskFile) -> R<Task> {
+        let name = f.name.get_ref().trim().to_string();
+        if name.is_empty() {
+            return self.err(f.name.span(), "name", "must not be empty");
+        }
+        let moving_name = self.name(&f.moving.name, "moving.name")?;
+        let (primitive, shape) = self.shape(&f.moving.shape, "moving.shape")?;
+        let moving = MovingPart {
+            name: moving_name.clone(),
+            primitive,
+            shape,
+            pose: self.pose(&f.moving.pose, "moving.pose")?,
+        };
+
+        if f.fixed.get_ref().is_empty() {
+            return self.err(f.fixed.span(), "fixed", "at least one fixed part is needed");
+        }
+        let mut names = HashSet::from([moving_name]);
+        let mut pieces = Vec::new();
+        for (i, part) in f.fixed.get_ref().iter().enumerate() {
+            let key = format!("fixed[{i}]");
+            let part_name = self.name(&part.name, &format!("{key}.name"))?;
+            if !names.insert(part_name.clone()) {
+                return self.err(
+                    part.name.span(),
+                    &format!("{key}.name"),
+                    format!("the part name `{part_name}` is used twice"),
+                );
+            }
+            let part_pose = self.pose(&part.pose, &format!("{key}.pose"))?;
+            match (&part.shape, &part.pieces) {
+                (Some(s), None) => {
+                    let (primitive, local) = self.shape(s, &format!("{key}.shape"))?;
+                    pieces.push(FixedPiece::new(part_name, primitive, &local, part_pose));
+                }
+                (None, Some(list)) => {
+                    if list.get_ref().is_empty() {
+                        return self.err(
+                            list.span(),
+                            &format!("{key}.pieces"),
+                            "must list at least one piece",
+                        );
+                    }
+                    let mut piece_names = HashSet::new();
+                    for (j, piece) in list.get_ref().iter().enumerate() {
+                        let pkey = format!("{key}.pieces[{j}]");
+                        let piece_name = self.name(&piece.name, &format!("{pkey}.name"))?;
+                        if !piece_names.insert(piece_name.clone()) {
+                            return self.err(
+                                piece.name.span(),
+                                &format!("{pkey}.name"),
+                                format!(
+                                    "the piece name `{piece_name}` is used twice in `{part_name}`"
+                                ),
+                            );
+                        }
+                        let (primitive, local) =
+                            self.shape(&piece.shape, &format!("{pkey}.shape"))?;
+                        let pose = part_pose * self.pose(&piece.pose, &format!("{pkey}.pose"))?;
+                        pieces.push(FixedPiece::new(
+                            format!("{part_name}.{piece_name}"),
+                            primitive,
+                            &local,
+                            pose,
+                        ));
+                    }
+                }
+                _ => {
+                    return self.err(
+                        part.name.span(),
+                        &key,
+                        format!(
+                            "fixed part `{part_name}` needs exactly one of `shape` and `pieces`"
+                        ),
+                    );
+                }
+            }
+        }
+        if pieces.len() > Scene::MAX_PIECES {
+            return self.err(
+                f.fixed.span(),
+                "fixed",
+                format!(
+                    "{} convex pieces; at most {} are supported",
+                    pieces.len(),
+                    Scene::MAX_PIECES
+                ),
+            );
+        }
+        let scene = Scene { moving, pieces };
+
+        let motion = Motion {
+            direction: self.unit_vector(&f.motion.direction, "motion.direction")?,
+            travel: self.number(&f.motion.travel, "motion.travel", 0.0, true, f64::INFINITY)?,
+        };
+        let u = &f.uncertainty;
+        let inf = f64::INFINITY;
+        let uncertainty = Uncertainty {
+            position: self.number(&u.position, "uncertainty.position", 0.0, false, inf)?,
+            orientation: self.number(
+                &u.orientation,
+                "uncertainty.orientation",
+                0.0,
+                false,
+                std::f64::consts::PI,
+            )?,
+            velocity: self.number(
+                &u.velocity,
+                "uncertainty.velocity",
+                0.0,
+                false,
+                std::f64::consts::FRAC_PI_2,
+            )?,
+            force: self.number(&u.force, "uncertainty.force", 0.0, false, inf)?,
+        };
+        let c = &f.contact;
+        let contact = ContactSettings {
+            tolerance: self.number(&c.tolerance, "contact.tolerance", 0.0, true, inf)?,
+            applied_force: self.number(
+                &c.applied_force,
+                "contact.applied_force",
+                0.0,
+                true,
+                inf,
+            )?,
+            length_scale: self.number(&c.length_scale, "contact.length_scale", 0.0, true, inf)?,
+        };
+        let goal = f.goal.as_ref().map(|g| self.goal(g, &scene)).transpose()?;
+        let sampling = match &f.sampling {
+            None => Sampling::default(),
+            Some(s) => self.sampling(s)?,
+        };
+        Ok(Task {
+            name,
+            scene,
+            motion,
+            uncertainty,
+            contact,
+            goal,
+            sampling,
+        })
+    }
+
+    fn goal(&self, g: &GoalFile, scene: &Scene) -> R<Goal> {
+        let list = g.contacts.get_ref();
+        if list.is_empty() {
+            return self.err(
+                g.contacts.span(),
+                "goal.contacts",
+                "must list at least one contact",
+            );
+        }
+        if list.len() > MAX_CONTACTS {
+            return self.err(
+                g.contacts.span(),
+                "goal.contacts",
+                format!("at most {MAX_CONTACTS} contacts"),
+            );
+        }
+        let mut ids = Vec::new();
+        for (i, label) in list.iter().enumerate() {
+            match parse_contact_label(scene, label.get_ref()) {
+                Ok(id) => ids.push(id),
+                Err(e) => {
+                    return self.err(label.span(), &format!("goal.contacts[{i}]"), e.to_string());
+                }
+            }
+        }
+        let track = g
+            .track
+            .as_ref()
+            .map(|t| self.unit_vector(t, "goal.track"))
+            .transpose()?;
+        Ok(Goal {
+            labels: list.iter().map(|l| l.get_ref().clone()).collect(),
+            state: ContactState::from_ids(ids).expect("at most MAX_CONTACTS checked above"),
+            track,
+        })
+    }
+
+    fn sampling(&self, s: &SamplingFile) -> R<Sampling> {
+        let d = Sampling::default();
+        let int = |v: &Option<S<i64>>, key: &str, lo: i64, hi: i64, default: i64| -> R<i64> {
+            match v {
+                None => Ok(default),
+                Some(x) if (lo..=hi).contains(x.get_ref()) => Ok(*x.get_ref()),
+                Some(x) => self.err(
+                    x.span(),
+                    key,
+                    format!("must be an integer in [{lo}, {hi}], got {}", x.get_ref()),
+                ),
+            }
+        };
+        Ok(Sampling {
+            samples: int(
+                &s.samples,
+                "sampling.samples",
+                1,
+                i64::MAX,
+                d.samples as i64,
+            )? as u64,
+            seed: int(&s.seed, "sampling.seed", 0, u32::MAX as i64, d.seed as i64)? as u32,
+            keep: int(&s.keep, "sampling.keep", 1, 4096, d.keep as i64)? as usize,
+        })
+    }
+}
