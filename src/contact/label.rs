@@ -56,13 +56,21 @@ pub enum LabelledContactError {
     Label(#[from] LabelError),
     #[error("`{0}`: one feature must belong to the moving part and the other to a fixed part")]
     SameSide(String),
-    #[error("`{text}`: expected {expected}, but `{label}` is a {found:?}")]
+    #[error("`{text}`: expected {expected}, but `{label}` is a {}", kind_name(*found))]
     WrongKind {
         text: String,
         label: String,
         expected: &'static str,
         found: FeatureKind,
     },
+}
+
+fn kind_name(k: FeatureKind) -> &'static str {
+    match k {
+        FeatureKind::Vertex => "vertex",
+        FeatureKind::Edge => "edge",
+        FeatureKind::Face => "face",
+    }
 }
 
 /// Parses `face / vertex` (either part may own the face) or `edge x edge` (either order).

@@ -35,16 +35,52 @@ fn syntax_error(path: &Path, source: &str, e: toml::de::Error) -> TaskError {
         .replace("missing field", "missing key")
         .trim()
         .to_string();
-    let key = e
-        .span()
-        .and_then(|s| enclosing_table(source, s.start))
-        .unwrap_or_default();
-    let message = if key.is_empty() {
-        message
+    let start = e.span().map(|s| s.start);
+    let table = start.and_then(|s| enclosing_table(source, s));
+    let names_key = message.starts_with("unknown key") || message.starts_with("missing key");
+    let key = start.filter(|_| !names_key).and_then(|s| key_at(source, s));
+    match (key, table) {
+        (Some(k), Some(t)) if !t.is_empty() => {
+            TaskError::at(path, source, e.span(), &format!("{t}.{k}"), message)
+        }
+        (Some(k), _) => TaskError::at(path, source, e.span(), &k, message),
+        (None, Some(t)) if !t.is_empty() => {
+            TaskError::at(path, source, e.span(), "", format!("in [{t}]: {message}"))
+        }
+        (None, _) => TaskError::at(path, source, e.span(), "", message),
+    }
+}
+
+/// The key whose value holds byte `offset`: the nearest `key =` before it on its line, or the
+/// line's first key when `offset` is at the line's start (a duplicate key).
+fn key_at(source: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(source.len());
+    let line_start = source[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = source[offset..]
+        .find('\n')
+        .map_or(source.len(), |i| offset + i);
+    let before = &source[line_start..offset];
+    let head = if before.trim().is_empty() {
+        &source[line_start..line_end]
     } else {
-        format!("in [{key}]: {message}")
+        before
     };
-    TaskError::at(path, source, e.span(), "", message)
+    let eq = if before.trim().is_empty() {
+        head.find('=')?
+    } else {
+        head.rfind('=')?
+    };
+    let key: String = head[..eq]
+        .trim_end()
+        .chars()
+        .rev()
+        .take_while(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | '"'))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .rev()
+        .collect();
+    let key = key.trim_matches('"').to_string();
+    (!key.is_empty() && !key.starts_with('[')).then_some(key)
 }
 
 struct Checker<'a> {
