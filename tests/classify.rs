@@ -41,15 +41,19 @@ length_scale = 0.05
 
 /// A plane: the top face of a 1 m slab at z = 0.
 fn plane() -> Task {
-    task(r#"name = "plane"
+    task(
+        r#"name = "plane"
 shape = { box = [1.0, 1.0, 0.02] }
-pose = { position = [0.0, 0.0, -0.01] }"#)
+pose = { position = [0.0, 0.0, -0.01] }"#,
+    )
 }
 
 /// A 0.1 m block with its top face at z = 0.05.
 fn block() -> Task {
-    task(r#"name = "block"
-shape = { box = [0.1, 0.1, 0.1] }"#)
+    task(
+        r#"name = "block"
+shape = { box = [0.1, 0.1, 0.1] }"#,
+    )
 }
 
 fn state_at(t: &Task, pose: &Pose) -> (ContactState, Vec<String>) {
@@ -89,7 +93,10 @@ fn lowest_at(rotation: UnitQuaternion<f64>, z: f64) -> Pose {
 #[test]
 fn a_cube_flat_on_a_plane_is_four_vertices_on_the_face() {
     let t = plane();
-    let (state, labels) = state_at(&t, &pose_from(Vec3::new(0.01, -0.02, A / 2.0), Vec3::zeros()));
+    let (state, labels) = state_at(
+        &t,
+        &pose_from(Vec3::new(0.01, -0.02, A / 2.0), Vec3::zeros()),
+    );
     assert_eq!(
         labels,
         sorted(&[
@@ -105,7 +112,10 @@ fn a_cube_flat_on_a_plane_is_four_vertices_on_the_face() {
 #[test]
 fn tilted_about_one_axis_the_cube_rests_on_an_edge() {
     let t = plane();
-    let pose = lowest_at(UnitQuaternion::from_scaled_axis(Vec3::new(0.1, 0.0, 0.0)), 0.0);
+    let pose = lowest_at(
+        UnitQuaternion::from_scaled_axis(Vec3::new(0.1, 0.0, 0.0)),
+        0.0,
+    );
     let (state, labels) = state_at(&t, &pose);
     // Rotating about +x by +0.1 lowers the y = − side.
     assert_eq!(
@@ -119,7 +129,10 @@ fn tilted_about_one_axis_the_cube_rests_on_an_edge() {
 fn tilted_about_two_axes_the_cube_rests_on_a_vertex() {
     let t = plane();
     // +0.1 about x lowers y = −; +0.07 about y lowers x = +.
-    let pose = lowest_at(UnitQuaternion::from_scaled_axis(Vec3::new(0.1, 0.07, 0.0)), 0.0);
+    let pose = lowest_at(
+        UnitQuaternion::from_scaled_axis(Vec3::new(0.1, 0.07, 0.0)),
+        0.0,
+    );
     let (state, labels) = state_at(&t, &pose);
     assert_eq!(labels, sorted(&["plane:+z / cube:+x-y-z"]));
     assert_eq!(form(&t.scene, &state), "(S,V)");
@@ -143,7 +156,10 @@ fn the_tolerance_bounds_the_gap_on_both_sides() {
 #[test]
 fn a_vertex_just_outside_the_tolerance_is_no_contact() {
     let t = plane();
-    let pose = lowest_at(UnitQuaternion::from_scaled_axis(Vec3::new(0.1, 0.07, 0.0)), 1.01 * DELTA);
+    let pose = lowest_at(
+        UnitQuaternion::from_scaled_axis(Vec3::new(0.1, 0.07, 0.0)),
+        1.01 * DELTA,
+    );
     assert!(state_at(&t, &pose).0.is_empty());
 }
 

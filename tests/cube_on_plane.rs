@@ -25,7 +25,8 @@ fn independent_fractions(n: usize, side: f64, radius: f64, delta: f64) -> [f64; 
     let mut counts = [0usize; 5];
     for _ in 0..n {
         let w = loop {
-            let v = Vector3::new(rng.next(), rng.next(), rng.next()).map(|x| (2.0 * x - 1.0) * radius);
+            let v =
+                Vector3::new(rng.next(), rng.next(), rng.next()).map(|x| (2.0 * x - 1.0) * radius);
             if v.norm() <= radius {
                 break v;
             }
@@ -33,7 +34,13 @@ fn independent_fractions(n: usize, side: f64, radius: f64, delta: f64) -> [f64; 
         let r = UnitQuaternion::from_scaled_axis(w);
         let z: Vec<f64> = (0..8)
             .map(|i| {
-                let c = |b: usize| if i >> b & 1 == 1 { side / 2.0 } else { -side / 2.0 };
+                let c = |b: usize| {
+                    if i >> b & 1 == 1 {
+                        side / 2.0
+                    } else {
+                        -side / 2.0
+                    }
+                };
                 (r * Vector3::new(c(0), c(1), c(2))).z
             })
             .collect();
@@ -56,7 +63,12 @@ fn contact_counts_match_an_independent_computation() {
     }
     let m = 400_000;
     let side = 0.05;
-    let theirs = independent_fractions(m, side, task.uncertainty.orientation, task.contact.tolerance);
+    let theirs = independent_fractions(
+        m,
+        side,
+        task.uncertainty.orientation,
+        task.contact.tolerance,
+    );
     println!("contacts: sampler {ours:?}\n          independent {theirs:?}");
     for k in 1..=4 {
         let p = theirs[k];

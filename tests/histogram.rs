@@ -3,8 +3,16 @@
 use comply::sample::{CpuSampler, SampleRange, StateHistogram};
 use std::path::Path;
 
-fn run(task: &comply::task::Task, threads: usize, batch: u64, range: SampleRange) -> StateHistogram {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+fn run(
+    task: &comply::task::Task,
+    threads: usize,
+    batch: u64,
+    range: SampleRange,
+) -> StateHistogram {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| CpuSampler::new(task).run(range, batch, |_| {}))
 }
 
@@ -17,10 +25,21 @@ fn one_and_two_threads_and_two_batch_sizes_give_the_same_histogram() {
         let range = SampleRange::first(30_000);
         let reference = run(&task, 1, 1 << 18, range);
         assert_eq!(reference.samples, 30_000);
-        assert!(reference.states.len() > 5, "{name}: too few states to be a test");
-        assert_eq!(run(&task, 2, 1 << 18, range), reference, "{name}: 2 threads");
+        assert!(
+            reference.states.len() > 5,
+            "{name}: too few states to be a test"
+        );
+        assert_eq!(
+            run(&task, 2, 1 << 18, range),
+            reference,
+            "{name}: 2 threads"
+        );
         assert_eq!(run(&task, 2, 777, range), reference, "{name}: batch 777");
-        assert_eq!(run(&task, 1, 4096, range), reference, "{name}: 1 thread, batch 4096");
+        assert_eq!(
+            run(&task, 1, 4096, range),
+            reference,
+            "{name}: 1 thread, batch 4096"
+        );
     }
 }
 
@@ -34,6 +53,9 @@ fn merged_ranges_equal_one_run() {
     assert_eq!(parts, whole);
     for stats in whole.states.values() {
         assert!(stats.representatives.windows(2).all(|w| w[0] < w[1]));
-        assert_eq!(stats.representatives.len() as u64, stats.count.min(task.sampling.keep as u64));
+        assert_eq!(
+            stats.representatives.len() as u64,
+            stats.count.min(task.sampling.keep as u64)
+        );
     }
 }

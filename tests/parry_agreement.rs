@@ -114,6 +114,75 @@ fn feature_vertices(p: &Vec3, half: &Vec3, tol: f64) -> Vec<usize> {
         .collect()
 }
 
+/// Vertex `i` of a box of half extents `half`, in its local frame (coordinate `k` is `+half[k]`
+/// when bit `k` of `i` is set, as in `geometry::box_polyhedron`).
+fn box_vertex(half: &Vec3, i: usize) -> Pt3 {
+    Pt3::from(Vec3::from_fn(|k, _| {
+        if i >> k & 1 == 1 { half[k] } else { -half[k] }
+    }))
+}
+
+/// The closest points of segments `p1q1` and `p2q2` (Ericson, Real-Time Collision Detection
+/// §5.1.9), for non-degenerate segments.
+fn closest_points(p1: &Pt3, q1: &Pt3, p2: &Pt3, q2: &Pt3) -> (Pt3, Pt3) {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.dot(&d1), d2.dot(&d2), d2.dot(&r));
+    let (b, c) = (d1.dot(&d2), d1.dot(&r));
+    let denom = a * e - b * b;
+    let mut s = if denom > 1e-12 * a * e {
+        ((b * f - c * e) / denom).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mut t = (b * s + f) / e;
+    if t < 0.0 {
+        t = 0.0;
+        s = (-c / a).clamp(0.0, 1.0);
+    } else if t > 1.0 {
+        t = 1.0;
+        s = ((b - c) / a).clamp(0.0, 1.0);
+    }
+    (p1 + d1 * s, p2 + d2 * t)
+}
+
+/// Our index of the box face most aligned with `n` (the face parry's `Cuboid::support_face`
+/// picks): `2k` for `+k`, `2k + 1` for `−k`, as in `geometry::box_polyhedron`.
+fn support_face(n: &Vec3) -> usize {
+    let k = n.iamax();
+    2 * k + (n[k] < 0.0) as usize
+}
+
+/// Whether parry's clipping of the fixed face `ff` against the moving face `fm` can report the
+/// contact `id` at all: its vertex must be one of the clipped face's, its face that face or one
+/// beside it (reached when the point lands on the clipped face's edge or vertex), and the
+/// edges of an `EE` edges of the clipped faces.
+fn visible(
+    id: ContactId,
+    (ff, fm): (usize, usize),
+    fixed: &Polyhedron,
+    moving: &Polyhedron,
+) -> bool {
+    let on = |poly: &Polyhedron, f: usize, vs: &[usize]| {
+        vs.iter().all(|v| poly.faces[f].vertices.contains(v))
+    };
+    let beside = |poly: &Polyhedron, f: usize, g: usize| {
+        poly.faces[g]
+            .vertices
+            .iter()
+            .filter(|v| poly.faces[f].vertices.contains(v))
+            .count()
+            >= 2
+    };
+    let (xf, xm) = (id.fixed_feature(), id.moving_feature());
+    let fv = fixed.feature_vertices(xf);
+    let mv = moving.feature_vertices(xm);
+    match id.kind() {
+        ContactKind::FixedFaceMovingVertex => on(moving, fm, &mv) && beside(fixed, ff, xf.index),
+        ContactKind::MovingFaceFixedVertex => on(fixed, ff, &fv) && beside(moving, fm, xm.index),
+        ContactKind::EdgeEdge => on(fixed, ff, &fv) && on(moving, fm, &mv),
+    }
+}
+
 /// The faces of `poly` whose loops contain all of `vertices`.
 fn faces_containing(poly: &Polyhedron, vertices: &[usize]) -> Vec<usize> {
     (0..poly.faces.len())
@@ -136,6 +205,8 @@ struct ParryContacts {
     /// Points with no elementary contact (face/face, edge/face, or an interior point).
     other: usize,
     points: Vec<MappedPoint>,
+    /// The faces parry clipped (fixed, moving), by our face index, if it made a manifold.
+    clipped: Option<(usize, usize)>,
 }
 
 /// Parry's manifold points between the moving box at `pose` and fixed piece 0, within `δ`, mapped
@@ -160,11 +231,35 @@ fn parry_contacts(task: &Task, pose: &Pose) -> ParryContacts {
 
     let fixed_poly = &piece.world;
     let moving_poly = &scene.moving.shape;
+    // Parry's points lie exactly on its features; this only absorbs rounding.
+    let exact = 1e-9 * (half_f.amax() + half_m.amax());
     let mut out = ParryContacts::default();
     for m in &manifolds {
+        out.clipped = Some((
+            support_face(&to_parry::from_vector(m.local_n1)),
+            support_face(&to_parry::from_vector(m.local_n2)),
+        ));
         for c in m.points.iter().filter(|c| c.dist <= delta) {
-            let p1 = to_parry::from_vector(c.local_p1);
-            let p2 = to_parry::from_vector(c.local_p2);
+            let mut p1 = to_parry::from_vector(c.local_p1);
+            let mut p2 = to_parry::from_vector(c.local_p2);
+            let (ef, em) = (
+                feature_vertices(&p1, &half_f, exact),
+                feature_vertices(&p2, &half_m, exact),
+            );
+            if let ([a, b], [c, d]) = (&ef[..], &em[..]) {
+                // A crossing of the projected face edges, found along the separating axis: the
+                // edges' own closest points (which the `EE` rule judges) may lie elsewhere, e.g.
+                // at a vertex that touches the other edge. Move to them, in each box's frame.
+                let to_f = piece.pose.inverse() * pose;
+                let (q1, q2) = closest_points(
+                    &box_vertex(&half_f, *a),
+                    &box_vertex(&half_f, *b),
+                    &(to_f * moving_poly.vertices[*c]),
+                    &(to_f * moving_poly.vertices[*d]),
+                );
+                p1 = q1.coords;
+                p2 = (to_f.inverse() * q2).coords;
+            }
             let vf = feature_vertices(&p1, &half_f, delta);
             let vm = feature_vertices(&p2, &half_m, delta);
             let kind = |poly: &Polyhedron, vs: &[usize]| match vs.len() {
@@ -330,6 +425,24 @@ fn run_case(task: &Task, samples: u64) -> Outcome {
                 );
             }
             println!("    parry: {}", describe(&task.scene, &parry.ids));
+            let unseen: BTreeSet<ContactId> = match parry.clipped {
+                Some(c) => ours
+                    .iter()
+                    .copied()
+                    .filter(|&id| {
+                        !visible(id, c, &task.scene.pieces[0].world, &task.scene.moving.shape)
+                    })
+                    .collect(),
+                None => ours.clone(),
+            };
+            println!(
+                "    clipped faces {:?}; ours outside them: {}",
+                parry.clipped.map(|(f, m)| (
+                    task.scene.pieces[0].world.face_labels[f].clone(),
+                    task.scene.moving.shape.face_labels[m].clone()
+                )),
+                describe(&task.scene, &unseen)
+            );
             for p in &parry.points {
                 println!(
                     "        {:?}(fixed)/{:?}(moving) dist {:+.3e} at [{:.5}, {:.5}, {:.5}]",

@@ -28,24 +28,45 @@ fn ks(mut xs: Vec<f64>, cdf: impl Fn(f64) -> f64) -> f64 {
 
 fn assert_uniform(name: &str, xs: Vec<f64>, lo: f64, hi: f64) {
     let n = xs.len();
-    assert!(xs.iter().all(|&x| (lo..=hi).contains(&x)), "{name}: out of [{lo}, {hi}]");
+    assert!(
+        xs.iter().all(|&x| (lo..=hi).contains(&x)),
+        "{name}: out of [{lo}, {hi}]"
+    );
     let d = ks(xs, |x| (x - lo) / (hi - lo));
-    assert!(d < ks_limit(n), "{name}: KS statistic {d:.5} ≥ {:.5}", ks_limit(n));
+    assert!(
+        d < ks_limit(n),
+        "{name}: KS statistic {d:.5} ≥ {:.5}",
+        ks_limit(n)
+    );
 }
 
 #[test]
 fn the_unit_uniform_is_uniform() {
-    assert_uniform("unit", (0..N).map(|i| unit(words(1, i, 0)[3])).collect(), 0.0, 1.0);
+    assert_uniform(
+        "unit",
+        (0..N).map(|i| unit(words(1, i, 0)[3])).collect(),
+        0.0,
+        1.0,
+    );
 }
 
 #[test]
 fn the_ball_radius_cdf_is_r_cubed_and_directions_are_uniform() {
     let r = 0.002;
     let points: Vec<Vec3> = (0..N).map(|i| ball3(words(5, i, 0), r)).collect();
-    assert_uniform("(|p|/r)³", points.iter().map(|p| (p.norm() / r).powi(3)).collect(), 0.0, 1.0);
+    assert_uniform(
+        "(|p|/r)³",
+        points.iter().map(|p| (p.norm() / r).powi(3)).collect(),
+        0.0,
+        1.0,
+    );
     for k in 0..3 {
         // The coordinate of a uniform direction is uniform in [−1, 1] (Archimedes).
-        let c: Vec<f64> = points.iter().filter(|p| p.norm() > 0.0).map(|p| p[k] / p.norm()).collect();
+        let c: Vec<f64> = points
+            .iter()
+            .filter(|p| p.norm() > 0.0)
+            .map(|p| p[k] / p.norm())
+            .collect();
         assert_uniform("direction coordinate", c, -1.0, 1.0);
     }
 }
@@ -71,14 +92,24 @@ fn the_cap_has_cos_theta_uniform_and_azimuth_uniform() {
 #[test]
 fn the_six_ball_radius_cdf_is_r_to_the_sixth_and_it_is_isotropic() {
     let r = 0.5;
-    let e: Vec<_> = (0..N).map(|i| ball6(words(3, i, 3), words(3, i, 4), r)).collect();
-    assert_uniform("(|e|/r)⁶", e.iter().map(|x| (x.norm() / r).powi(6)).collect(), 0.0, 1.0 + 1e-12);
+    let e: Vec<_> = (0..N)
+        .map(|i| ball6(words(3, i, 3), words(3, i, 4), r))
+        .collect();
+    assert_uniform(
+        "(|e|/r)⁶",
+        e.iter().map(|x| (x.norm() / r).powi(6)).collect(),
+        0.0,
+        1.0 + 1e-12,
+    );
     // Each coordinate of a uniform 6-ball point has CDF with density ∝ (1 − x²)^{5/2} on [−1, 1]:
     // check symmetry and the second moment, 1/(6 + 2) = 1/8 of r².
     for k in 0..6 {
         let mean = e.iter().map(|x| x[k]).sum::<f64>() / N as f64;
         let m2 = e.iter().map(|x| (x[k] / r).powi(2)).sum::<f64>() / N as f64;
-        assert!(mean.abs() < 5.0 * r * (1.0 / 8.0 / N as f64).sqrt(), "coordinate {k}: mean {mean}");
+        assert!(
+            mean.abs() < 5.0 * r * (1.0 / 8.0 / N as f64).sqrt(),
+            "coordinate {k}: mean {mean}"
+        );
         assert!((m2 - 0.125).abs() < 0.003, "coordinate {k}: E[x²] = {m2}");
     }
 }
@@ -98,7 +129,11 @@ fn sample_draws_follow_the_task_uncertainty() {
     let mut cos = Vec::new();
     for i in 0..n {
         let d = draw_sample(&task, i);
-        dp.push(((d.start.translation.vector - task.scene.moving.pose.translation.vector).norm() / u.position).powi(3));
+        dp.push(
+            ((d.start.translation.vector - task.scene.moving.pose.translation.vector).norm()
+                / u.position)
+                .powi(3),
+        );
         let err = d.start.rotation * task.scene.moving.pose.rotation.inverse();
         angle.push((err.angle() / u.orientation).powi(3));
         cos.push(d.direction.dot(&task.motion.direction).min(1.0));
@@ -121,6 +156,14 @@ fn draws_are_reproducible_from_seed_and_index() {
     assert_ne!(draw_sample(&task, 1), draw_sample(&other, 1));
     // Indices that differ only above bit 32 are different samples.
     assert_ne!(draw_sample(&task, 5), draw_sample(&task, 5 + (1 << 32)));
-    let t2 = parse(Path::new("same.toml"), &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tasks/block_tracking.toml")).unwrap()).unwrap();
+    let t2 = parse(
+        Path::new("same.toml"),
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tasks/block_tracking.toml"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
     assert_eq!(draw_sample(&task, 99), draw_sample(&t2, 99));
 }

@@ -37,7 +37,27 @@ pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
     if let Some(s) = args.seed {
         task.sampling.seed = s;
     }
-    match args.backend {
+    if let Some(path) = &args.report {
+        comply::output::check_writable(path)?;
+    }
+
+    let (report, _) = sample_histogram(&task, args.backend)?;
+    print_summary(&task, &report);
+    if let Some(path) = &args.report {
+        let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
+        comply::output::write_atomic(path, &json)?;
+        println!("report: {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Samples the task's `sampling.samples` on the chosen backend, with a progress bar; the report
+/// holds the keys up to `form`.
+pub fn sample_histogram(
+    task: &Task,
+    backend: Backend,
+) -> anyhow::Result<(Report, comply::sample::StateHistogram)> {
+    match backend {
         Backend::Cpu => {}
         Backend::Auto => {
             eprintln!("backend auto: this build has no GPU path yet; sampling on the CPU")
@@ -49,22 +69,11 @@ pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
             .into());
         }
     }
-    if let Some(path) = &args.report {
-        comply::output::check_writable(path)?;
-    }
-
-    let (report, _) = sample_cpu(&task);
-    print_summary(&task, &report);
-    if let Some(path) = &args.report {
-        let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
-        comply::output::write_atomic(path, &json)?;
-        println!("report: {}", path.display());
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(sample_cpu(task))
 }
 
 /// Samples the task's `sampling.samples` on the CPU with a progress bar.
-pub fn sample_cpu(task: &Task) -> (Report, comply::sample::StateHistogram) {
+fn sample_cpu(task: &Task) -> (Report, comply::sample::StateHistogram) {
     let n = task.sampling.samples;
     let bar = progress::bar(n, "sampling (cpu)");
     let started = Instant::now();
