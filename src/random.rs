@@ -52,9 +52,11 @@ pub fn unit_open(x: u32) -> f64 {
 
 /// Uniform in the 3-ball of `radius`: direction from `cos θ` and `φ` uniform, radius `r·∛u`.
 pub fn ball3(u: [u32; 4], radius: f64) -> Vec3 {
-    let z = 1.0 - 2.0 * unit(u[0]);
+    let a = unit(u[0]);
+    let z = 1.0 - 2.0 * a;
     let phi = TAU * unit(u[1]);
-    let s = (1.0 - z * z).max(0.0).sqrt();
+    // 1 − z² = 4a(1 − a), without the cancellation near the poles (the WGSL twin is f32).
+    let s = 2.0 * (a * (1.0 - a)).sqrt();
     let r = radius * unit(u[2]).cbrt();
     Vec3::new(s * phi.cos(), s * phi.sin(), z) * r
 }
@@ -63,8 +65,10 @@ pub fn ball3(u: [u32; 4], radius: f64) -> Vec3 {
 /// `cos θ` uniform in `[cos α, 1]`, written `1 − u·2sin²(α/2)` to keep small caps exact.
 pub fn cap(u: [u32; 4], axis: &Vec3, half_angle: f64) -> Vec3 {
     let h = (half_angle / 2.0).sin();
-    let cos_t = 1.0 - unit(u[0]) * 2.0 * h * h;
-    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+    let x = unit(u[0]) * 2.0 * h * h;
+    let cos_t = 1.0 - x;
+    // sin θ from 1 − cos θ = x directly: √(1 − cos²θ) loses half the digits of a small cap in f32.
+    let sin_t = (x * (2.0 - x)).sqrt();
     let phi = TAU * unit(u[1]);
     let (b1, b2) = orthonormal_basis(axis);
     b1 * (sin_t * phi.cos()) + b2 * (sin_t * phi.sin()) + axis * cos_t

@@ -611,19 +611,29 @@ fn task_file_that_does_not_exist() {
 }
 
 #[test]
-fn backend_gpu_is_refused() {
+fn backend_gpu_refuses_a_task_it_cannot_take() {
+    // The GPU table keeps at most 256 representatives per state: `keep = 300` is refused before
+    // any work (and without an adapter, the missing adapter is refused the same way).
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("good.toml");
-    std::fs::write(&path, base()).unwrap();
+    let path = dir.path().join("keep.toml");
+    std::fs::write(&path, edit("keep = 64", "keep = 300")).unwrap();
     let report = dir.path().join("R.json");
     let out = sample(
         &path,
         &["--backend", "gpu", "--report", report.to_str().unwrap()],
     );
-    let message = assert_refused(&out, "--backend gpu");
+    let stderr = text(&out.stderr);
+    // Mesa may print its own cosmetic `error: XDG_RUNTIME_DIR …` lines first.
+    let message = stderr
+        .lines()
+        .find(|l| l.starts_with("error: --backend gpu"))
+        .unwrap_or_else(|| panic!("no error line in:\n{stderr}"));
+    assert_eq!(out.status.code(), Some(2), "stderr:\n{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(
-        message.contains("--backend gpu") && message.contains("cpu"),
-        "the message should say that `--backend gpu` is refused and point at the CPU, got:\n{message}"
+        message.contains("--backend gpu")
+            && (message.contains("keep") || message.contains("adapter")),
+        "the message should say why `--backend gpu` is refused, got:\n{message}"
     );
     assert!(!report.exists(), "a report was written");
 }

@@ -2,6 +2,7 @@
 
 use super::{Backend, BadInput, progress};
 use anyhow::Context;
+use comply::gpu::{self, AdapterChoice, Gpu, GpuError, GpuSampler};
 use comply::report::Report;
 use comply::sample::{CpuSampler, SampleRange};
 use comply::task::{self, Task};
@@ -9,8 +10,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-/// Samples per batch: the memory of a run does not grow past one batch.
+/// Samples per CPU batch: the memory of a run does not grow past one batch.
 const BATCH: u64 = 1 << 18;
+/// Samples per GPU dispatch.
+const GPU_BATCH: u64 = 1 << 22;
 
 #[derive(clap::Args)]
 pub struct SampleArgs {
@@ -57,19 +60,52 @@ pub fn sample_histogram(
     task: &Task,
     backend: Backend,
 ) -> anyhow::Result<(Report, comply::sample::StateHistogram)> {
+    let user_error = |e: GpuError| -> anyhow::Error {
+        match e {
+            GpuError::NoAdapter(_) | GpuError::Unsupported(_) | GpuError::TableFull { .. } => {
+                BadInput(format!("--backend gpu: {e}")).into()
+            }
+            other => anyhow::Error::new(other).context("sampling on the GPU"),
+        }
+    };
     match backend {
-        Backend::Cpu => {}
-        Backend::Auto => {
-            eprintln!("backend auto: this build has no GPU path yet; sampling on the CPU")
-        }
+        Backend::Cpu => Ok(sample_cpu(task)),
         Backend::Gpu => {
-            return Err(BadInput(
-                "--backend gpu: this build has no GPU path yet; use --backend cpu (or auto)".into(),
-            )
-            .into());
+            let gpu = gpu::acquire(AdapterChoice::Any).map_err(user_error)?;
+            sample_gpu(task, &gpu).map_err(user_error)
         }
+        Backend::Auto => match gpu::acquire(AdapterChoice::Hardware) {
+            Err(_) => {
+                eprintln!("backend auto: no hardware GPU found; sampling on the CPU");
+                Ok(sample_cpu(task))
+            }
+            Ok(gpu) => match sample_gpu(task, &gpu) {
+                Err(GpuError::Unsupported(why)) => {
+                    eprintln!("backend auto: {why}; sampling on the CPU");
+                    Ok(sample_cpu(task))
+                }
+                other => other.map_err(user_error),
+            },
+        },
     }
-    Ok(sample_cpu(task))
+}
+
+/// Samples the task's `sampling.samples` on `gpu` with a progress bar per batch.
+fn sample_gpu(
+    task: &Task,
+    gpu: &Gpu,
+) -> Result<(Report, comply::sample::StateHistogram), GpuError> {
+    let n = task.sampling.samples;
+    let sampler = GpuSampler::new(&gpu.device, &gpu.queue, task)?;
+    let bar = progress::bar(n, "sampling (gpu)");
+    let started = Instant::now();
+    let histogram = sampler.run(SampleRange::first(n), GPU_BATCH, |done| {
+        bar.set_position(done)
+    })?;
+    let elapsed = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let report = Report::from_histogram(task, &histogram, gpu.label(), None, elapsed);
+    Ok((report, histogram))
 }
 
 /// Samples the task's `sampling.samples` on the CPU with a progress bar.

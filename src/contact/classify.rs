@@ -151,26 +151,23 @@ fn edge_edge(p1: Pt3, q1: Pt3, p2: Pt3, q2: Pt3, delta: f64) -> Option<(Pt3, Vec
         return None;
     }
     let n = cross / (sin * l1 * l2);
-    // Closest points of the two lines; inside both segments they are the segments' closest points.
-    let r = p1 - p2;
-    let (a, b, e) = (d1.dot(&d1), d1.dot(&d2), d2.dot(&d2));
-    let (c, f) = (d1.dot(&r), d2.dot(&r));
-    let denom = a * e - b * b;
-    let s = (b * f - c * e) / denom;
-    let t = (a * f - b * c) / denom;
+    // Closest points of the two lines from cross products, not from `a·e − b²`, which loses
+    // precision as sin² for nearly parallel edges (the WGSL twin runs in f32).
+    let w = p2 - p1;
+    let nn = cross.norm_squared();
+    let s = w.cross(&d2).dot(&cross) / nn;
+    let t = w.cross(&d1).dot(&cross) / nn;
     let interior = |u: f64, len: f64| u * len > delta && (1.0 - u) * len > delta;
     if !interior(s, l1) || !interior(t, l2) {
         return None;
     }
-    let (c1, c2) = (p1 + d1 * s, p2 + d2 * t);
-    if (c1 - c2).norm() > delta {
+    // The lines' separation along n: moving minus fixed closest point.
+    let gap = -w.dot(&n);
+    if gap.abs() > delta {
         return None;
     }
-    Some((
-        Pt3::from((c1.coords + c2.coords) / 2.0),
-        n,
-        n.dot(&(c1 - c2)),
-    ))
+    let (c1, c2) = (p1 + d1 * s, p2 + d2 * t);
+    Some((Pt3::from((c1.coords + c2.coords) / 2.0), n, gap))
 }
 
 #[cfg(test)]

@@ -1,0 +1,137 @@
+// Classification of the touch pose into elementary contacts by the rules of DESIGN §4.
+// Twin of src/contact/classify.rs; contact ids are packed as in src/contact/id.rs:
+// kind (2 bits) | fixed piece (6) | fixed feature (12) | moving feature (12).
+
+const MAX_CONTACTS: u32 = 16u;
+const KIND_FIXED_FACE_MOVING_VERTEX: u32 = 0u;
+const KIND_MOVING_FACE_FIXED_VERTEX: u32 = 1u;
+const KIND_EDGE_EDGE: u32 = 2u;
+const PARALLEL_EDGES: f32 = 1e-3;
+
+// The contacts found so far; more than MAX_CONTACTS is an overflow (counted, not kept).
+var<private> ids: array<u32, MAX_CONTACTS>;
+var<private> n_contacts: u32;
+
+fn push_contact(kind: u32, piece: u32, fixed: u32, moving: u32) {
+    if n_contacts < MAX_CONTACTS {
+        ids[n_contacts] = (kind << 30u) | (piece << 24u) | (fixed << 12u) | moving;
+    }
+    n_contacts++;
+}
+
+fn interior(u: f32, len: f32, delta: f32) -> bool {
+    return u * len > delta && (1.0 - u) * len > delta;
+}
+
+// The EE rule for segments p1q1 (moving) and p2q2 (fixed).
+fn edge_edge(p1: vec3<f32>, q1: vec3<f32>, p2: vec3<f32>, q2: vec3<f32>, delta: f32) -> bool {
+    let d1 = q1 - p1;
+    let d2 = q2 - p2;
+    let l1 = length(d1);
+    let l2 = length(d2);
+    let n = cross(d1, d2);
+    let len_n = length(n);
+    if len_n <= PARALLEL_EDGES * l1 * l2 {
+        return false;
+    }
+    // Closest points of the two lines from cross products: stable in f32 for nearly parallel
+    // edges, where a·e − b² cancels as sin².
+    let w = p2 - p1;
+    let nn = len_n * len_n;
+    let s = dot(cross(w, d2), n) / nn;
+    let t = dot(cross(w, d1), n) / nn;
+    if !interior(s, l1, delta) || !interior(t, l2, delta) {
+        return false;
+    }
+    return abs(dot(w, n)) / len_n <= delta;
+}
+
+// Every elementary contact of the moving part (placed by `place_moving`) with every piece.
+fn classify() {
+    let delta = params.delta;
+    let m = params.moving;
+    n_contacts = 0u;
+    let b = moving_bounds();
+    let inv = transpose(mrot);
+    for (var pi = 0u; pi < params.piece_count; pi++) {
+        let piece = pieces[pi];
+        if !boxes_overlap(b[0], b[1], piece, delta) {
+            continue;
+        }
+        let poly = piece.poly;
+        for (var fi = 0u; fi < poly.face_count; fi++) {
+            let face = faces[poly.face_start + fi];
+            for (var vi = 0u; vi < m.vertex_count; vi++) {
+                let x = mw[vi];
+                let gap = dot(face.plane.xyz, x) - face.plane.w;
+                if abs(gap) <= delta && covers(face, x, delta) {
+                    push_contact(KIND_FIXED_FACE_MOVING_VERTEX, pi, fi, vi);
+                }
+            }
+        }
+        for (var ui = 0u; ui < poly.vertex_count; ui++) {
+            let u = inv * (points[poly.vertex_start + ui].xyz - mpos);
+            for (var gi = 0u; gi < m.face_count; gi++) {
+                let face = faces[m.face_start + gi];
+                let gap = dot(face.plane.xyz, u) - face.plane.w;
+                if abs(gap) <= delta && covers(face, u, delta) {
+                    push_contact(KIND_MOVING_FACE_FIXED_VERTEX, pi, ui, gi);
+                }
+            }
+        }
+        for (var ei = 0u; ei < m.edge_count; ei++) {
+            let me = edges[m.edge_start + ei];
+            let p1 = mw[me.a - m.vertex_start];
+            let q1 = mw[me.b - m.vertex_start];
+            for (var fj = 0u; fj < poly.edge_count; fj++) {
+                let fe = edges[poly.edge_start + fj];
+                if edge_edge(p1, q1, points[fe.a].xyz, points[fe.b].xyz, delta) {
+                    push_contact(KIND_EDGE_EDGE, pi, fj, ei);
+                }
+            }
+        }
+    }
+}
+
+// Sorts the kept ids ascending: the canonical order of a state.
+fn sort_contacts() {
+    let n = min(n_contacts, MAX_CONTACTS);
+    for (var i = 1u; i < n; i++) {
+        let x = ids[i];
+        var j = i;
+        while j > 0u && ids[j - 1u] > x {
+            ids[j] = ids[j - 1u];
+            j--;
+        }
+        ids[j] = x;
+    }
+}
+
+const OUTCOME_STATE: u32 = 0u;
+const OUTCOME_MISSED: u32 = 1u;
+const OUTCOME_START_OVERLAP: u32 = 2u;
+const OUTCOME_OVERFLOW: u32 = 3u;
+
+// Sample `index` from scratch: draw, sweep, classify. With OUTCOME_STATE the sorted state is in
+// `ids[0..n_contacts]`; `touch_s` holds the sweep distance.
+var<private> touch_s: f32;
+
+fn sample_outcome(index: vec2<u32>) -> u32 {
+    let start = draw_sample(index);
+    place_moving(start.rotation, start.position);
+    let s = sweep(start.direction, params.uncertainty.w);
+    touch_s = s;
+    if s == OVERLAP_AT_START {
+        return OUTCOME_START_OVERLAP;
+    }
+    if s == NO_HIT {
+        return OUTCOME_MISSED;
+    }
+    translate_moving(start.direction * s);
+    classify();
+    if n_contacts > MAX_CONTACTS {
+        return OUTCOME_OVERFLOW;
+    }
+    sort_contacts();
+    return OUTCOME_STATE;
+}

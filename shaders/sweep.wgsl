@@ -1,0 +1,139 @@
+// The sweep to the first touch: the exact time of impact of the translating convex moving part
+// against each convex fixed piece, by the separating-axis theorem in interval form. Each
+// candidate axis is one feature-pair family — a moving face's normal (fixed vertex vs moving
+// face), a fixed face's normal (moving vertex vs fixed face), the cross product of an edge
+// direction of each (edge vs edge). Along the sweep x(s) = x0 + s·d the projections on an axis
+// overlap for s in one interval; the parts overlap exactly where every interval does, so the
+// first touch is the latest interval start. The CPU twin is src/sample/sweep.rs (parry's time of
+// impact): the two are cross-checked sample by sample in tests/gpu.rs.
+
+// The moving part at the current pose: world vertices, rotation and reference point.
+var<private> mw: array<vec3<f32>, MAX_MOVING_VERTICES>;
+var<private> mrot: mat3x3<f32>;
+var<private> mpos: vec3<f32>;
+
+const NO_HIT: f32 = 3.0e38;
+const OVERLAP_AT_START: f32 = -1.0;
+
+fn place_moving(rotation: mat3x3<f32>, position: vec3<f32>) {
+    mrot = rotation;
+    mpos = position;
+    let m = params.moving;
+    for (var i = 0u; i < m.vertex_count; i++) {
+        mw[i] = rotation * points[m.vertex_start + i].xyz + position;
+    }
+}
+
+fn translate_moving(shift: vec3<f32>) {
+    mpos += shift;
+    for (var i = 0u; i < params.moving.vertex_count; i++) {
+        mw[i] += shift;
+    }
+}
+
+fn project_moving(axis: vec3<f32>) -> vec2<f32> {
+    var r = vec2<f32>(3.0e38, -3.0e38);
+    for (var i = 0u; i < params.moving.vertex_count; i++) {
+        let p = dot(axis, mw[i]);
+        r = vec2<f32>(min(r.x, p), max(r.y, p));
+    }
+    return r;
+}
+
+fn project_piece(poly: Poly, axis: vec3<f32>) -> vec2<f32> {
+    var r = vec2<f32>(3.0e38, -3.0e38);
+    for (var i = 0u; i < poly.vertex_count; i++) {
+        let p = dot(axis, points[poly.vertex_start + i].xyz);
+        r = vec2<f32>(min(r.x, p), max(r.y, p));
+    }
+    return r;
+}
+
+// Narrows `iv`, the interval of s where the sweep may overlap, by one unit axis; false when the
+// projections never overlap.
+fn clip(axis: vec3<f32>, d: vec3<f32>, poly: Poly, iv: ptr<function, vec2<f32>>) -> bool {
+    let a = project_moving(axis);
+    let b = project_piece(poly, axis);
+    let ad = dot(axis, d);
+    if abs(ad) < 1e-9 {
+        return a.x <= b.y && a.y >= b.x;
+    }
+    var t0 = (b.x - a.y) / ad;
+    var t1 = (b.y - a.x) / ad;
+    if t0 > t1 {
+        let t = t0;
+        t0 = t1;
+        t1 = t;
+    }
+    (*iv).x = max((*iv).x, t0);
+    (*iv).y = min((*iv).y, t1);
+    return (*iv).x <= (*iv).y;
+}
+
+// The first touch s in [0, travel] of the moving part swept along unit d against `poly`;
+// NO_HIT when it touches nothing, OVERLAP_AT_START when they overlap at s = 0.
+fn sweep_piece(poly: Poly, d: vec3<f32>, travel: f32) -> f32 {
+    var iv = vec2<f32>(-3.0e38, 3.0e38);
+    let m = params.moving;
+    for (var i = 0u; i < m.face_count; i++) {
+        if !clip(mrot * faces[m.face_start + i].plane.xyz, d, poly, &iv) {
+            return NO_HIT;
+        }
+    }
+    for (var j = 0u; j < poly.face_count; j++) {
+        if !clip(faces[poly.face_start + j].plane.xyz, d, poly, &iv) {
+            return NO_HIT;
+        }
+    }
+    for (var i = 0u; i < m.dir_count; i++) {
+        let e1 = mrot * points[m.dir_start + i].xyz;
+        for (var j = 0u; j < poly.dir_count; j++) {
+            let c = cross(e1, points[poly.dir_start + j].xyz);
+            let len = length(c);
+            if len > 1e-6 && !clip(c / len, d, poly, &iv) {
+                return NO_HIT;
+            }
+        }
+    }
+    if iv.y < 0.0 || iv.x > travel {
+        return NO_HIT;
+    }
+    if iv.x <= 0.0 {
+        return OVERLAP_AT_START;
+    }
+    return iv.x;
+}
+
+fn moving_bounds() -> array<vec3<f32>, 2> {
+    var lo = vec3<f32>(3.0e38);
+    var hi = vec3<f32>(-3.0e38);
+    for (var i = 0u; i < params.moving.vertex_count; i++) {
+        lo = min(lo, mw[i]);
+        hi = max(hi, mw[i]);
+    }
+    return array<vec3<f32>, 2>(lo, hi);
+}
+
+fn boxes_overlap(lo: vec3<f32>, hi: vec3<f32>, piece: Piece, margin: f32) -> bool {
+    return all(lo - margin <= piece.aabb_max.xyz) && all(piece.aabb_min.xyz - margin <= hi);
+}
+
+// The earliest touch over all pieces whose bounds the swept bounds reach.
+fn sweep(d: vec3<f32>, travel: f32) -> f32 {
+    let b = moving_bounds();
+    let lo = min(b[0], b[0] + d * travel);
+    let hi = max(b[1], b[1] + d * travel);
+    var best = NO_HIT;
+    for (var p = 0u; p < params.piece_count; p++) {
+        let piece = pieces[p];
+        if !boxes_overlap(lo, hi, piece, 1e-6) {
+            continue;
+        }
+        let s = sweep_piece(piece.poly, d, travel);
+        if s == OVERLAP_AT_START {
+            return OVERLAP_AT_START;
+        }
+        best = min(best, s);
+    }
+    return best;
+}

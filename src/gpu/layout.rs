@@ -1,0 +1,187 @@
+//! Buffers shared with the shaders: `#[repr(C)]` `Pod` twins of the WGSL structs in
+//! `shaders/scene.wgsl` and `shaders/rng_check.wgsl` (checked against naga's layouter in
+//! tests/gpu_layout.rs), and the packing of a task's geometry into them. No `vec3` in buffers:
+//! points are `vec4<f32>` with `w` unused or an offset.
+
+use super::error::GpuError;
+use crate::geometry::Polyhedron;
+use crate::math::Vec3;
+use crate::task::Task;
+use bytemuck::{Pod, Zeroable};
+
+/// Twin of WGSL `Poly`: a polyhedron's features as ranges of the geometry buffers.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuPoly {
+    pub vertex_start: u32,
+    pub vertex_count: u32,
+    pub edge_start: u32,
+    pub edge_count: u32,
+    pub face_start: u32,
+    pub face_count: u32,
+    pub dir_start: u32,
+    pub dir_count: u32,
+}
+
+/// Twin of WGSL `Params` (uniform).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuParams {
+    pub nominal_position: [f32; 4],
+    pub nominal_rotation: [f32; 4],
+    pub direction: [f32; 4],
+    pub uncertainty: [f32; 4],
+    pub seed: u32,
+    pub base_lo: u32,
+    pub base_hi: u32,
+    pub count: u32,
+    pub delta: f32,
+    pub piece_count: u32,
+    pub capacity: u32,
+    pub keep: u32,
+    pub row: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+    pub moving: GpuPoly,
+}
+
+/// Twin of WGSL `Face`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuFace {
+    pub plane: [f32; 4],
+    pub side_start: u32,
+    pub side_count: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
+/// Twin of WGSL `Edge`: absolute vertex and face indices.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuEdge {
+    pub a: u32,
+    pub b: u32,
+    pub f0: u32,
+    pub f1: u32,
+}
+
+/// Twin of WGSL `Piece`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuPiece {
+    pub aabb_min: [f32; 4],
+    pub aabb_max: [f32; 4],
+    pub poly: GpuPoly,
+}
+
+/// Twin of WGSL `RngParams` (shaders/rng_check.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct RngParams {
+    pub seed: u32,
+    pub base_lo: u32,
+    pub base_hi: u32,
+    pub count: u32,
+    pub draw: u32,
+    pub row: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
+/// The most vertices a moving part may have on the GPU (`MAX_MOVING_VERTICES` in scene.wgsl).
+pub const MAX_MOVING_VERTICES: usize = 64;
+
+/// A task's geometry packed for the shaders: the moving part in its local frame, the fixed
+/// pieces in world coordinates.
+#[derive(Clone, Debug, Default)]
+pub struct GpuScene {
+    pub points: Vec<[f32; 4]>,
+    pub faces: Vec<GpuFace>,
+    pub edges: Vec<GpuEdge>,
+    pub pieces: Vec<GpuPiece>,
+    pub moving: GpuPoly,
+}
+
+fn v4(v: &Vec3, w: f64) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w as f32]
+}
+
+impl GpuScene {
+    pub fn new(task: &Task) -> Result<Self, GpuError> {
+        let scene = &task.scene;
+        let n = scene.moving.shape.vertices.len();
+        if n > MAX_MOVING_VERTICES {
+            return Err(GpuError::Unsupported(format!(
+                "the moving part has {n} vertices; the GPU path takes at most {MAX_MOVING_VERTICES}"
+            )));
+        }
+        let mut s = GpuScene::default();
+        s.moving = s.push(&scene.moving.shape);
+        for piece in &scene.pieces {
+            let poly = s.push(&piece.world);
+            s.pieces.push(GpuPiece {
+                aabb_min: v4(&piece.aabb.min.coords, 0.0),
+                aabb_max: v4(&piece.aabb.max.coords, 0.0),
+                poly,
+            });
+        }
+        Ok(s)
+    }
+
+    fn push(&mut self, p: &Polyhedron) -> GpuPoly {
+        let vertex_start = self.points.len() as u32;
+        self.points
+            .extend(p.vertices.iter().map(|v| v4(&v.coords, 0.0)));
+        let face_start = self.faces.len() as u32;
+        for f in &p.faces {
+            let side_start = self.points.len() as u32;
+            self.points.extend(
+                f.side_normals
+                    .iter()
+                    .zip(&f.side_offsets)
+                    .map(|(m, c)| v4(m, *c)),
+            );
+            self.faces.push(GpuFace {
+                plane: v4(&f.normal, f.offset),
+                side_start,
+                side_count: f.side_normals.len() as u32,
+                ..Default::default()
+            });
+        }
+        let edge_start = self.edges.len() as u32;
+        self.edges.extend(p.edges.iter().map(|e| GpuEdge {
+            a: vertex_start + e.vertices[0] as u32,
+            b: vertex_start + e.vertices[1] as u32,
+            f0: face_start + e.faces[0] as u32,
+            f1: face_start + e.faces[1] as u32,
+        }));
+        let dir_start = self.points.len() as u32;
+        let dirs = unique_directions(p);
+        self.points.extend(dirs.iter().map(|d| v4(d, 0.0)));
+        GpuPoly {
+            vertex_start,
+            vertex_count: p.vertices.len() as u32,
+            edge_start,
+            edge_count: p.edges.len() as u32,
+            face_start,
+            face_count: p.faces.len() as u32,
+            dir_start,
+            dir_count: dirs.len() as u32,
+        }
+    }
+}
+
+/// The polyhedron's edge directions up to sign, one per parallel class (a box has three): the
+/// edge–edge axes of the separating-axis sweep.
+fn unique_directions(p: &Polyhedron) -> Vec<Vec3> {
+    let mut dirs: Vec<Vec3> = Vec::new();
+    for e in &p.edges {
+        let d = (p.vertices[e.vertices[1]] - p.vertices[e.vertices[0]]).normalize();
+        if dirs.iter().all(|u| u.cross(&d).norm() > 1e-9) {
+            dirs.push(d);
+        }
+    }
+    dirs
+}

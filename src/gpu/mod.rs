@@ -1,0 +1,19 @@
+//! The GPU sampling path: WGSL compute shaders (`shaders/`) through wgpu, bit-identical
+//! randomness, the sweep and classification per invocation, and aggregation into a state table
+//! on the GPU, read back as the same [`crate::sample::StateHistogram`] as the CPU path.
+//!
+//! Device acquisition ([`acquire`]) is separate from the work ([`GpuSampler`] takes `&Device`
+//! and `&Queue`), so tests can share one device.
+
+mod device;
+mod error;
+mod layout;
+mod sampler;
+pub mod shaders;
+mod table;
+
+pub use device::{AdapterChoice, Gpu, acquire};
+pub use error::GpuError;
+pub use layout::{GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, RngParams};
+pub use sampler::{GpuOutcome, GpuSampler, MAX_GPU_KEEP, RngDraw, rng_words};
+pub use table::TABLE_CAPACITY;

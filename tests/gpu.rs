@@ -1,0 +1,308 @@
+//! The GPU path against the CPU path, on whatever wgpu adapter exists (lavapipe in CI).
+//! Without an adapter these tests print why and pass, unless `COMPLY_REQUIRE_GPU=1`, where a
+//! missing adapter fails them.
+
+use comply::contact::{Classifier, ContactLabel, ContactState};
+use comply::gpu::{AdapterChoice, Gpu, GpuOutcome, GpuSampler, acquire, rng_words};
+use comply::math::{Pose, Pt3};
+use comply::random::{unit, unit_open, words};
+use comply::sample::{CpuSampler, SampleOutcome, SampleRange, draw_sample};
+use comply::task::Task;
+use rayon::prelude::*;
+use std::path::Path;
+use std::sync::OnceLock;
+
+fn gpu() -> Option<&'static Gpu> {
+    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
+    GPU.get_or_init(|| match acquire(AdapterChoice::Any) {
+        Ok(g) => {
+            eprintln!("GPU tests on {}", g.label());
+            Some(g)
+        }
+        Err(e) if std::env::var("COMPLY_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("COMPLY_REQUIRE_GPU=1 but {e}")
+        }
+        Err(e) => {
+            eprintln!("skipping GPU tests: {e}");
+            None
+        }
+    })
+    .as_ref()
+}
+
+fn task(name: &str) -> Task {
+    let path = format!("{}/tasks/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    comply::task::load(Path::new(&path)).unwrap()
+}
+
+const TASKS: [&str; 4] = [
+    "block_tracking",
+    "cube_on_plane",
+    "box_in_corner",
+    "peg_in_hole",
+];
+
+#[test]
+fn a_million_draws_from_the_shader_equal_the_rust_draws_bit_for_bit() {
+    let Some(g) = gpu() else { return };
+    // Across the 2³² boundary of the index, so the carry into the high word is exercised.
+    let base = (1u64 << 32) - 400_000;
+    let n = 1_000_000u32;
+    for (seed, draw) in [(7u32, 0u32), (0xdead_beef, 3)] {
+        let got = rng_words(&g.device, &g.queue, seed, base, n, draw).unwrap();
+        assert_eq!(got.len(), n as usize);
+        for (i, d) in got.iter().enumerate() {
+            let want = words(seed, base + i as u64, draw);
+            assert_eq!(d.words, want, "sample {}", base + i as u64);
+            assert_eq!(d.unit_bits[0], (unit(want[0]) as f32).to_bits());
+            assert_eq!(d.unit_bits[1], (unit_open(want[1]) as f32).to_bits());
+        }
+    }
+}
+
+/// A disagreement is borderline when, at the CPU's touch pose, some feature pair sits within
+/// `rel·δ` of a rule's threshold — a gap near ±δ, a point near a grown face boundary, an edge
+/// closest point near its δ-margin (within `rel·δ/sin`, its conditioning), an edge pair near the
+/// parallel threshold — or the two touch distances differ by more than `rel·δ`.
+fn borderline(task: &Task, pose: &Pose, rel: f64) -> bool {
+    let scene = &task.scene;
+    let delta = task.contact.tolerance;
+    let eps = rel * delta;
+    let moving: Vec<Pt3> = scene
+        .moving
+        .shape
+        .vertices
+        .iter()
+        .map(|v| pose * v)
+        .collect();
+    let near = |x: f64, t: f64| (x - t).abs() <= eps;
+    for piece in &scene.pieces {
+        for f in &piece.world.faces {
+            for v in &moving {
+                let gap = f.plane_distance(v);
+                let side = f
+                    .side_normals
+                    .iter()
+                    .zip(&f.side_offsets)
+                    .map(|(m, c)| m.dot(&v.coords) - c)
+                    .fold(f64::MIN, f64::max);
+                if (gap.abs() <= delta + eps && (near(gap.abs(), delta) || near(side, delta)))
+                    || (near(gap.abs(), delta) && side <= delta + eps)
+                {
+                    return true;
+                }
+            }
+        }
+        for u in &piece.world.vertices {
+            let ul = pose.inverse_transform_point(u);
+            for f in &scene.moving.shape.faces {
+                let gap = f.plane_distance(&ul);
+                let side = f
+                    .side_normals
+                    .iter()
+                    .zip(&f.side_offsets)
+                    .map(|(m, c)| m.dot(&ul.coords) - c)
+                    .fold(f64::MIN, f64::max);
+                if (gap.abs() <= delta + eps && near(side, delta))
+                    || (near(gap.abs(), delta) && side <= delta + eps)
+                {
+                    return true;
+                }
+            }
+        }
+        for e in &scene.moving.shape.edges {
+            let (p1, q1) = (moving[e.vertices[0]], moving[e.vertices[1]]);
+            for fe in &piece.world.edges {
+                let (p2, q2) = (
+                    piece.world.vertices[fe.vertices[0]],
+                    piece.world.vertices[fe.vertices[1]],
+                );
+                let (d1, d2) = (q1 - p1, q2 - p2);
+                let cross = d1.cross(&d2).norm() / (d1.norm() * d2.norm());
+                if cross < 1e-4 {
+                    continue;
+                }
+                let r = p1 - p2;
+                let (a, b, ee) = (d1.dot(&d1), d1.dot(&d2), d2.dot(&d2));
+                let (c, f) = (d1.dot(&r), d2.dot(&r));
+                let den = a * ee - b * b;
+                let (s, t) = ((b * f - c * ee) / den, (a * f - b * c) / den);
+                let dist = ((p1 + d1 * s) - (p2 + d2 * t)).norm();
+                let margins = [
+                    s * d1.norm(),
+                    (1.0 - s) * d1.norm(),
+                    t * d2.norm(),
+                    (1.0 - t) * d2.norm(),
+                ];
+                // Where the closest points sit along skew edges is ill-conditioned by 1/sin:
+                // a lateral error ε moves them by ε/sin.
+                let along = eps / cross;
+                let near_margin = |m: f64| (m - delta).abs() <= along;
+                if (dist <= delta + eps && margins.iter().any(|&m| near_margin(m)))
+                    || (near(dist, delta) && margins.iter().all(|&m| m >= delta - along))
+                    || (dist <= delta + eps && (cross - 1e-3).abs() <= rel * 1e-3)
+                {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+fn labels(task: &Task, s: &ContactState) -> String {
+    s.ids()
+        .map(|id| ContactLabel::of(&task.scene, id).to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Per-sample comparison on `range`: returns the number of disagreements, each printed, after
+/// asserting that every one is borderline.
+fn compare_per_sample(g: &Gpu, task: &Task, range: SampleRange) -> usize {
+    let gpu = GpuSampler::new(&g.device, &g.queue, task)
+        .unwrap()
+        .outcomes(range)
+        .unwrap();
+    let cpu_sampler = CpuSampler::new(task);
+    let cpu: Vec<SampleOutcome> = (range.start..range.end)
+        .into_par_iter()
+        .map_init(
+            || cpu_sampler.classifier(),
+            |c: &mut Classifier, i| cpu_sampler.outcome(i, c),
+        )
+        .collect();
+    let mut disagreements = 0;
+    for (k, (c, gpu)) in cpu.iter().zip(&gpu).enumerate() {
+        let index = range.start + k as u64;
+        let same = match (c, gpu) {
+            (SampleOutcome::Touch { state: Some(a), .. }, GpuOutcome::State { state: b, .. }) => {
+                a == b
+            }
+            (SampleOutcome::Touch { state: None, .. }, GpuOutcome::Overflow { .. }) => true,
+            (SampleOutcome::Missed, GpuOutcome::Missed) => true,
+            (SampleOutcome::StartOverlap, GpuOutcome::StartOverlap) => true,
+            _ => false,
+        };
+        if same {
+            continue;
+        }
+        disagreements += 1;
+        let draw = draw_sample(task, index);
+        let cpu_s = cpu_sampler
+            .touch_pose(&draw)
+            .ok()
+            .map(|p| (p.translation.vector - draw.start.translation.vector).norm());
+        let describe_cpu = match c {
+            SampleOutcome::Touch { state: Some(s), .. } => format!("[{}]", labels(task, s)),
+            other => format!("{other:?}"),
+        };
+        let describe_gpu = match gpu {
+            GpuOutcome::State { state, s } => format!("[{}] at s = {s}", labels(task, state)),
+            other => format!("{other:?}"),
+        };
+        println!(
+            "{}: sample {index}: cpu {describe_cpu} at s = {cpu_s:?}; gpu {describe_gpu}",
+            task.name
+        );
+        let borderline = match (c, gpu) {
+            (SampleOutcome::Touch { pose, .. }, _) => {
+                let s_gap = match (cpu_s, gpu) {
+                    (Some(a), GpuOutcome::State { s, .. } | GpuOutcome::Overflow { s, .. }) => {
+                        (a - *s as f64).abs()
+                    }
+                    _ => f64::INFINITY,
+                };
+                s_gap > 1e-4 * task.contact.tolerance || borderline(task, pose, 1e-4)
+            }
+            _ => false,
+        };
+        assert!(
+            borderline,
+            "{}: sample {index} disagrees and is not borderline",
+            task.name
+        );
+    }
+    disagreements
+}
+
+#[test]
+fn every_task_classifies_the_same_states_per_sample_as_the_cpu() {
+    let Some(g) = gpu() else { return };
+    for name in TASKS {
+        let t = task(name);
+        let n = 100_000u64;
+        let d = compare_per_sample(g, &t, SampleRange::first(n));
+        println!("{name}: {d} of {n} samples disagree");
+        assert!(
+            d as f64 <= 1e-3 * n as f64,
+            "{name}: {d} disagreements in {n} samples"
+        );
+    }
+}
+
+#[test]
+fn the_gpu_histogram_matches_the_cpu_histogram_for_a_million_samples() {
+    let Some(g) = gpu() else { return };
+    let t = task("block_tracking");
+    let range = SampleRange::first(1_000_000);
+    let gpu = GpuSampler::new(&g.device, &g.queue, &t)
+        .unwrap()
+        .run(range, 1 << 22, |_| {})
+        .unwrap();
+    let cpu = CpuSampler::new(&t).run(range, 1 << 18, |_| {});
+    let mut disagreements = 0;
+    for start in (0..range.end).step_by(250_000) {
+        disagreements += compare_per_sample(g, &t, SampleRange::new(start, start + 250_000));
+    }
+    println!("{disagreements} per-sample disagreements in 10⁶");
+    let mut states: Vec<_> = cpu.states.keys().collect();
+    states.sort();
+    let mut gpu_states: Vec<_> = gpu.states.keys().collect();
+    gpu_states.sort();
+    assert_eq!(states, gpu_states, "the same states");
+    for (s, c) in &cpu.states {
+        let diff = c.count.abs_diff(gpu.states[s].count);
+        assert!(
+            diff as usize <= disagreements,
+            "count of [{}]: cpu {}, gpu {}",
+            labels(&t, s),
+            c.count,
+            gpu.states[s].count
+        );
+    }
+    assert_eq!(
+        (gpu.samples, gpu.missed, gpu.start_overlap),
+        (cpu.samples, cpu.missed, cpu.start_overlap)
+    );
+}
+
+#[test]
+fn the_gpu_histogram_does_not_depend_on_batch_size_or_dispatch_shape() {
+    let Some(g) = gpu() else { return };
+    let t = task("box_in_corner");
+    let sampler = GpuSampler::new(&g.device, &g.queue, &t).unwrap();
+    let range = SampleRange::new(5, 200_005);
+    let one = sampler.run(range, 1 << 22, |_| {}).unwrap();
+    assert!(one.states.len() > 100);
+    // 4 099 samples: 65 workgroups, the last one partial; 70 000: several rows of a 2-D dispatch
+    // would need more, so also a batch above one row of 32 768 workgroups is run.
+    for batch in [4_099, 70_000, 2_500_000] {
+        assert_eq!(
+            sampler.run(range, batch, |_| {}).unwrap(),
+            one,
+            "batch {batch}"
+        );
+    }
+    let big = SampleRange::first(2_200_000);
+    let whole = sampler.run(big, 1 << 22, |_| {}).unwrap();
+    let mut parts = sampler
+        .run(SampleRange::new(0, 1_000_003), 1 << 22, |_| {})
+        .unwrap();
+    parts.merge(
+        sampler
+            .run(SampleRange::new(1_000_003, 2_200_000), 1 << 22, |_| {})
+            .unwrap(),
+    );
+    assert_eq!(parts, whole);
+}
