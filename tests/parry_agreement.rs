@@ -1,34 +1,42 @@
 //! Our polyhedral contact classification (DESIGN §4, `contact::Classifier`) against parry3d's
-//! contact manifolds on random touch poses of box pairs (DESIGN §5 sampling).
+//! contact manifolds on random touch poses of box pairs (DESIGN §5 sampling): kinds and counts of
+//! the elementary contacts, and the sets themselves, must agree on at least 99 % of the touch
+//! poses of every case; every disagreement is printed.
 //!
-//! Parry's cuboid–cuboid manifold clips one face of each box (the faces most aligned with the
-//! separating axis) against each other in projection: it reports every vertex of one face that
-//! projects inside the other face, and every crossing of two projected face edges, each with a
-//! signed distance along the axis. We keep the points with `dist ≤ δ` (the `prediction`) and map
-//! each one *geometrically* — not by parry's feature ids — to the elementary contacts it stands
-//! for:
+//! Parry's cuboid–cuboid manifold clips one face of each box, the one most aligned with the
+//! separating axis, against the other in projection along that axis. It reports (a) every vertex
+//! of one clipped face that projects inside the other, and (b) every crossing of two projected
+//! face edges, each with its distance along the axis. It has no notion of our tolerance δ: its
+//! inside test is strict, and it measures along its axis rather than along a face normal or
+//! between closest points. So its points are mapped *geometrically* (by where they lie on each
+//! box, never by parry's feature ids) to the elementary contacts they stand for, with the
+//! distances that the rules measure:
 //!
-//! * the point's local coordinates on each box say which feature of that box it lies on: a
-//!   coordinate within `δ` of `±half` is at that extreme, so three extremes make a vertex, two an
-//!   edge, one a face (for an edge point this is exactly our `EE` rule's "farther than `δ` from
-//!   each end");
-//! * a vertex of one box on a feature `X` of the other is an `SV` with every face of the other box
-//!   that contains `X` (one for a face point, two for an edge point, three for a vertex point):
-//!   that is what the `SV` rule gives for a vertex within `δ` of a face's boundary, where it is
-//!   within `δ` of both planes and of both grown polygons;
-//! * a point on an edge of each box is an `EE` of those edges if they are not parallel;
-//! * anything else (a point on a face of both boxes, or an edge and a face) has no elementary
-//!   contact and is reported as `other`; the clipping never makes one, so a nonzero count fails.
+//! * (a) a vertex point: the partner is the vertex's foot on the other clipped face's plane
+//!   (distance = the plane distance). If within δ, the foot's local coordinates say which feature
+//!   of that box it lies on (coordinates within δ of `±half` are at that extreme: one makes a
+//!   face, two an edge, three a vertex), and the vertex makes an `SV` with each face containing
+//!   that feature that passes the `SV` rule (a vertex within δ of a face's boundary touches both
+//!   faces there);
+//! * (b) a crossing: the two edges' own closest points (distance = the segment distance, as the
+//!   `EE` rule measures). If within δ and farther than δ from every end, the edges make an `EE`
+//!   when not parallel; a closest point within δ of an end stands for that end vertex, as in (a).
+//!   As the rule describes a touch near an edge's end by that end's `SV`s, each end of the two
+//!   edges is also tried against the other edge's faces: parry misses an end that lies just
+//!   outside the other clipped face (strict inside test) when the crossing is over δ away.
 //!
-//! Several parry points may stand for one elementary contact (the two projected edge crossings
-//! beside a vertex just outside a face, say), so the mapped contacts form a set of `ContactId`s
-//! built from our own feature indices. Per pose, we compare the number of contacts of each kind
-//! (fixed-face/moving-vertex `SV`, moving-face/fixed-vertex `SV`, `EE`) and, more strictly, the
-//! sets themselves; both must agree on at least 99 % of the touch poses of every case, and every
-//! disagreement is printed.
+//! Parry decides which vertices and edge pairs are candidates (and its SAT which faces are
+//! clipped); the rules' own predicates, written here independently in each box's local
+//! coordinates, decide the δ-borderline. A point that stands for no elementary contact (on a
+//! face of both boxes, say) counts as a disagreement. The comparison is sharp: our classifier run
+//! with a tolerance 20 % off disagrees on about 5 % of the poses (`a_wrong_tolerance_disagrees`).
+//!
+//! Inherent residue: parry's projection can miss an `EE` whose projected edges do not cross at
+//! all (nearly parallel edges in a plane tilted to the axis) although their segment distance is
+//! within δ; this is about 1 touch pose in 10⁴.
 
-use comply::contact::{ContactId, ContactKind, PARALLEL_EDGES};
-use comply::geometry::{FeatureKind, Polyhedron, Primitive};
+use comply::contact::{Classifier, ContactId, ContactKind, PARALLEL_EDGES};
+use comply::geometry::{FeatureKind, Primitive};
 use comply::math::{Pose, Pt3, Vec3, to_parry};
 use comply::sample::{CpuSampler, draw_sample};
 use comply::task::{self, Task};
@@ -40,19 +48,29 @@ use std::path::Path;
 /// Required fraction of touch poses on which ours and parry's agree.
 const REQUIRED: f64 = 0.99;
 
-fn task_text(
-    name: &str,
+/// Samples drawn per case (most of them touch).
+const SAMPLES: u64 = 20_000;
+
+/// One test case: a moving box dropped on one fixed box.
+struct Case {
+    name: &'static str,
+    /// The moving box's size and nominal position (m).
     moving: ([f64; 3], [f64; 3]),
-    fixed: ([f64; 3], [f64; 3]),
+    /// The fixed box's size, position (m) and rotation vector (rad).
+    fixed: ([f64; 3], [f64; 3], [f64; 3]),
     direction: [f64; 3],
     travel: f64,
-    uncertainty: (f64, f64, f64),
+    /// Position (m), orientation (rad) and velocity-direction (rad) uncertainty.
+    uncertainty: [f64; 3],
     tolerance: f64,
     seed: u64,
-) -> String {
-    let v = |a: [f64; 3]| format!("[{}, {}, {}]", a[0], a[1], a[2]);
-    format!(
-        r#"
+}
+
+impl Case {
+    fn task(&self) -> Task {
+        let v = |a: [f64; 3]| format!("[{}, {}, {}]", a[0], a[1], a[2]);
+        let text = format!(
+            r#"
 name = "{name}"
 
 [moving]
@@ -63,7 +81,7 @@ pose = {{ position = {} }}
 [[fixed]]
 name = "f"
 shape = {{ box = {} }}
-pose = {{ position = {} }}
+pose = {{ position = {}, rotation = {} }}
 
 [motion]
 direction = {}
@@ -83,15 +101,22 @@ length_scale = 0.05
 [sampling]
 seed = {seed}
 "#,
-        v(moving.0),
-        v(moving.1),
-        v(fixed.0),
-        v(fixed.1),
-        v(direction),
-        uncertainty.0,
-        uncertainty.1,
-        uncertainty.2,
-    )
+            v(self.moving.0),
+            v(self.moving.1),
+            v(self.fixed.0),
+            v(self.fixed.1),
+            v(self.fixed.2),
+            v(self.direction),
+            self.uncertainty[0],
+            self.uncertainty[1],
+            self.uncertainty[2],
+            name = self.name,
+            travel = self.travel,
+            tolerance = self.tolerance,
+            seed = self.seed,
+        );
+        task::parse(Path::new("test.toml"), &text).expect("the test task is valid")
+    }
 }
 
 fn box_size(p: &Primitive) -> Vec3 {
@@ -100,26 +125,60 @@ fn box_size(p: &Primitive) -> Vec3 {
     }
 }
 
-/// The vertices of the feature of a box of half extents `half` that the local point `p` lies on:
-/// coordinates within `tol` of `±half` are at that extreme; the others are free.
-fn feature_vertices(p: &Vec3, half: &Vec3, tol: f64) -> Vec<usize> {
-    (0..8)
-        .filter(|&i| {
-            (0..3).all(|k| {
-                let at_extreme = p[k].abs() >= half[k] - tol;
-                let positive = i >> k & 1 == 1;
-                !at_extreme || positive == (p[k] > 0.0)
-            })
-        })
-        .collect()
-}
-
 /// Vertex `i` of a box of half extents `half`, in its local frame (coordinate `k` is `+half[k]`
 /// when bit `k` of `i` is set, as in `geometry::box_polyhedron`).
 fn box_vertex(half: &Vec3, i: usize) -> Pt3 {
     Pt3::from(Vec3::from_fn(|k, _| {
         if i >> k & 1 == 1 { half[k] } else { -half[k] }
     }))
+}
+
+/// The vertices of the feature of a box of half extents `half` that the local point `p` lies on:
+/// coordinates within `tol` of `±half` are at that extreme; the others are free. One vertex is a
+/// vertex, two an edge, four a face, eight the interior.
+fn feature_vertices(p: &Pt3, half: &Vec3, tol: f64) -> Vec<usize> {
+    (0..8)
+        .filter(|&i| {
+            (0..3).all(|k| {
+                let at_extreme = p[k].abs() >= half[k] - tol;
+                !at_extreme || (i >> k & 1 == 1) == (p[k] > 0.0)
+            })
+        })
+        .collect()
+}
+
+/// Our indices (`2k` for `+k`, `2k + 1` for `−k`, as in `geometry::box_polyhedron`) of the box
+/// faces that contain all of `vertices`.
+fn faces_containing(vertices: &[usize]) -> Vec<usize> {
+    (0..6)
+        .filter(|f| {
+            let (k, positive) = (f / 2, f & 1 == 0);
+            vertices.iter().all(|v| (v >> k & 1 == 1) == positive)
+        })
+        .collect()
+}
+
+/// The `SV` rule of DESIGN §4 for a box of half extents `half`, its face `f` and a point `p` in
+/// the box's frame: the signed plane distance is in `[−δ, δ]` and the projection lies inside the
+/// face grown by `δ`.
+fn sv_rule(p: &Pt3, half: &Vec3, f: usize, delta: f64) -> bool {
+    let (k, s) = (f / 2, if f & 1 == 0 { 1.0 } else { -1.0 });
+    (s * p[k] - half[k]).abs() <= delta && (0..3).all(|j| j == k || p[j].abs() <= half[j] + delta)
+}
+
+/// `p` (a point in a box's frame) moved along the normal of the box's face `f` onto its plane.
+fn onto_plane(p: &Pt3, half: &Vec3, f: usize) -> Pt3 {
+    let (k, s) = (f / 2, if f & 1 == 0 { 1.0 } else { -1.0 });
+    let mut q = *p;
+    q[k] = s * half[k];
+    q
+}
+
+/// Our index of the box face most aligned with `n` (the face parry's `Cuboid::support_face`
+/// clips).
+fn support_face(n: &Vec3) -> usize {
+    let k = n.iamax();
+    2 * k + (n[k] < 0.0) as usize
 }
 
 /// The closest points of segments `p1q1` and `p2q2` (Ericson, Real-Time Collision Detection
@@ -145,52 +204,7 @@ fn closest_points(p1: &Pt3, q1: &Pt3, p2: &Pt3, q2: &Pt3) -> (Pt3, Pt3) {
     (p1 + d1 * s, p2 + d2 * t)
 }
 
-/// Our index of the box face most aligned with `n` (the face parry's `Cuboid::support_face`
-/// picks): `2k` for `+k`, `2k + 1` for `−k`, as in `geometry::box_polyhedron`.
-fn support_face(n: &Vec3) -> usize {
-    let k = n.iamax();
-    2 * k + (n[k] < 0.0) as usize
-}
-
-/// Whether parry's clipping of the fixed face `ff` against the moving face `fm` can report the
-/// contact `id` at all: its vertex must be one of the clipped face's, its face that face or one
-/// beside it (reached when the point lands on the clipped face's edge or vertex), and the
-/// edges of an `EE` edges of the clipped faces.
-fn visible(
-    id: ContactId,
-    (ff, fm): (usize, usize),
-    fixed: &Polyhedron,
-    moving: &Polyhedron,
-) -> bool {
-    let on = |poly: &Polyhedron, f: usize, vs: &[usize]| {
-        vs.iter().all(|v| poly.faces[f].vertices.contains(v))
-    };
-    let beside = |poly: &Polyhedron, f: usize, g: usize| {
-        poly.faces[g]
-            .vertices
-            .iter()
-            .filter(|v| poly.faces[f].vertices.contains(v))
-            .count()
-            >= 2
-    };
-    let (xf, xm) = (id.fixed_feature(), id.moving_feature());
-    let fv = fixed.feature_vertices(xf);
-    let mv = moving.feature_vertices(xm);
-    match id.kind() {
-        ContactKind::FixedFaceMovingVertex => on(moving, fm, &mv) && beside(fixed, ff, xf.index),
-        ContactKind::MovingFaceFixedVertex => on(fixed, ff, &fv) && beside(moving, fm, xm.index),
-        ContactKind::EdgeEdge => on(fixed, ff, &fv) && on(moving, fm, &mv),
-    }
-}
-
-/// The faces of `poly` whose loops contain all of `vertices`.
-fn faces_containing(poly: &Polyhedron, vertices: &[usize]) -> Vec<usize> {
-    (0..poly.faces.len())
-        .filter(|&f| vertices.iter().all(|v| poly.faces[f].vertices.contains(v)))
-        .collect()
-}
-
-/// One parry point, mapped.
+/// One parry point as the mapping saw it (for the printout).
 #[derive(Debug)]
 struct MappedPoint {
     fixed: FeatureKind,
@@ -202,84 +216,71 @@ struct MappedPoint {
 #[derive(Default)]
 struct ParryContacts {
     ids: BTreeSet<ContactId>,
-    /// Points with no elementary contact (face/face, edge/face, or an interior point).
+    /// Mapped points that stand for no elementary contact (not a vertex of either box and not an
+    /// edge of both): the clipping should never make one.
     other: usize,
     points: Vec<MappedPoint>,
-    /// The faces parry clipped (fixed, moving), by our face index, if it made a manifold.
-    clipped: Option<(usize, usize)>,
+    /// The faces parry clipped (fixed, moving), by our face index.
+    clipped: Vec<(usize, usize)>,
 }
 
-/// Parry's manifold points between the moving box at `pose` and fixed piece 0, within `δ`, mapped
-/// to elementary contacts (see the module comment).
-fn parry_contacts(task: &Task, pose: &Pose) -> ParryContacts {
-    let delta = task.contact.tolerance;
-    let scene = &task.scene;
-    let piece = &scene.pieces[0];
-    let (half_f, half_m) = (
-        box_size(&piece.primitive) / 2.0,
-        box_size(&scene.moving.primitive) / 2.0,
-    );
-    let g1 = Cuboid::new(to_parry::vector(&half_f));
-    let g2 = Cuboid::new(to_parry::vector(&half_m));
-    let pose1 = to_parry::pose(&piece.pose);
-    let pose2 = to_parry::pose(pose);
-    let pos12 = pose1.inv_mul(&pose2);
-    let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
-    DefaultQueryDispatcher
-        .contact_manifolds(&pos12, &g1, &g2, delta, &mut manifolds, &mut None)
-        .expect("parry supports cuboid/cuboid manifolds");
+/// Parry's candidates are asked for (and kept) within this many δ along its separating axis.
+/// That is not the distance the rules measure (the plane distance for `SV`, the segment distance
+/// for `EE`): for a crossing of nearly parallel edges the axis distance can be several times the
+/// segment distance. Each candidate is then decided by the rule's own distance, so widening this
+/// only adds candidates. (With 1, about 0.1–0.3 % of the poses disagree for that reason alone.)
+const PREDICTION: f64 = 5.0;
 
-    let fixed_poly = &piece.world;
-    let moving_poly = &scene.moving.shape;
-    // Parry's points lie exactly on its features; this only absorbs rounding.
-    let exact = 1e-9 * (half_f.amax() + half_m.amax());
-    let mut out = ParryContacts::default();
-    for m in &manifolds {
-        out.clipped = Some((
-            support_face(&to_parry::from_vector(m.local_n1)),
-            support_face(&to_parry::from_vector(m.local_n2)),
-        ));
-        for c in m.points.iter().filter(|c| c.dist <= delta) {
-            let mut p1 = to_parry::from_vector(c.local_p1);
-            let mut p2 = to_parry::from_vector(c.local_p2);
-            let (ef, em) = (
-                feature_vertices(&p1, &half_f, exact),
-                feature_vertices(&p2, &half_m, exact),
-            );
-            if let ([a, b], [c, d]) = (&ef[..], &em[..]) {
-                // A crossing of the projected face edges, found along the separating axis: the
-                // edges' own closest points (which the `EE` rule judges) may lie elsewhere, e.g.
-                // at a vertex that touches the other edge. Move to them, in each box's frame.
-                let to_f = piece.pose.inverse() * pose;
-                let (q1, q2) = closest_points(
-                    &box_vertex(&half_f, *a),
-                    &box_vertex(&half_f, *b),
-                    &(to_f * moving_poly.vertices[*c]),
-                    &(to_f * moving_poly.vertices[*d]),
-                );
-                p1 = q1.coords;
-                p2 = (to_f.inverse() * q2).coords;
-            }
-            let vf = feature_vertices(&p1, &half_f, delta);
-            let vm = feature_vertices(&p2, &half_m, delta);
-            let kind = |poly: &Polyhedron, vs: &[usize]| match vs.len() {
-                1 | 2 | 4 => poly.smallest_feature_containing(vs).map(|f| f.kind),
-                _ => None,
-            };
-            let (Some(kf), Some(km)) = (kind(fixed_poly, &vf), kind(moving_poly, &vm)) else {
-                out.other += 1;
-                continue;
-            };
-            let world = piece.pose * Pt3::from(p1);
-            out.points.push(MappedPoint {
-                fixed: kf,
-                moving: km,
-                dist: c.dist,
-                world,
-            });
-            let mut implied = false;
-            if km == FeatureKind::Vertex {
-                for f in faces_containing(fixed_poly, &vf) {
+/// The fixed piece and the moving part, both in the fixed piece's local frame.
+struct Pair {
+    half_f: Vec3,
+    half_m: Vec3,
+    /// The moving part's local frame in the fixed piece's local frame.
+    t: Pose,
+    delta: f64,
+}
+
+impl Pair {
+    fn moving_vertex(&self, i: usize) -> Pt3 {
+        self.t * box_vertex(&self.half_m, i)
+    }
+
+    fn kind(vertices: &[usize]) -> Option<FeatureKind> {
+        match vertices.len() {
+            1 => Some(FeatureKind::Vertex),
+            2 => Some(FeatureKind::Edge),
+            4 => Some(FeatureKind::Face),
+            _ => None,
+        }
+    }
+
+    /// The elementary contacts that a touch between the point `qf` of the fixed box and the point
+    /// `qm` of the moving box (both in the fixed frame) stands for.
+    fn implied(&self, qf: &Pt3, qm: &Pt3, dist: f64, out: &mut ParryContacts) {
+        let delta = self.delta;
+        if (qf - qm).norm() > delta {
+            // Not a touch within δ (parry's axis distance was, but the points are not).
+            return;
+        }
+        let vf = feature_vertices(qf, &self.half_f, delta);
+        let vm = feature_vertices(&self.t.inverse_transform_point(qm), &self.half_m, delta);
+        let (Some(kf), Some(km)) = (Self::kind(&vf), Self::kind(&vm)) else {
+            out.other += 1;
+            return;
+        };
+        out.points.push(MappedPoint {
+            fixed: kf,
+            moving: km,
+            dist,
+            world: Pt3::from(qf.coords),
+        });
+        let mut any = false;
+        if km == FeatureKind::Vertex {
+            // A moving vertex on a fixed face, edge or vertex: an `SV` with each fixed face there
+            // whose plane it is within δ of.
+            let v = self.moving_vertex(vm[0]);
+            for f in faces_containing(&vf) {
+                if sv_rule(&v, &self.half_f, f, delta) {
                     out.ids.insert(ContactId::new(
                         ContactKind::FixedFaceMovingVertex,
                         0,
@@ -287,10 +288,15 @@ fn parry_contacts(task: &Task, pose: &Pose) -> ParryContacts {
                         vm[0],
                     ));
                 }
-                implied = true;
             }
-            if kf == FeatureKind::Vertex {
-                for g in faces_containing(moving_poly, &vm) {
+            any = true;
+        }
+        if kf == FeatureKind::Vertex {
+            let u = self
+                .t
+                .inverse_transform_point(&box_vertex(&self.half_f, vf[0]));
+            for g in faces_containing(&vm) {
+                if sv_rule(&u, &self.half_m, g, delta) {
                     out.ids.insert(ContactId::new(
                         ContactKind::MovingFaceFixedVertex,
                         0,
@@ -298,26 +304,125 @@ fn parry_contacts(task: &Task, pose: &Pose) -> ParryContacts {
                         g,
                     ));
                 }
-                implied = true;
             }
-            if kf == FeatureKind::Edge && km == FeatureKind::Edge {
-                let ef = fixed_poly.smallest_feature_containing(&vf).unwrap().index;
-                let em = moving_poly.smallest_feature_containing(&vm).unwrap().index;
-                let dir = |poly: &Polyhedron, e: usize, pose: &Pose| {
-                    let [a, b] = poly.edges[e].vertices;
-                    (pose * (poly.vertices[b] - poly.vertices[a])).normalize()
-                };
-                // `piece.world` is already in world coordinates.
-                let df = dir(fixed_poly, ef, &Pose::identity());
-                let dm = dir(moving_poly, em, pose);
-                if df.cross(&dm).norm() > PARALLEL_EDGES {
-                    out.ids
-                        .insert(ContactId::new(ContactKind::EdgeEdge, 0, ef, em));
+            any = true;
+        }
+        if kf == FeatureKind::Edge && km == FeatureKind::Edge {
+            let df = box_vertex(&self.half_f, vf[1]) - box_vertex(&self.half_f, vf[0]);
+            let dm = self.moving_vertex(vm[1]) - self.moving_vertex(vm[0]);
+            let sin = df.cross(&dm).norm() / (df.norm() * dm.norm());
+            if sin > PARALLEL_EDGES {
+                out.ids.insert(ContactId::new(
+                    ContactKind::EdgeEdge,
+                    0,
+                    edge_index(&vf),
+                    edge_index(&vm),
+                ));
+            }
+            any = true;
+        }
+        if !any {
+            out.other += 1;
+        }
+    }
+}
+
+/// Our index of the box edge between two vertices (`geometry::box_polyhedron` sorts edges by
+/// their vertex pairs).
+fn edge_index(vertices: &[usize]) -> usize {
+    let mut edges: Vec<[usize; 2]> = (0..8)
+        .flat_map(|a| (0..3).map(move |k| [a, a | 1 << k]))
+        .filter(|[a, b]| a != b)
+        .collect();
+    edges.sort();
+    let key = [vertices[0].min(vertices[1]), vertices[0].max(vertices[1])];
+    edges
+        .iter()
+        .position(|&e| e == key)
+        .expect("adjacent vertices")
+}
+
+/// Parry's manifold points between the moving box at `pose` and fixed piece 0, mapped to
+/// elementary contacts (see the module comment).
+fn parry_contacts(task: &Task, pose: &Pose) -> ParryContacts {
+    let delta = task.contact.tolerance;
+    let scene = &task.scene;
+    let piece = &scene.pieces[0];
+    let pair = Pair {
+        half_f: box_size(&piece.primitive) / 2.0,
+        half_m: box_size(&scene.moving.primitive) / 2.0,
+        t: piece.pose.inverse() * pose,
+        delta,
+    };
+    let g1 = Cuboid::new(to_parry::vector(&pair.half_f));
+    let g2 = Cuboid::new(to_parry::vector(&pair.half_m));
+    let pos12 = to_parry::pose(&piece.pose).inv_mul(&to_parry::pose(pose));
+    let prediction = PREDICTION * delta;
+    let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
+    DefaultQueryDispatcher
+        .contact_manifolds(&pos12, &g1, &g2, prediction, &mut manifolds, &mut None)
+        .expect("parry supports cuboid/cuboid manifolds");
+
+    // Parry's points lie exactly on its features; this only absorbs rounding.
+    let exact = 1e-9 * (pair.half_f.amax() + pair.half_m.amax());
+    let mut out = ParryContacts::default();
+    for m in &manifolds {
+        let (face_f, face_m) = (
+            support_face(&to_parry::from_vector(m.local_n1)),
+            support_face(&to_parry::from_vector(m.local_n2)),
+        );
+        out.clipped.push((face_f, face_m));
+        for c in m.points.iter().filter(|c| c.dist <= prediction) {
+            let pf = Pt3::from(to_parry::from_vector(c.local_p1));
+            let pm = pair.t * Pt3::from(to_parry::from_vector(c.local_p2));
+            let ef = feature_vertices(&pf, &pair.half_f, exact);
+            let em = feature_vertices(&pair.t.inverse_transform_point(&pm), &pair.half_m, exact);
+            let ([a, b], [c2, d]) = (&ef[..], &em[..]) else {
+                // A vertex of one clipped face inside the other's projection, its partner point
+                // found along the separating axis. The `SV` rule measures along the face's normal
+                // instead, so the partner is the vertex's foot on the other clipped face's plane.
+                if em.len() == 1 {
+                    let foot = onto_plane(&pm, &pair.half_f, face_f);
+                    pair.implied(&foot, &pm, c.dist, &mut out);
                 }
-                implied = true;
+                if ef.len() == 1 {
+                    let local = pair.t.inverse_transform_point(&pf);
+                    let foot = pair.t * onto_plane(&local, &pair.half_m, face_m);
+                    pair.implied(&pf, &foot, c.dist, &mut out);
+                }
+                if em.len() != 1 && ef.len() != 1 {
+                    out.other += 1;
+                }
+                continue;
+            };
+            // A crossing of the projected face edges, found along the separating axis. The `EE`
+            // rule judges the edges' own closest points, which may lie elsewhere: at a vertex
+            // that touches the other edge, say. Move to them.
+            let (fa, fb) = (box_vertex(&pair.half_f, *a), box_vertex(&pair.half_f, *b));
+            let (mc, md) = (pair.moving_vertex(*c2), pair.moving_vertex(*d));
+            let (qf, qm) = closest_points(&fa, &fb, &mc, &md);
+            pair.implied(&qf, &qm, c.dist, &mut out);
+            // The rule describes a touch near an edge's end by that end's `SV` contacts, which
+            // parry may not report: the end can lie just outside the other clipped face (parry's
+            // inside test is strict; the rule grows the face by δ) with the projected crossing
+            // farther than δ from it. So each end of the two edges is tried against the faces of
+            // the other edge.
+            for u in [*a, *b] {
+                let local = pair.t.inverse_transform_point(&box_vertex(&pair.half_f, u));
+                for g in faces_containing(&em) {
+                    if sv_rule(&local, &pair.half_m, g, delta) {
+                        out.ids
+                            .insert(ContactId::new(ContactKind::MovingFaceFixedVertex, 0, u, g));
+                    }
+                }
             }
-            if !implied {
-                out.other += 1;
+            for v in [*c2, *d] {
+                for f in faces_containing(&ef) {
+                    if sv_rule(&pair.moving_vertex(v), &pair.half_f, f, delta) {
+                        out.ids
+                            .insert(ContactId::new(ContactKind::FixedFaceMovingVertex, 0, f, v));
+                    }
+                }
             }
         }
     }
@@ -357,16 +462,24 @@ struct Outcome {
     set_agree: usize,
     /// Touch poses per kind present in our classification: [FF/MV, MF/FV, EE].
     kinds_seen: [usize; 3],
+    /// Touch poses where we or parry find more than one elementary contact, and of them those
+    /// where the sets agree.
+    several: usize,
+    several_agree: usize,
 }
 
-fn run_case(task: &Task, samples: u64) -> Outcome {
+/// Compares our classification with tolerance `ours_delta` against parry's at the task's
+/// tolerance on the touch poses of samples `0..samples`, printing the disagreements if `print`.
+fn run_case(task: &Task, samples: u64, ours_delta: f64, print: bool) -> Outcome {
     let sampler = CpuSampler::new(task);
-    let mut classifier = sampler.classifier();
+    let mut classifier = Classifier::new(&task.scene, ours_delta);
     let mut out = Outcome {
         touches: 0,
         count_agree: 0,
         set_agree: 0,
         kinds_seen: [0; 3],
+        several: 0,
+        several_agree: 0,
     };
     for i in 0..samples {
         let draw = draw_sample(task, i);
@@ -381,16 +494,18 @@ fn run_case(task: &Task, samples: u64) -> Outcome {
             counts(ours.iter().copied()),
             counts(parry.ids.iter().copied()),
         );
-        for k in 0..3 {
-            if n_ours[k] > 0 {
-                out.kinds_seen[k] += 1;
-            }
+        for (seen, n) in out.kinds_seen.iter_mut().zip(n_ours) {
+            *seen += (n > 0) as usize;
         }
         let count_ok = n_ours == n_parry && parry.other == 0;
         let set_ok = count_ok && ours == parry.ids;
         out.count_agree += count_ok as usize;
         out.set_agree += set_ok as usize;
-        if !set_ok {
+        if ours.len() > 1 || parry.ids.len() > 1 {
+            out.several += 1;
+            out.several_agree += set_ok as usize;
+        }
+        if !set_ok && print {
             println!(
                 "[{}] sample {i}: {} (counts SV_ff {} SV_mf {} EE {} vs parry {} {} {}, other {})",
                 task.name,
@@ -425,23 +540,21 @@ fn run_case(task: &Task, samples: u64) -> Outcome {
                 );
             }
             println!("    parry: {}", describe(&task.scene, &parry.ids));
-            let unseen: BTreeSet<ContactId> = match parry.clipped {
-                Some(c) => ours
-                    .iter()
-                    .copied()
-                    .filter(|&id| {
-                        !visible(id, c, &task.scene.pieces[0].world, &task.scene.moving.shape)
-                    })
-                    .collect(),
-                None => ours.clone(),
+            let label = |(f, m): &(usize, usize)| {
+                format!(
+                    "{}/{}",
+                    task.scene.pieces[0].world.face_labels[*f],
+                    task.scene.moving.shape.face_labels[*m]
+                )
             };
             println!(
-                "    clipped faces {:?}; ours outside them: {}",
-                parry.clipped.map(|(f, m)| (
-                    task.scene.pieces[0].world.face_labels[f].clone(),
-                    task.scene.moving.shape.face_labels[m].clone()
-                )),
-                describe(&task.scene, &unseen)
+                "    parry clipped faces (fixed/moving): {}",
+                parry
+                    .clipped
+                    .iter()
+                    .map(label)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             );
             for p in &parry.points {
                 println!(
@@ -455,11 +568,12 @@ fn run_case(task: &Task, samples: u64) -> Outcome {
 }
 
 fn check(name: &str, task: Task, samples: u64, expect_kinds: [bool; 3]) {
-    let o = run_case(&task, samples);
+    let o = run_case(&task, samples, task.contact.tolerance, true);
     let rate = |n: usize| n as f64 / o.touches as f64;
     println!(
-        "[{name}] {} touch poses of {samples}: counts agree {:.4} ({} disagree), sets agree {:.4} \
-         ({} disagree); poses with FF/MV SV {}, MF/FV SV {}, EE {}",
+        "[{name}] {} touch poses of {samples}: counts agree {:.5} ({} disagree), sets agree {:.5} \
+         ({} disagree); poses with FF/MV SV {}, MF/FV SV {}, EE {}; with several contacts {}, \
+         their sets agree {:.5}",
         o.touches,
         rate(o.count_agree),
         o.touches - o.count_agree,
@@ -468,6 +582,8 @@ fn check(name: &str, task: Task, samples: u64, expect_kinds: [bool; 3]) {
         o.kinds_seen[0],
         o.kinds_seen[1],
         o.kinds_seen[2],
+        o.several,
+        o.several_agree as f64 / o.several as f64,
     );
     assert!(o.touches as u64 >= samples / 2, "[{name}] too few touches");
     for (k, &want) in expect_kinds.iter().enumerate() {
@@ -491,58 +607,83 @@ fn check(name: &str, task: Task, samples: u64, expect_kinds: [bool; 3]) {
     );
 }
 
-fn parse(text: &str) -> Task {
-    task::parse(Path::new("test.toml"), text).expect("the test task is valid")
-}
-
-/// A 30 x 35 x 100 mm peg dropped with large tilt on a 200 x 200 x 50 mm block: mostly peg
-/// vertices on the block's top face, with the peg's edges and faces on the block's edges when it
-/// lands near the rim.
+/// A 30 x 35 x 100 mm peg dropped with large tilt near the corner of a 200 x 200 x 50 mm block:
+/// mostly peg vertices on the block's top face, and the peg's edges and faces on the block's
+/// edges and corner vertex when it lands over the rim.
 #[test]
 fn peg_on_block_agrees_with_parry() {
-    let task = parse(&task_text(
-        "peg-on-block",
-        ([0.03, 0.035, 0.1], [0.085, 0.0, 0.09]),
-        ([0.2, 0.2, 0.05], [0.0, 0.0, 0.0]),
-        [0.0, 0.0, -1.0],
-        0.1,
-        (0.03, 0.5, 0.1),
-        1e-4,
-        11,
-    ));
-    check("peg-on-block", task, 3000, [true, true, true]);
+    let case = Case {
+        name: "peg-on-block",
+        moving: ([0.03, 0.035, 0.1], [0.085, 0.085, 0.09]),
+        fixed: ([0.2, 0.2, 0.05], [0.0; 3], [0.0; 3]),
+        direction: [0.0, 0.0, -1.0],
+        travel: 0.1,
+        uncertainty: [0.03, 0.5, 0.1],
+        tolerance: 1e-4,
+        seed: 11,
+    };
+    check(case.name, case.task(), SAMPLES, [true, true, true]);
 }
 
-/// A 50 mm cube on a 60 mm cube with large position and orientation errors: vertices, edges and
-/// faces of both are touched.
+/// A 50 mm cube on a 60 mm cube (turned, so that the fixed piece's world frame is not its local
+/// one) with large position and orientation errors: vertices, edges and faces of both are touched.
 #[test]
 fn cube_on_cube_agrees_with_parry() {
-    let task = parse(&task_text(
-        "cube-on-cube",
-        ([0.05, 0.05, 0.05], [0.0, 0.0, 0.09]),
-        ([0.06, 0.06, 0.06], [0.0, 0.0, 0.0]),
-        [0.0, 0.0, -1.0],
-        0.1,
-        (0.04, 0.6, 0.1),
-        1e-4,
-        12,
-    ));
-    check("cube-on-cube", task, 3000, [true, true, true]);
+    let case = Case {
+        name: "cube-on-cube",
+        moving: ([0.05, 0.05, 0.05], [0.0, 0.0, 0.09]),
+        fixed: ([0.06, 0.06, 0.06], [0.0; 3], [0.1, -0.05, 0.3]),
+        direction: [0.0, 0.0, -1.0],
+        travel: 0.1,
+        uncertainty: [0.04, 0.6, 0.1],
+        tolerance: 1e-4,
+        seed: 12,
+    };
+    check(case.name, case.task(), SAMPLES, [true, true, true]);
 }
 
-/// A 40 mm cube moved diagonally down onto the corner of a 60 mm cube: many fixed vertices and
-/// edges against the moving faces and edges.
+/// A 40 mm cube moved diagonally down onto the corner of a 60 mm cube, with a coarser δ: many
+/// fixed vertices and edges against the moving faces and edges, and many poses with several
+/// contacts.
+const CUBE_ON_CORNER: Case = Case {
+    name: "cube-on-corner",
+    moving: ([0.04, 0.04, 0.04], [0.06, 0.06, 0.08]),
+    fixed: ([0.06, 0.06, 0.06], [0.0; 3], [0.0; 3]),
+    direction: [-0.5, -0.5, -1.0],
+    travel: 0.15,
+    uncertainty: [0.02, 0.5, 0.2],
+    tolerance: 2e-4,
+    seed: 13,
+};
+
 #[test]
 fn cube_on_corner_agrees_with_parry() {
-    let task = parse(&task_text(
-        "cube-on-corner",
-        ([0.04, 0.04, 0.04], [0.06, 0.06, 0.08]),
-        ([0.06, 0.06, 0.06], [0.0, 0.0, 0.0]),
-        [-0.5, -0.5, -1.0],
-        0.15,
-        (0.02, 0.5, 0.2),
-        2e-4,
-        13,
-    ));
-    check("cube-on-corner", task, 3000, [true, true, true]);
+    check(
+        CUBE_ON_CORNER.name,
+        CUBE_ON_CORNER.task(),
+        SAMPLES,
+        [true, true, true],
+    );
+}
+
+/// The comparison can fail: our classifier run with a tolerance 20 % off (as a wrong δ in the
+/// classifier would be) disagrees with parry's mapping at the task's δ on well over 1 % of the
+/// touch poses.
+#[test]
+fn a_wrong_tolerance_disagrees() {
+    let task = CUBE_ON_CORNER.task();
+    let delta = task.contact.tolerance;
+    for factor in [0.8, 1.25] {
+        let o = run_case(&task, SAMPLES / 4, factor * delta, false);
+        let rate = o.count_agree as f64 / o.touches as f64;
+        println!(
+            "[cube-on-corner] ours at {factor} δ: kinds and counts agree on {rate:.4} of {} \
+             touch poses ({} with several contacts)",
+            o.touches, o.several
+        );
+        assert!(
+            rate < REQUIRED - 0.02,
+            "a classifier at {factor} δ still agrees on {rate:.4} of the poses"
+        );
+    }
 }
