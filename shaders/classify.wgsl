@@ -85,7 +85,14 @@ fn classify() {
             let q1 = mw[me.b - m.vertex_start];
             for (var fj = 0u; fj < poly.edge_count; fj++) {
                 let fe = edges[poly.edge_start + fj];
-                if edge_edge(p1, q1, points[fe.a].xyz, points[fe.b].xyz, delta) {
+                let p2 = points[fe.a].xyz;
+                let q2 = points[fe.b].xyz;
+                // Segments farther apart than their bounding spheres allow cannot touch.
+                let reach = 0.5 * (length(q1 - p1) + length(q2 - p2)) + delta;
+                if length((p1 + q1) - (p2 + q2)) > 2.0 * reach {
+                    continue;
+                }
+                if edge_edge(p1, q1, p2, q2, delta) {
                     push_contact(KIND_EDGE_EDGE, pi, fj, ei);
                 }
             }

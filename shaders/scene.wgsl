@@ -45,12 +45,14 @@ struct Params {
 }
 
 // Plane `dot(n, x) = offset` with outward unit normal n, and the face's sides in `points`.
+// `support` is the polyhedron's lowest projection on n: the polyhedron spans
+// [support, offset] along its own face normal.
 struct Face {
     plane: vec4<f32>,
     side_start: u32,
     side_count: u32,
+    support: f32,
     _pad0: u32,
-    _pad1: u32,
 }
 
 struct Edge {

@@ -49,12 +49,9 @@ fn project_piece(poly: Poly, axis: vec3<f32>) -> vec2<f32> {
     return r;
 }
 
-// Narrows `iv`, the interval of s where the sweep may overlap, by one unit axis; false when the
-// projections never overlap.
-fn clip(axis: vec3<f32>, d: vec3<f32>, poly: Poly, iv: ptr<function, vec2<f32>>) -> bool {
-    let a = project_moving(axis);
-    let b = project_piece(poly, axis);
-    let ad = dot(axis, d);
+// Narrows `iv`, the interval of s where the sweep may overlap, by one unit axis along which the
+// moving part spans `a` and the piece `b` at s = 0; false when the projections never overlap.
+fn clip(a: vec2<f32>, b: vec2<f32>, ad: f32, iv: ptr<function, vec2<f32>>) -> bool {
     if abs(ad) < 1e-9 {
         return a.x <= b.y && a.y >= b.x;
     }
@@ -75,13 +72,19 @@ fn clip(axis: vec3<f32>, d: vec3<f32>, poly: Poly, iv: ptr<function, vec2<f32>>)
 fn sweep_piece(poly: Poly, d: vec3<f32>, travel: f32) -> f32 {
     var iv = vec2<f32>(-3.0e38, 3.0e38);
     let m = params.moving;
+    // Along its own face normals a polyhedron spans [support, offset]: one projection per axis.
     for (var i = 0u; i < m.face_count; i++) {
-        if !clip(mrot * faces[m.face_start + i].plane.xyz, d, poly, &iv) {
+        let face = faces[m.face_start + i];
+        let axis = mrot * face.plane.xyz;
+        let a = vec2<f32>(face.support, face.plane.w) + dot(axis, mpos);
+        if !clip(a, project_piece(poly, axis), dot(axis, d), &iv) {
             return NO_HIT;
         }
     }
     for (var j = 0u; j < poly.face_count; j++) {
-        if !clip(faces[poly.face_start + j].plane.xyz, d, poly, &iv) {
+        let face = faces[poly.face_start + j];
+        let b = vec2<f32>(face.support, face.plane.w);
+        if !clip(project_moving(face.plane.xyz), b, dot(face.plane.xyz, d), &iv) {
             return NO_HIT;
         }
     }
@@ -90,8 +93,11 @@ fn sweep_piece(poly: Poly, d: vec3<f32>, travel: f32) -> f32 {
         for (var j = 0u; j < poly.dir_count; j++) {
             let c = cross(e1, points[poly.dir_start + j].xyz);
             let len = length(c);
-            if len > 1e-6 && !clip(c / len, d, poly, &iv) {
-                return NO_HIT;
+            if len > 1e-6 {
+                let axis = c / len;
+                if !clip(project_moving(axis), project_piece(poly, axis), dot(axis, d), &iv) {
+                    return NO_HIT;
+                }
             }
         }
     }

@@ -98,7 +98,7 @@ fn buffer_structs_match_naga_layouts() {
         &m,
         "Face",
         GpuFace,
-        [plane, side_start, side_count, _pad0, _pad1]
+        [plane, side_start, side_count, support, _pad0]
     );
     check_layout!(&m, "Edge", GpuEdge, [a, b, f0, f1]);
     check_layout!(&m, "Piece", GpuPiece, [aabb_min, aabb_max, poly]);

@@ -106,23 +106,46 @@ impl<'s> Classifier<'s> {
                 let (p1, q1) = (self.moving_world[a], self.moving_world[b]);
                 for (fj, fedge) in fixed.edges.iter().enumerate() {
                     let [c, d] = fedge.vertices;
-                    if let Some((point, normal, gap)) =
-                        edge_edge(p1, q1, fixed.vertices[c], fixed.vertices[d], delta)
-                    {
-                        let outward =
-                            fixed.faces[fedge.faces[0]].normal + fixed.faces[fedge.faces[1]].normal;
-                        let s = oriented_sign(&normal, &outward, &point, fixed);
+                    let (p2, q2) = (fixed.vertices[c], fixed.vertices[d]);
+                    // Segments farther apart than their bounding spheres allow cannot touch.
+                    let reach = 0.5 * ((q1 - p1).norm() + (q2 - p2).norm()) + delta;
+                    if ((p1.coords + q1.coords) - (p2.coords + q2.coords)).norm() > 2.0 * reach {
+                        continue;
+                    }
+                    if let Some((point, normal, gap)) = edge_edge(p1, q1, p2, q2, delta) {
+                        let [fa, fb] = fedge.faces.map(|f| fixed.faces[f].normal);
+                        let s = oriented_sign(&normal, &(fa + fb), &point, fixed);
+                        // The line–line normal of two edges that cross in a face–face contact's
+                        // boundary, or of nearly parallel edges, can leave the fixed edge's
+                        // normal cone; the contact pushes along the cone's nearest normal.
+                        let n = clamp_to_normal_cone(&(normal * s), &fa, &fb);
                         self.contacts.push(Contact {
                             id: ContactId::new(ContactKind::EdgeEdge, pi, fj, ei),
                             point,
-                            normal: normal * s,
-                            gap: gap * s,
+                            normal: n,
+                            gap: gap * s * n.dot(&(normal * s)),
                         });
                     }
                 }
             }
         }
         &self.contacts
+    }
+}
+
+/// The unit normal nearest `n` in an edge's normal cone, the arc from `a` to `b` (the normals of
+/// the edge's faces; `n` perpendicular to the edge): `n` itself when `n = αa + βb` with
+/// `α, β ≥ 0`, else the nearer face normal.
+fn clamp_to_normal_cone(n: &Vec3, a: &Vec3, b: &Vec3) -> Vec3 {
+    let ab = a.cross(b);
+    let alpha = n.cross(b).dot(&ab);
+    let beta = a.cross(n).dot(&ab);
+    if alpha >= 0.0 && beta >= 0.0 {
+        *n
+    } else if n.dot(a) >= n.dot(b) {
+        *a
+    } else {
+        *b
     }
 }
 
@@ -187,6 +210,18 @@ mod tests {
         assert!((point - Pt3::new(0.0, 0.0, 0.0005)).norm() < 1e-12);
         assert!((n.z.abs() - 1.0).abs() < 1e-12);
         assert!((gap.abs() - 0.001).abs() < 1e-12);
+    }
+
+    #[test]
+    fn normals_outside_an_edge_cone_go_to_the_nearer_face_normal() {
+        // The edge along x between faces +z and +y: its cone is the quarter arc from +z to +y.
+        let (a, b) = (Vec3::z(), Vec3::y());
+        let inside = Vec3::new(0.0, 0.6, 0.8);
+        assert_eq!(clamp_to_normal_cone(&inside, &a, &b), inside);
+        let past_z = Vec3::new(0.0, -0.1, 1.0).normalize();
+        assert_eq!(clamp_to_normal_cone(&past_z, &a, &b), a);
+        let past_y = Vec3::new(0.0, 1.0, -0.3).normalize();
+        assert_eq!(clamp_to_normal_cone(&past_y, &a, &b), b);
     }
 
     #[test]

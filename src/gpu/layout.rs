@@ -46,15 +46,16 @@ pub struct GpuParams {
     pub moving: GpuPoly,
 }
 
-/// Twin of WGSL `Face`.
+/// Twin of WGSL `Face`: the plane, the sides, and `support`, the polyhedron's lowest projection
+/// on the normal (it spans `[support, offset]` along it).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuFace {
     pub plane: [f32; 4],
     pub side_start: u32,
     pub side_count: u32,
+    pub support: f32,
     pub _pad0: u32,
-    pub _pad1: u32,
 }
 
 /// Twin of WGSL `Edge`: absolute vertex and face indices.
@@ -147,6 +148,11 @@ impl GpuScene {
                 plane: v4(&f.normal, f.offset),
                 side_start,
                 side_count: f.side_normals.len() as u32,
+                support: p
+                    .vertices
+                    .iter()
+                    .map(|v| f.normal.dot(&v.coords))
+                    .fold(f64::INFINITY, f64::min) as f32,
                 ..Default::default()
             });
         }
