@@ -6,29 +6,43 @@
 // SLOT_WORDS + keep words each:
 //   [0] h1, [1] h2: two 32-bit hashes of the state (0 = free); a slot is claimed by a
 //       compare-exchange of h1 and confirmed by one of h2, so two states share a slot only if
-//       both hashes collide;
+//       both hashes collide (about n²/2⁶⁵ for n states);
 //   [2] count;
-//   [3] length + 1, [4..20] contact ids + 1 (0 = unwritten): each written by compare-exchange
-//       and checked, so a 64-bit hash collision is detected, never merged silently;
+//   [3] length, [4..20] the sorted contact ids, written once by the invocation whose
+//       compare-exchange set h2 (the host re-hashes every key and checks it against h1, h2);
 //   [20..20+keep] the `keep` smallest batch-relative sample offsets, stored complemented (!i)
-//       so that the zeroed buffer is empty and atomicMax keeps the smallest offsets.
+//       so that the zeroed buffer is empty and atomicMax keeps the smallest offsets: a chain of
+//       atomicMax keeps them in descending order, so once the last is larger than a sample's,
+//       one load rejects it.
 
 const TABLE_HEADER: u32 = 8u;
 const HEADER_MISSED: u32 = 0u;
 const HEADER_START_OVERLAP: u32 = 1u;
 const HEADER_OVERFLOW: u32 = 2u;
 const HEADER_TABLE_FULL: u32 = 3u;
-const HEADER_COLLISION: u32 = 4u;
 const SLOT_WORDS: u32 = 20u;
 
 @group(0) @binding(5) var<storage, read_write> table: array<atomic<u32>>;
 
+// The state's hash: twin of `state_hash` in src/gpu/table.rs.
 fn mix(h: u32, w: u32) -> u32 {
     var x = (h ^ w) * 0x9e3779b1u;
     x ^= x >> 15u;
     x *= 0x85ebca77u;
     x ^= x >> 13u;
     return x;
+}
+
+// The two 32-bit hashes (h1, h2), neither 0, of the state in `ids[0..n_contacts]`.
+fn state_hashes() -> vec2<u32> {
+    let n = n_contacts;
+    var h1 = mix(0x243f6a88u, n);
+    var h2 = mix(0x85a308d3u, n);
+    for (var i = 0u; i < n; i++) {
+        h1 = mix(h1, ids[i]);
+        h2 = mix(h2 ^ 0x13198a2eu, ids[i]);
+    }
+    return vec2<u32>(select(h1, 1u, h1 == 0u), select(h2, 1u, h2 == 0u));
 }
 
 // Compare-exchange that retries spurious failures; returns the value found (expected on success).
@@ -42,14 +56,9 @@ fn claim(at: u32, expected: u32, value: u32) -> u32 {
 
 fn insert_state(offset: u32) {
     let n = n_contacts;
-    var h1 = mix(0x243f6a88u, n);
-    var h2 = mix(0x85a308d3u, n);
-    for (var i = 0u; i < n; i++) {
-        h1 = mix(h1, ids[i]);
-        h2 = mix(h2 ^ 0x13198a2eu, ids[i]);
-    }
-    h1 = select(h1, 1u, h1 == 0u);
-    h2 = select(h2, 1u, h2 == 0u);
+    let h = state_hashes();
+    let h1 = h.x;
+    let h2 = h.y;
     let slot_size = SLOT_WORDS + params.keep;
     var slot = h1 % params.capacity;
     for (var probe = 0u; probe < params.capacity; probe++) {
@@ -58,23 +67,22 @@ fn insert_state(offset: u32) {
         if found1 == 0u || found1 == h1 {
             let found2 = claim(base + 1u, 0u, h2);
             if found2 == 0u || found2 == h2 {
-                let found_len = claim(base + 3u, 0u, n + 1u);
-                var consistent = found_len == 0u || found_len == n + 1u;
-                for (var i = 0u; i < MAX_CONTACTS; i++) {
-                    let word = select(0u, ids[i], i < n) + 1u;
-                    let found = claim(base + 4u + i, 0u, word);
-                    consistent = consistent && (found == 0u || found == word);
-                }
-                if !consistent {
-                    atomicAdd(&table[HEADER_COLLISION], 1u);
+                if found2 == 0u {
+                    atomicStore(&table[base + 3u], n);
+                    for (var i = 0u; i < n; i++) {
+                        atomicStore(&table[base + 4u + i], ids[i]);
+                    }
                 }
                 atomicAdd(&table[base + 2u], 1u);
+                let reps = base + SLOT_WORDS;
                 var carry = ~offset;
-                for (var k = 0u; k < params.keep; k++) {
-                    let old = atomicMax(&table[base + SLOT_WORDS + k], carry);
-                    carry = min(old, carry);
-                    if carry == 0u {
-                        break;
+                if atomicLoad(&table[reps + params.keep - 1u]) < carry {
+                    for (var k = 0u; k < params.keep; k++) {
+                        let old = atomicMax(&table[reps + k], carry);
+                        carry = min(old, carry);
+                        if carry == 0u {
+                            break;
+                        }
                     }
                 }
                 return;

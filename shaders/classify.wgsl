@@ -46,7 +46,8 @@ fn edge_edge(p1: vec3<f32>, q1: vec3<f32>, p2: vec3<f32>, q2: vec3<f32>, delta: 
     return abs(dot(w, n)) / len_n <= delta;
 }
 
-// Every elementary contact of the moving part (placed by `place_moving`) with every piece.
+// Every elementary contact of the moving part (placed by `place_moving`) with every piece:
+// the same tests, in the same frames up to rounding, as the CPU twin.
 fn classify() {
     let delta = params.delta;
     let m = params.moving;
@@ -61,10 +62,12 @@ fn classify() {
         let poly = piece.poly;
         for (var fi = 0u; fi < poly.face_count; fi++) {
             let face = faces[poly.face_start + fi];
+            // The plane in the moving part's local frame: gap = n_l·v − (offset − n·p).
+            let local_normal = face.plane.xyz * mrot;
+            let local_offset = face.plane.w - dot(face.plane.xyz, mpos);
             for (var vi = 0u; vi < m.vertex_count; vi++) {
-                let x = mw[vi];
-                let gap = dot(face.plane.xyz, x) - face.plane.w;
-                if abs(gap) <= delta && covers(face, x, delta) {
+                let gap = dot(local_normal, points[m.vertex_start + vi].xyz) - local_offset;
+                if abs(gap) <= delta && covers(face, moving_vertex(vi), delta) {
                     push_contact(KIND_FIXED_FACE_MOVING_VERTEX, pi, fi, vi);
                 }
             }
@@ -81,8 +84,8 @@ fn classify() {
         }
         for (var ei = 0u; ei < m.edge_count; ei++) {
             let me = edges[m.edge_start + ei];
-            let p1 = mw[me.a - m.vertex_start];
-            let q1 = mw[me.b - m.vertex_start];
+            let p1 = moving_vertex(me.a - m.vertex_start);
+            let q1 = moving_vertex(me.b - m.vertex_start);
             for (var fj = 0u; fj < poly.edge_count; fj++) {
                 let fe = edges[poly.edge_start + fj];
                 let p2 = points[fe.a].xyz;

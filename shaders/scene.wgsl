@@ -23,6 +23,9 @@ struct Params {
     direction: vec4<f32>,
     // Position radius (m), orientation radius (rad), direction half-angle (rad), travel (m).
     uncertainty: vec4<f32>,
+    // The moving part's bounding box in its local frame: centre and half extents (xyz).
+    moving_center: vec4<f32>,
+    moving_half: vec4<f32>,
     seed: u32,
     // The first sample index of this dispatch, as (lo, hi) of a u64.
     base_lo: u32,
@@ -76,8 +79,6 @@ struct Piece {
 @group(0) @binding(3) var<storage, read> edges: array<Edge>;
 @group(0) @binding(4) var<storage, read> pieces: array<Piece>;
 
-// The most vertices a moving part may have on the GPU path (its world vertices live in registers).
-const MAX_MOVING_VERTICES: u32 = 64u;
 
 // The sample index of invocation `i` of this dispatch, as a u64 (lo, hi).
 fn sample_index(i: u32) -> vec2<u32> {

@@ -7,8 +7,9 @@
 // first touch is the latest interval start. The CPU twin is src/sample/sweep.rs (parry's time of
 // impact): the two are cross-checked sample by sample in tests/gpu.rs.
 
-// The moving part at the current pose: world vertices, rotation and reference point.
-var<private> mw: array<vec3<f32>, MAX_MOVING_VERTICES>;
+// The moving part's pose: rotation and reference point. Its vertices are read from `points` in
+// its local frame and placed on the fly — every invocation reads the same addresses, so the
+// loads are broadcasts and nothing is indexed per invocation.
 var<private> mrot: mat3x3<f32>;
 var<private> mpos: vec3<f32>;
 
@@ -18,26 +19,26 @@ const OVERLAP_AT_START: f32 = -1.0;
 fn place_moving(rotation: mat3x3<f32>, position: vec3<f32>) {
     mrot = rotation;
     mpos = position;
-    let m = params.moving;
-    for (var i = 0u; i < m.vertex_count; i++) {
-        mw[i] = rotation * points[m.vertex_start + i].xyz + position;
-    }
 }
 
 fn translate_moving(shift: vec3<f32>) {
     mpos += shift;
-    for (var i = 0u; i < params.moving.vertex_count; i++) {
-        mw[i] += shift;
-    }
 }
 
+fn moving_vertex(i: u32) -> vec3<f32> {
+    return mrot * points[params.moving.vertex_start + i].xyz + mpos;
+}
+
+// The moving part's extent along a world axis: its local vertices on the axis turned into the
+// local frame (`axis * mrot` is Rᵀ·axis), shifted by the reference point.
 fn project_moving(axis: vec3<f32>) -> vec2<f32> {
+    let local = axis * mrot;
     var r = vec2<f32>(3.0e38, -3.0e38);
     for (var i = 0u; i < params.moving.vertex_count; i++) {
-        let p = dot(axis, mw[i]);
+        let p = dot(local, points[params.moving.vertex_start + i].xyz);
         r = vec2<f32>(min(r.x, p), max(r.y, p));
     }
-    return r;
+    return r + dot(axis, mpos);
 }
 
 fn project_piece(poly: Poly, axis: vec3<f32>) -> vec2<f32> {
@@ -110,14 +111,13 @@ fn sweep_piece(poly: Poly, d: vec3<f32>, travel: f32) -> f32 {
     return iv.x;
 }
 
+// World bounds of the moving part: its local bounding box turned by the rotation (exact for a
+// box, conservative otherwise).
 fn moving_bounds() -> array<vec3<f32>, 2> {
-    var lo = vec3<f32>(3.0e38);
-    var hi = vec3<f32>(-3.0e38);
-    for (var i = 0u; i < params.moving.vertex_count; i++) {
-        lo = min(lo, mw[i]);
-        hi = max(hi, mw[i]);
-    }
-    return array<vec3<f32>, 2>(lo, hi);
+    let c = mrot * params.moving_center.xyz + mpos;
+    let a = mrot;
+    let h = abs(a[0]) * params.moving_half.x + abs(a[1]) * params.moving_half.y + abs(a[2]) * params.moving_half.z;
+    return array<vec3<f32>, 2>(c - h, c + h);
 }
 
 fn boxes_overlap(lo: vec3<f32>, hi: vec3<f32>, piece: Piece, margin: f32) -> bool {

@@ -79,6 +79,8 @@ fn buffer_structs_match_naga_layouts() {
             nominal_rotation,
             direction,
             uncertainty,
+            moving_center,
+            moving_half,
             seed,
             base_lo,
             base_hi,

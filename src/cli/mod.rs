@@ -1,5 +1,6 @@
 //! Flags → validated settings → work. Bad input exits 2, internal failure 1.
 
+mod bench;
 mod progress;
 mod sample;
 
@@ -21,6 +22,8 @@ struct Cli {
 enum Command {
     /// Sample touch states of a task and report their counts.
     Sample(sample::SampleArgs),
+    /// Time every available sampling backend on one task and seed.
+    Bench(bench::BenchArgs),
 }
 
 /// Where sampling runs.
@@ -43,6 +46,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
         Command::Sample(args) => sample::run(args),
+        Command::Bench(args) => bench::run(args),
     }
 }
 

@@ -14,7 +14,7 @@ pub enum GpuError {
     )]
     TableFull { capacity: u32 },
     #[error(
-        "the GPU reported a 64-bit hash collision between two states; rerun with --backend cpu"
+        "a GPU state-table slot's key does not match its hashes (a hash collision or a torn write); rerun with --backend cpu"
     )]
     HashCollision,
     #[error("GPU error: {0}")]

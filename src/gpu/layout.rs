@@ -31,6 +31,8 @@ pub struct GpuParams {
     pub nominal_rotation: [f32; 4],
     pub direction: [f32; 4],
     pub uncertainty: [f32; 4],
+    pub moving_center: [f32; 4],
+    pub moving_half: [f32; 4],
     pub seed: u32,
     pub base_lo: u32,
     pub base_hi: u32,
@@ -91,8 +93,9 @@ pub struct RngParams {
     pub _pad1: u32,
 }
 
-/// The most vertices a moving part may have on the GPU (`MAX_MOVING_VERTICES` in scene.wgsl).
-pub const MAX_MOVING_VERTICES: usize = 64;
+/// The most vertices a moving part may have on the GPU path: the sweep and the classification
+/// loop over them per axis and per face.
+pub const MAX_MOVING_VERTICES: usize = 4096;
 
 /// A task's geometry packed for the shaders: the moving part in its local frame, the fixed
 /// pieces in world coordinates.

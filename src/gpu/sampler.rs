@@ -51,6 +51,8 @@ pub struct GpuSampler<'a> {
     params_buffer: wgpu::Buffer,
     geometry: [wgpu::Buffer; 4],
     capacity: u32,
+    /// The sampling pipeline and its state table, built on first use.
+    aggregate: std::cell::OnceCell<Pass>,
 }
 
 fn dispatch_shape(count: u32) -> (u32, u32, u32) {
@@ -148,7 +150,14 @@ impl<'a> GpuSampler<'a> {
         let u = &task.uncertainty;
         let p = pose.translation.vector;
         let d = task.motion.direction;
+        let bounds = crate::geometry::Aabb::from_points(&task.scene.moving.shape.vertices);
+        let (center, half) = (
+            (bounds.min.coords + bounds.max.coords) / 2.0,
+            (bounds.max - bounds.min) / 2.0,
+        );
         let params = GpuParams {
+            moving_center: [center.x as f32, center.y as f32, center.z as f32, 0.0],
+            moving_half: [half.x as f32, half.y as f32, half.z as f32, 0.0],
             nominal_position: [p.x as f32, p.y as f32, p.z as f32, 0.0],
             nominal_rotation: [q.i as f32, q.j as f32, q.k as f32, q.w as f32],
             direction: [d.x as f32, d.y as f32, d.z as f32, 0.0],
@@ -186,6 +195,7 @@ impl<'a> GpuSampler<'a> {
             params_buffer,
             geometry,
             capacity,
+            aggregate: Default::default(),
         })
     }
 
@@ -252,8 +262,12 @@ impl<'a> GpuSampler<'a> {
     /// A pipeline of `source` with an output buffer of `bytes` and its staging twin.
     fn pass(&self, label: &str, source: String, bytes: u64) -> Result<Pass, GpuError> {
         let pipeline = pipeline(self.device, label, source)?;
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let (output, staging) = self.buffers(label, bytes);
         let bind_group = self.bind_group(&pipeline, &output);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Wgpu(format!("{label}: {e}")));
+        }
         Ok(Pass {
             pipeline,
             bind_group,
@@ -280,6 +294,21 @@ impl<'a> GpuSampler<'a> {
         (output, staging)
     }
 
+    /// Compiles the sampling pipeline and allocates the state table, so that a timed
+    /// [`GpuSampler::run`] measures sampling alone.
+    pub fn warm_up(&self) -> Result<(), GpuError> {
+        self.aggregate_pass().map(|_| ())
+    }
+
+    fn aggregate_pass(&self) -> Result<&Pass, GpuError> {
+        if let Some(p) = self.aggregate.get() {
+            return Ok(p);
+        }
+        let bytes = (table_words(self.capacity, self.task.sampling.keep) * 4) as u64;
+        let pass = self.pass("state table", shaders::aggregate_source(), bytes)?;
+        Ok(self.aggregate.get_or_init(|| pass))
+    }
+
     /// Samples `range` in dispatches of at most `batch` samples — host and device memory stay
     /// constant in the range's length — calling `progress(done)` after each.
     pub fn run(
@@ -289,14 +318,13 @@ impl<'a> GpuSampler<'a> {
         mut progress: impl FnMut(u64),
     ) -> Result<StateHistogram, GpuError> {
         let keep = self.task.sampling.keep;
-        let bytes = (table_words(self.capacity, keep) * 4) as u64;
-        let pass = self.pass("state table", shaders::aggregate_source(), bytes)?;
+        let pass = self.aggregate_pass()?;
         let batch = batch.clamp(1, u32::MAX as u64 - 1);
         let mut total = StateHistogram::new(keep);
         let mut start = range.start;
         while start < range.end {
             let count = (range.end - start).min(batch);
-            let words = self.dispatch(&pass, start, count as u32, true)?;
+            let words = self.dispatch(pass, start, count as u32, true)?;
             total.merge(read_table(&words, self.capacity, keep, start, count)?);
             start += count;
             progress(start - range.start);

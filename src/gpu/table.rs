@@ -14,7 +14,26 @@ const MISSED: usize = 0;
 const START_OVERLAP: usize = 1;
 const OVERFLOW: usize = 2;
 const TABLE_FULL: usize = 3;
-const COLLISION: usize = 4;
+
+fn mix(h: u32, w: u32) -> u32 {
+    let mut x = (h ^ w).wrapping_mul(0x9e37_79b1);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x85eb_ca77);
+    x ^= x >> 13;
+    x
+}
+
+/// The two 32-bit hashes of a state's sorted ids, neither 0: twin of `state_hashes` in
+/// shaders/aggregate.wgsl.
+pub fn state_hash(ids: &[u32]) -> [u32; 2] {
+    let n = ids.len() as u32;
+    let (mut h1, mut h2) = (mix(0x243f_6a88, n), mix(0x85a3_08d3, n));
+    for &id in ids {
+        h1 = mix(h1, id);
+        h2 = mix(h2 ^ 0x1319_8a2e, id);
+    }
+    [h1.max(1), h2.max(1)]
+}
 
 /// Words of a table with `capacity` slots keeping `keep` representatives each.
 pub fn table_words(capacity: u32, keep: usize) -> usize {
@@ -32,9 +51,6 @@ pub fn read_table(
     if words[TABLE_FULL] > 0 {
         return Err(GpuError::TableFull { capacity });
     }
-    if words[COLLISION] > 0 {
-        return Err(GpuError::HashCollision);
-    }
     let mut h = StateHistogram::new(keep);
     h.missed = words[MISSED] as u64;
     h.start_overlap = words[START_OVERLAP] as u64;
@@ -45,13 +61,11 @@ pub fn read_table(
         if slot[0] == 0 {
             continue;
         }
-        let n = slot[3].wrapping_sub(1) as usize;
-        if n > MAX_CONTACTS {
-            return Err(GpuError::Wgpu(format!(
-                "a state-table slot holds {n} contacts"
-            )));
+        let n = slot[3] as usize;
+        if n > MAX_CONTACTS || state_hash(&slot[4..4 + n]) != [slot[0], slot[1]] {
+            return Err(GpuError::HashCollision);
         }
-        let ids = slot[4..4 + n].iter().map(|&w| ContactId(w.wrapping_sub(1)));
+        let ids = slot[4..4 + n].iter().map(|&w| ContactId(w));
         let state = ContactState::from_ids(ids).expect("at most MAX_CONTACTS");
         let count = slot[2] as u64;
         let mut representatives: Vec<u64> = slot[SLOT_WORDS..]
