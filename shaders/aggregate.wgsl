@@ -46,7 +46,12 @@ fn state_hashes() -> vec2<u32> {
 }
 
 // Compare-exchange that retries spurious failures; returns the value found (expected on success).
+// A plain load first: once a slot is claimed, finding it costs no read-modify-write.
 fn claim(at: u32, expected: u32, value: u32) -> u32 {
+    let seen = atomicLoad(&table[at]);
+    if seen != expected {
+        return seen;
+    }
     var r = atomicCompareExchangeWeak(&table[at], expected, value);
     while !r.exchanged && r.old_value == expected {
         r = atomicCompareExchangeWeak(&table[at], expected, value);

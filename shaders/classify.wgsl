@@ -60,8 +60,14 @@ fn classify() {
             continue;
         }
         let poly = piece.poly;
+        let center = 0.5 * (b[0] + b[1]);
+        let half = 0.5 * (b[1] - b[0]);
         for (var fi = 0u; fi < poly.face_count; fi++) {
             let face = faces[poly.face_start + fi];
+            // A plane farther than δ from every point of the moving bounds touches no vertex.
+            if abs(dot(face.plane.xyz, center) - face.plane.w) > dot(abs(face.plane.xyz), half) + delta {
+                continue;
+            }
             // The plane in the moving part's local frame: gap = n_l·v − (offset − n·p).
             let local_normal = face.plane.xyz * mrot;
             let local_offset = face.plane.w - dot(face.plane.xyz, mpos);
@@ -72,8 +78,15 @@ fn classify() {
                 }
             }
         }
+        // Culling as in the CPU twin: a vertex touching a face lies within 2δ of the face's part's
+        // bounds; segments within δ have bounds within δ.
+        let reach = 2.0 * delta;
         for (var ui = 0u; ui < poly.vertex_count; ui++) {
-            let u = inv * (points[poly.vertex_start + ui].xyz - mpos);
+            let world = points[poly.vertex_start + ui].xyz;
+            if any(world < b[0] - reach) || any(world > b[1] + reach) {
+                continue;
+            }
+            let u = inv * (world - mpos);
             for (var gi = 0u; gi < m.face_count; gi++) {
                 let face = faces[m.face_start + gi];
                 let gap = dot(face.plane.xyz, u) - face.plane.w;
@@ -82,17 +95,20 @@ fn classify() {
                 }
             }
         }
-        for (var ei = 0u; ei < m.edge_count; ei++) {
-            let me = edges[m.edge_start + ei];
-            let p1 = moving_vertex(me.a - m.vertex_start);
-            let q1 = moving_vertex(me.b - m.vertex_start);
-            for (var fj = 0u; fj < poly.edge_count; fj++) {
-                let fe = edges[poly.edge_start + fj];
-                let p2 = points[fe.a].xyz;
-                let q2 = points[fe.b].xyz;
-                // Segments farther apart than their bounding spheres allow cannot touch.
-                let reach = 0.5 * (length(q1 - p1) + length(q2 - p2)) + delta;
-                if length((p1 + q1) - (p2 + q2)) > 2.0 * reach {
+        for (var fj = 0u; fj < poly.edge_count; fj++) {
+            let fe = edges[poly.edge_start + fj];
+            let p2 = points[fe.a].xyz;
+            let q2 = points[fe.b].xyz;
+            let lo2 = min(p2, q2) - delta;
+            let hi2 = max(p2, q2) + delta;
+            if any(hi2 < b[0]) || any(lo2 > b[1]) {
+                continue;
+            }
+            for (var ei = 0u; ei < m.edge_count; ei++) {
+                let me = edges[m.edge_start + ei];
+                let p1 = moving_vertex(me.a - m.vertex_start);
+                let q1 = moving_vertex(me.b - m.vertex_start);
+                if any(max(p1, q1) < lo2) || any(min(p1, q1) > hi2) {
                     continue;
                 }
                 if edge_edge(p1, q1, p2, q2, delta) {

@@ -23,7 +23,8 @@ struct Params {
     direction: vec4<f32>,
     // Position radius (m), orientation radius (rad), direction half-angle (rad), travel (m).
     uncertainty: vec4<f32>,
-    // The moving part's bounding box in its local frame: centre and half extents (xyz).
+    // The moving part's bounding box in its local frame: centre and half extents (xyz);
+    // moving_center.w = 1 when the part is that box.
     moving_center: vec4<f32>,
     moving_half: vec4<f32>,
     seed: u32,
@@ -65,10 +66,12 @@ struct Edge {
     f1: u32,
 }
 
-// A fixed piece in world coordinates with its bounds.
+// A fixed piece in world coordinates with its bounds. A box piece also has its half axes
+// (world axes scaled by the half extents, w = 1; w = 0 for other shapes), centred on its bounds.
 struct Piece {
     aabb_min: vec4<f32>,
     aabb_max: vec4<f32>,
+    half_axes: array<vec4<f32>, 3>,
     poly: Poly,
 }
 

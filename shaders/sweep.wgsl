@@ -33,6 +33,12 @@ fn moving_vertex(i: u32) -> vec3<f32> {
 // local frame (`axis * mrot` is Rᵀ·axis), shifted by the reference point.
 fn project_moving(axis: vec3<f32>) -> vec2<f32> {
     let local = axis * mrot;
+    if params.moving_center.w > 0.0 {
+        // A box: its local bounding box is the box itself.
+        let c = dot(local, params.moving_center.xyz) + dot(axis, mpos);
+        let r = dot(abs(local), params.moving_half.xyz);
+        return vec2<f32>(c - r, c + r);
+    }
     var r = vec2<f32>(3.0e38, -3.0e38);
     for (var i = 0u; i < params.moving.vertex_count; i++) {
         let p = dot(local, points[params.moving.vertex_start + i].xyz);
@@ -41,7 +47,14 @@ fn project_moving(axis: vec3<f32>) -> vec2<f32> {
     return r + dot(axis, mpos);
 }
 
-fn project_piece(poly: Poly, axis: vec3<f32>) -> vec2<f32> {
+fn project_piece(piece: Piece, axis: vec3<f32>) -> vec2<f32> {
+    if piece.half_axes[0].w > 0.0 {
+        // A box: centre ± the sum of its half axes' projections.
+        let c = dot(axis, 0.5 * (piece.aabb_min.xyz + piece.aabb_max.xyz));
+        let r = abs(dot(axis, piece.half_axes[0].xyz)) + abs(dot(axis, piece.half_axes[1].xyz)) + abs(dot(axis, piece.half_axes[2].xyz));
+        return vec2<f32>(c - r, c + r);
+    }
+    let poly = piece.poly;
     var r = vec2<f32>(3.0e38, -3.0e38);
     for (var i = 0u; i < poly.vertex_count; i++) {
         let p = dot(axis, points[poly.vertex_start + i].xyz);
@@ -70,7 +83,8 @@ fn clip(a: vec2<f32>, b: vec2<f32>, ad: f32, iv: ptr<function, vec2<f32>>) -> bo
 
 // The first touch s in [0, travel] of the moving part swept along unit d against `poly`;
 // NO_HIT when it touches nothing, OVERLAP_AT_START when they overlap at s = 0.
-fn sweep_piece(poly: Poly, d: vec3<f32>, travel: f32) -> f32 {
+fn sweep_piece(piece: Piece, d: vec3<f32>, travel: f32) -> f32 {
+    let poly = piece.poly;
     var iv = vec2<f32>(-3.0e38, 3.0e38);
     let m = params.moving;
     // Along its own face normals a polyhedron spans [support, offset]: one projection per axis.
@@ -78,7 +92,7 @@ fn sweep_piece(poly: Poly, d: vec3<f32>, travel: f32) -> f32 {
         let face = faces[m.face_start + i];
         let axis = mrot * face.plane.xyz;
         let a = vec2<f32>(face.support, face.plane.w) + dot(axis, mpos);
-        if !clip(a, project_piece(poly, axis), dot(axis, d), &iv) {
+        if !clip(a, project_piece(piece, axis), dot(axis, d), &iv) {
             return NO_HIT;
         }
     }
@@ -96,7 +110,7 @@ fn sweep_piece(poly: Poly, d: vec3<f32>, travel: f32) -> f32 {
             let len = length(c);
             if len > 1e-6 {
                 let axis = c / len;
-                if !clip(project_moving(axis), project_piece(poly, axis), dot(axis, d), &iv) {
+                if !clip(project_moving(axis), project_piece(piece, axis), dot(axis, d), &iv) {
                     return NO_HIT;
                 }
             }
@@ -135,7 +149,7 @@ fn sweep(d: vec3<f32>, travel: f32) -> f32 {
         if !boxes_overlap(lo, hi, piece, 1e-6) {
             continue;
         }
-        let s = sweep_piece(piece.poly, d, travel);
+        let s = sweep_piece(piece, d, travel);
         if s == OVERLAP_AT_START {
             return OVERLAP_AT_START;
         }

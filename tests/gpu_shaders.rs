@@ -103,7 +103,7 @@ fn buffer_structs_match_naga_layouts() {
         [plane, side_start, side_count, support, _pad0]
     );
     check_layout!(&m, "Edge", GpuEdge, [a, b, f0, f1]);
-    check_layout!(&m, "Piece", GpuPiece, [aabb_min, aabb_max, poly]);
+    check_layout!(&m, "Piece", GpuPiece, [aabb_min, aabb_max, half_axes, poly]);
     let r = parse("rng_check", &shaders::rng_check_source());
     check_layout!(
         &r,

@@ -36,7 +36,10 @@ pub struct Classifier<'s> {
     scene: &'s Scene,
     delta: f64,
     moving_world: Vec<Pt3>,
-    fixed_local: Vec<Pt3>,
+    /// Moving vertices near the current piece.
+    near: Vec<usize>,
+    /// The current piece's edges near the moving part, with their bounds.
+    near_edges: Vec<(usize, Aabb)>,
     contacts: Vec<Contact>,
 }
 
@@ -47,7 +50,8 @@ impl<'s> Classifier<'s> {
             scene,
             delta,
             moving_world: Vec::with_capacity(scene.moving.shape.vertices.len()),
-            fixed_local: Vec::new(),
+            near: Vec::new(),
+            near_edges: Vec::new(),
             contacts: Vec::with_capacity(2 * super::MAX_CONTACTS),
         }
     }
@@ -63,13 +67,30 @@ impl<'s> Classifier<'s> {
         self.moving_world
             .extend(moving.vertices.iter().map(|v| pose * v));
         let bounds = Aabb::from_points(&self.moving_world);
+        // Culling below is exact: a vertex within δ of a plane and over its face grown by δ lies
+        // within 2δ of the face's part's bounds; segments within δ have bounds within δ.
+        let reach = 2.0 * delta;
         for (pi, piece) in self.scene.pieces.iter().enumerate() {
             if !bounds.overlaps(&piece.aabb, delta) {
                 continue;
             }
             let fixed = &piece.world;
+            self.near.clear();
+            self.near.extend(
+                (0..self.moving_world.len())
+                    .filter(|&v| piece.aabb.contains(&self.moving_world[v], reach)),
+            );
+            let (center, half) = (
+                Pt3::from((bounds.min.coords + bounds.max.coords) / 2.0),
+                (bounds.max - bounds.min) / 2.0,
+            );
             for (fi, face) in fixed.faces.iter().enumerate() {
-                for (vi, v) in self.moving_world.iter().enumerate() {
+                // A plane farther than δ from every point of the moving bounds touches no vertex.
+                if face.plane_distance(&center).abs() > face.normal.abs().dot(&half) + delta {
+                    continue;
+                }
+                for &vi in &self.near {
+                    let v = &self.moving_world[vi];
                     let gap = face.plane_distance(v);
                     if gap.abs() <= delta && face.covers(v, delta) {
                         self.contacts.push(Contact {
@@ -81,37 +102,51 @@ impl<'s> Classifier<'s> {
                     }
                 }
             }
-            self.fixed_local.clear();
-            self.fixed_local.extend(
-                fixed
-                    .vertices
-                    .iter()
-                    .map(|u| pose.inverse_transform_point(u)),
-            );
-            for (gi, face) in moving.faces.iter().enumerate() {
-                for (ui, u) in self.fixed_local.iter().enumerate() {
-                    let gap = face.plane_distance(u);
-                    if gap.abs() <= delta && face.covers(u, delta) {
+            for (ui, u) in fixed.vertices.iter().enumerate() {
+                if !bounds.contains(u, reach) {
+                    continue;
+                }
+                let ul = pose.inverse_transform_point(u);
+                for (gi, face) in moving.faces.iter().enumerate() {
+                    let gap = face.plane_distance(&ul);
+                    if gap.abs() <= delta && face.covers(&ul, delta) {
                         self.contacts.push(Contact {
                             id: ContactId::new(ContactKind::MovingFaceFixedVertex, pi, ui, gi),
-                            point: fixed.vertices[ui],
+                            point: *u,
                             normal: -(pose.rotation * face.normal),
                             gap,
                         });
                     }
                 }
             }
+            self.near_edges.clear();
+            self.near_edges
+                .extend(fixed.edges.iter().enumerate().filter_map(|(fj, e)| {
+                    let b = Aabb::from_points([
+                        &fixed.vertices[e.vertices[0]],
+                        &fixed.vertices[e.vertices[1]],
+                    ]);
+                    b.overlaps(&bounds, delta).then_some((fj, b))
+                }));
+            if self.near_edges.is_empty() {
+                continue;
+            }
             for (ei, edge) in moving.edges.iter().enumerate() {
                 let [a, b] = edge.vertices;
                 let (p1, q1) = (self.moving_world[a], self.moving_world[b]);
-                for (fj, fedge) in fixed.edges.iter().enumerate() {
-                    let [c, d] = fedge.vertices;
-                    let (p2, q2) = (fixed.vertices[c], fixed.vertices[d]);
-                    // Segments farther apart than their bounding spheres allow cannot touch.
-                    let reach = 0.5 * ((q1 - p1).norm() + (q2 - p2).norm()) + delta;
-                    if ((p1.coords + q1.coords) - (p2.coords + q2.coords)).norm() > 2.0 * reach {
+                let moving_box = Aabb::from_points([&p1, &q1]);
+                if !moving_box.overlaps(&piece.aabb, delta) {
+                    continue;
+                }
+                for &(fj, ref fixed_box) in &self.near_edges {
+                    if !moving_box.overlaps(fixed_box, delta) {
                         continue;
                     }
+                    let fedge = &fixed.edges[fj];
+                    let (p2, q2) = (
+                        fixed.vertices[fedge.vertices[0]],
+                        fixed.vertices[fedge.vertices[1]],
+                    );
                     if let Some((point, normal, gap)) = edge_edge(p1, q1, p2, q2, delta) {
                         let [fa, fb] = fedge.faces.map(|f| fixed.faces[f].normal);
                         let s = oriented_sign(&normal, &(fa + fb), &point, fixed);

@@ -34,6 +34,11 @@ impl Aabb {
         }
     }
 
+    /// Whether `p` lies in the box grown by `margin` (m).
+    pub fn contains(&self, p: &Pt3, margin: f64) -> bool {
+        (0..3).all(|k| self.min[k] - margin <= p[k] && p[k] <= self.max[k] + margin)
+    }
+
     /// Whether the two boxes, each grown by `margin` (m), overlap.
     pub fn overlaps(&self, other: &Aabb, margin: f64) -> bool {
         (0..3).all(|k| self.min[k] - margin <= other.max[k] && other.min[k] - margin <= self.max[k])

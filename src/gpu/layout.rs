@@ -4,7 +4,7 @@
 //! points are `vec4<f32>` with `w` unused or an offset.
 
 use super::error::GpuError;
-use crate::geometry::Polyhedron;
+use crate::geometry::{Polyhedron, Primitive};
 use crate::math::Vec3;
 use crate::task::Task;
 use bytemuck::{Pod, Zeroable};
@@ -70,12 +70,14 @@ pub struct GpuEdge {
     pub f1: u32,
 }
 
-/// Twin of WGSL `Piece`.
+/// Twin of WGSL `Piece`: bounds, a box's half axes (`w = 1`; all zero for other shapes), and
+/// the polyhedron.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuPiece {
     pub aabb_min: [f32; 4],
     pub aabb_max: [f32; 4],
+    pub half_axes: [[f32; 4]; 3],
     pub poly: GpuPoly,
 }
 
@@ -125,9 +127,16 @@ impl GpuScene {
         s.moving = s.push(&scene.moving.shape);
         for piece in &scene.pieces {
             let poly = s.push(&piece.world);
+            let half_axes = match piece.primitive {
+                Primitive::Box(size) => {
+                    let r = piece.pose.rotation.to_rotation_matrix();
+                    [0, 1, 2].map(|k| v4(&(r.matrix().column(k) * size[k] / 2.0), 1.0))
+                }
+            };
             s.pieces.push(GpuPiece {
                 aabb_min: v4(&piece.aabb.min.coords, 0.0),
                 aabb_max: v4(&piece.aabb.max.coords, 0.0),
+                half_axes,
                 poly,
             });
         }

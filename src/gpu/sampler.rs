@@ -5,6 +5,7 @@ use super::layout::{GpuParams, GpuScene, RngParams};
 use super::shaders;
 use super::table::{TABLE_CAPACITY, read_table, table_words};
 use crate::contact::{ContactId, ContactState, MAX_CONTACTS};
+use crate::geometry::Primitive;
 use crate::sample::{SampleRange, StateHistogram};
 use crate::task::Task;
 use wgpu::util::DeviceExt;
@@ -156,7 +157,14 @@ impl<'a> GpuSampler<'a> {
             (bounds.max - bounds.min) / 2.0,
         );
         let params = GpuParams {
-            moving_center: [center.x as f32, center.y as f32, center.z as f32, 0.0],
+            moving_center: [
+                center.x as f32,
+                center.y as f32,
+                center.z as f32,
+                match task.scene.moving.primitive {
+                    Primitive::Box(_) => 1.0,
+                },
+            ],
             moving_half: [half.x as f32, half.y as f32, half.z as f32, 0.0],
             nominal_position: [p.x as f32, p.y as f32, p.z as f32, 0.0],
             nominal_rotation: [q.i as f32, q.j as f32, q.k as f32, q.w as f32],
