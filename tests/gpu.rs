@@ -306,3 +306,14 @@ fn the_gpu_histogram_does_not_depend_on_batch_size_or_dispatch_shape() {
     );
     assert_eq!(parts, whole);
 }
+
+#[test]
+fn a_full_state_table_is_an_error_not_a_silent_drop() {
+    let Some(g) = gpu() else { return };
+    let t = task("box_in_corner");
+    let sampler = GpuSampler::with_capacity(&g.device, &g.queue, &t, 16).unwrap();
+    match sampler.run(SampleRange::first(50_000), 1 << 22, |_| {}) {
+        Err(comply::gpu::GpuError::TableFull { capacity: 16 }) => {}
+        other => panic!("expected a full table, got {other:?}"),
+    }
+}
