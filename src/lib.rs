@@ -12,4 +12,5 @@ pub mod output;
 pub mod random;
 pub mod report;
 pub mod sample;
+pub mod sim;
 pub mod task;

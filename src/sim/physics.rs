@@ -1,0 +1,178 @@
+//! One control period's physics: the actual pose of a stiffness-controlled part whose commanded
+//! pose is given. Quasi-static and frictionless: the actual pose minimises the spring energy
+//! `½ ΔᵀKΔ` (Δ the displacement from the commanded pose) subject to the non-penetration of every
+//! elementary contact within reach, linearised and re-linearised until no contact penetrates by
+//! more than δ/10. The contact forces are the multipliers, and the contact wrench on the part
+//! is `Σ λᵢ hᵢ = KΔ` (DESIGN §2 signs: `h` is the unit contact force on the moving part).
+
+use crate::contact::{Classifier, Contact};
+use crate::geometry::Scene;
+use crate::math::{Pose, Pt3, Twist, Vec3, Wrench};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use nalgebra::{Translation3, UnitQuaternion, Vector6};
+
+/// The diagonal stiffness `K` of the controller: `[kx, ky, kz]` in N/m for the reference point's
+/// displacement, `[krx, kry, krz]` in N·m/rad for the rotation, world axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stiffness(pub Vector6<f64>);
+
+/// The settled state of one period.
+#[derive(Clone, Debug)]
+pub struct Settled {
+    /// The actual pose.
+    pub pose: Pose,
+    /// The displacement `Δ = [δp; δθ]` of the actual pose from the commanded one.
+    pub displacement: Twist,
+    /// The active contacts at the actual pose with their forces `λ` (N), all ≥ 0.
+    pub contacts: Vec<(Contact, f64)>,
+    /// The contact wrench on the part about its reference point, `Σ λᵢ hᵢ`.
+    pub wrench: Wrench,
+    /// The deepest penetration left (m, ≥ 0).
+    pub penetration: f64,
+    pub iterations: usize,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimError {
+    #[error("the contact QP failed: {0}")]
+    Solver(String),
+    #[error("the pose did not settle: {0:.3e} m of penetration left after {1} linearisations")]
+    NotSettled(f64, usize),
+}
+
+/// `Δ = [p − p_c; log(R R_cᵀ)]`: the displacement of `pose` from `commanded`, world axes.
+pub fn displacement(commanded: &Pose, pose: &Pose) -> Twist {
+    let dp = pose.translation.vector - commanded.translation.vector;
+    let dr = (pose.rotation * commanded.rotation.inverse()).scaled_axis();
+    Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
+}
+
+/// The pose displaced from `commanded` by `Δ = [δp; δθ]`: `p = p_c + δp`, `R = exp(δθ) R_c`.
+pub fn displaced(commanded: &Pose, d: &Twist) -> Pose {
+    let dp = Vec3::new(d[0], d[1], d[2]);
+    let dr = Vec3::new(d[3], d[4], d[5]);
+    Pose::from_parts(
+        Translation3::from(commanded.translation.vector + dp),
+        UnitQuaternion::from_scaled_axis(dr) * commanded.rotation,
+    )
+}
+
+const MAX_LINEARISATIONS: usize = 30;
+
+/// Settles the part: the actual pose for `commanded`, starting the linearisation at `guess`
+/// (the previous period's actual pose). Contacts within `reach` (m) of touching are
+/// constrained; the result penetrates by less than `delta / 10`.
+pub fn settle(
+    scene: &Scene,
+    commanded: &Pose,
+    guess: &Pose,
+    stiffness: &Stiffness,
+    delta: f64,
+    reach: f64,
+) -> Result<Settled, SimError> {
+    let mut classifier = Classifier::new(scene, reach);
+    let mut lin = displacement(commanded, guess);
+    for iteration in 1..=MAX_LINEARISATIONS {
+        let at = displaced(commanded, &lin);
+        let contacts: Vec<Contact> = classifier.classify(&at).to_vec();
+        let reference = Pt3::from(at.translation.vector);
+        let h: Vec<Vector6<f64>> = contacts.iter().map(|c| c.h(&reference)).collect();
+        let (d, forces) = solve_qp(stiffness, &contacts, &h, &lin)?;
+        let pose = displaced(commanded, &d);
+        let after: Vec<Contact> = classifier.classify(&pose).to_vec();
+        let penetration = after.iter().map(|c| -c.gap).fold(0.0, f64::max);
+        let moved = (d - lin).norm();
+        lin = d;
+        // Settled when nothing penetrates and the linearisation point no longer moves.
+        if penetration < delta / 10.0 && moved < delta / 100.0 {
+            let reference = Pt3::from(pose.translation.vector);
+            // Forces belong to the contacts of the last linearisation; report them at the
+            // settled pose, where the same features touch (within reach).
+            let active: Vec<(Contact, f64)> = contacts
+                .iter()
+                .zip(&forces)
+                .filter(|(_, f)| **f > 1e-9)
+                .map(|(c, f)| {
+                    let now = after.iter().find(|a| a.id == c.id).copied().unwrap_or(*c);
+                    (now, *f)
+                })
+                .collect();
+            let wrench = active
+                .iter()
+                .map(|(c, f)| c.h(&reference) * *f)
+                .sum::<Vector6<f64>>();
+            return Ok(Settled {
+                pose,
+                displacement: d,
+                contacts: active,
+                wrench,
+                penetration,
+                iterations: iteration,
+            });
+        }
+        if iteration == MAX_LINEARISATIONS {
+            return Err(SimError::NotSettled(penetration, iteration));
+        }
+    }
+    unreachable!("the loop returns on its last iteration")
+}
+
+/// `min ½ ΔᵀKΔ` s.t. `gᵢ + hᵢᵀ(Δ − Δ_lin) ≥ 0`; returns Δ and the multipliers.
+fn solve_qp(
+    k: &Stiffness,
+    contacts: &[Contact],
+    h: &[Vector6<f64>],
+    lin: &Twist,
+) -> Result<(Twist, Vec<f64>), SimError> {
+    let m = contacts.len();
+    if m == 0 {
+        return Ok((Vector6::zeros(), Vec::new()));
+    }
+    let p = CscMatrix::new_from_triplets(
+        6,
+        6,
+        (0..6).collect(),
+        (0..6).collect(),
+        k.0.iter().copied().collect(),
+    );
+    let q = vec![0.0; 6];
+    let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, hi) in h.iter().enumerate() {
+        for j in 0..6 {
+            if hi[j] != 0.0 {
+                rows.push(i);
+                cols.push(j);
+                vals.push(-hi[j]);
+            }
+        }
+    }
+    let a = CscMatrix::new_from_triplets(m, 6, rows, cols, vals);
+    let b: Vec<f64> = contacts
+        .iter()
+        .zip(h)
+        .map(|(c, hi)| c.gap - hi.dot(lin))
+        .collect();
+    let settings = DefaultSettings {
+        verbose: false,
+        max_threads: 1,
+        tol_gap_abs: 1e-12,
+        tol_gap_rel: 1e-10,
+        tol_feas: 1e-10,
+        ..Default::default()
+    };
+    let cones = [NonnegativeConeT(m)];
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
+        .map_err(|e| SimError::Solver(format!("setup: {e}")))?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let x = &solver.solution.x;
+            Ok((
+                Vector6::from_iterator(x.iter().copied()),
+                solver.solution.z.clone(),
+            ))
+        }
+        other => Err(SimError::Solver(format!("{other:?}"))),
+    }
+}

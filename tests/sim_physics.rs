@@ -1,0 +1,147 @@
+//! The quasi-static contact physics against known answers: a box pressed onto a plane, a box
+//! pushed into a corner, and a free part that does not move.
+
+use comply::math::{Pose, Vec3, pose_from};
+use comply::sim::{Stiffness, settle};
+use comply::task::{Task, parse};
+use nalgebra::Vector6;
+use std::path::Path;
+
+const DELTA: f64 = 0.0005;
+
+fn task(fixed: &str, side: f64) -> Task {
+    let text = format!(
+        r#"
+name = "physics"
+[moving]
+name = "box"
+shape = {{ box = [{side}, {side}, {side}] }}
+pose = {{ position = [0.0, 0.0, 0.1] }}
+{fixed}
+[motion]
+direction = [0.0, 0.0, -1.0]
+travel = 0.1
+[uncertainty]
+position = 0.0
+orientation = 0.0
+velocity = 0.0
+force = 0.0
+[contact]
+tolerance = {DELTA}
+applied_force = 10.0
+length_scale = 0.05
+"#
+    );
+    parse(Path::new("physics.toml"), &text).unwrap()
+}
+
+fn stiffness() -> Stiffness {
+    Stiffness(Vector6::new(2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0))
+}
+
+#[test]
+fn a_box_pressed_onto_a_plane_rests_on_it_with_the_spring_wrench() {
+    let t = task(
+        r#"[[fixed]]
+name = "plane"
+shape = { box = [1.0, 1.0, 0.02] }
+pose = { position = [0.0, 0.0, -0.01] }"#,
+        0.05,
+    );
+    // Commanded 1 mm into the plane, slightly off-centre laterally: the box must stop on it.
+    let commanded = pose_from(Vec3::new(0.003, -0.002, 0.025 - 0.001), Vec3::zeros());
+    let s = settle(
+        &t.scene,
+        &commanded,
+        &commanded,
+        &stiffness(),
+        DELTA,
+        4.0 * DELTA,
+    )
+    .unwrap();
+    assert!(
+        s.penetration < DELTA / 10.0,
+        "penetration {}",
+        s.penetration
+    );
+    let z = s.pose.translation.vector.z;
+    assert!((z - 0.025).abs() < DELTA / 10.0, "rests at z = {z}");
+    // The contact wrench is the spring's: K Δ, here 2 N along +z, no moment, no tangential force.
+    let spring = stiffness().0.component_mul(&s.displacement);
+    assert!(
+        (s.wrench - spring).norm() < 1e-6,
+        "contact {:?} vs spring {:?}",
+        s.wrench,
+        spring
+    );
+    assert!((s.wrench[2] - 2.0).abs() < 0.05, "fz = {}", s.wrench[2]);
+    assert!(s.wrench.fixed_rows::<2>(0).norm() < 1e-6 && s.wrench.fixed_rows::<3>(3).norm() < 1e-6);
+    assert!(s.contacts.iter().all(|(_, f)| *f >= 0.0));
+    assert!(s.contacts.len() >= 3);
+}
+
+#[test]
+fn a_box_pushed_into_a_corner_settles_with_three_faces_in_contact() {
+    let t = task(
+        r#"[[fixed]]
+name = "corner"
+pieces = [
+  { name = "floor", shape = { box = [0.32, 0.32, 0.02] }, pose = { position = [0.14, 0.14, -0.01] } },
+  { name = "wall_x", shape = { box = [0.02, 0.32, 0.20] }, pose = { position = [-0.01, 0.14, 0.10] } },
+  { name = "wall_y", shape = { box = [0.30, 0.02, 0.20] }, pose = { position = [0.15, -0.01, 0.10] } },
+]"#,
+        0.05,
+    );
+    // Commanded 1 mm into each of the three faces, slightly rotated about z.
+    let commanded = pose_from(Vec3::new(0.024, 0.024, 0.024), Vec3::new(0.0, 0.0, 0.01));
+    let guess = pose_from(Vec3::new(0.03, 0.03, 0.03), Vec3::zeros());
+    let s = settle(
+        &t.scene,
+        &commanded,
+        &guess,
+        &stiffness(),
+        DELTA,
+        4.0 * DELTA,
+    )
+    .unwrap();
+    assert!(s.penetration < DELTA / 10.0);
+    let mut pieces: Vec<usize> = s.contacts.iter().map(|(c, _)| c.id.piece()).collect();
+    pieces.sort();
+    pieces.dedup();
+    assert_eq!(pieces, vec![0, 1, 2], "contacts: {:?}", s.contacts);
+    let c = s.pose.translation.vector;
+    assert!(
+        (c - Vec3::new(0.025, 0.025, 0.025)).norm() < DELTA,
+        "settled at {c:?}"
+    );
+    // The force pushes back out of all three faces.
+    assert!(
+        s.wrench[0] > 1.0 && s.wrench[1] > 1.0 && s.wrench[2] > 1.0,
+        "{:?}",
+        s.wrench
+    );
+}
+
+#[test]
+fn with_nothing_in_reach_the_part_is_where_it_is_commanded() {
+    let t = task(
+        r#"[[fixed]]
+name = "plane"
+shape = { box = [1.0, 1.0, 0.02] }
+pose = { position = [0.0, 0.0, -0.01] }"#,
+        0.05,
+    );
+    let commanded: Pose = pose_from(Vec3::new(0.01, 0.02, 0.05), Vec3::new(0.1, 0.0, 0.0));
+    let s = settle(
+        &t.scene,
+        &commanded,
+        &commanded,
+        &stiffness(),
+        DELTA,
+        4.0 * DELTA,
+    )
+    .unwrap();
+    assert_eq!(s.pose, commanded);
+    assert!(s.contacts.is_empty());
+    assert_eq!(s.wrench, Vector6::zeros());
+}
