@@ -2,5 +2,7 @@
 //! simulator of the moving part among the fixed pieces.
 
 mod physics;
+mod trial;
 
 pub use physics::{Settled, SimError, Stiffness, displaced, displacement, settle};
+pub use trial::{Answer, Failure, Nominal, Policy, TraceRow, TrialResult, run_trial};

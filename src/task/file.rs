@@ -17,6 +17,7 @@ pub struct TaskFile {
     pub contact: ContactFile,
     pub goal: Option<GoalFile>,
     pub sampling: Option<SamplingFile>,
+    pub sim: Option<SimFile>,
 }
 
 #[derive(Deserialize)]
@@ -91,6 +92,19 @@ pub struct ContactFile {
 pub struct GoalFile {
     pub contacts: S<Vec<S<String>>>,
     pub track: Option<S<[S<f64>; 3]>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimFile {
+    pub period: Option<S<f64>>,
+    pub speed: Option<S<f64>>,
+    pub f_ref: Option<S<f64>>,
+    pub k_f: Option<S<f64>>,
+    pub stiffness: Option<S<[S<f64>; 6]>>,
+    pub max_force: Option<S<f64>>,
+    pub time_limit: Option<S<f64>>,
+    pub goal: Option<S<String>>,
 }
 
 #[derive(Deserialize)]

@@ -22,6 +22,38 @@ pub struct Task {
     pub contact: ContactSettings,
     pub goal: Option<Goal>,
     pub sampling: Sampling,
+    pub sim: SimSettings,
+}
+
+/// What a simulated trial must do to succeed (`sim.goal`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GoalCondition {
+    /// Reach the goal state, then hold it while moving along `goal.track` until contact is lost
+    /// past the edge of the goal's face (default when `goal.track` is given).
+    Track,
+    /// Reach the goal state (default otherwise).
+    Insert,
+}
+
+/// The closed-loop simulation's settings (`[sim]`, every key optional).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimSettings {
+    /// The control period `T` (s) (default: 0.028, the paper's).
+    pub period: f64,
+    /// The commanded speed `‖S v‖` along the map's twist (m/s) (default: 0.01).
+    pub speed: f64,
+    /// The reference contact force along the approach (N) (default: `contact.applied_force`).
+    pub f_ref: f64,
+    /// The force-regulation gain (m/s per N) (default: 0.0005).
+    pub k_f: f64,
+    /// The controller's diagonal stiffness: N/m for x, y, z, then N·m/rad about x, y, z
+    /// (default: `[2000, 2000, 2000, 20, 20, 20]`).
+    pub stiffness: [f64; 6],
+    /// A sensed force above this fails the trial (N) (default: 5 × `f_ref`).
+    pub max_force: f64,
+    /// The longest a trial may take (s) (default: 20).
+    pub time_limit: f64,
+    pub goal: GoalCondition,
 }
 
 /// The nominal motion of the moving part.

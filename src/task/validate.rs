@@ -2,7 +2,9 @@
 
 use super::error::{TaskError, enclosing_table};
 use super::file::*;
-use super::{ContactSettings, Goal, Motion, Sampling, Task, Uncertainty};
+use super::{
+    ContactSettings, Goal, GoalCondition, Motion, Sampling, SimSettings, Task, Uncertainty,
+};
 use crate::contact::{ContactState, MAX_CONTACTS, parse_contact_label};
 use crate::geometry::{FixedPiece, MovingPart, Polyhedron, Primitive, Scene, box_polyhedron};
 use crate::math::{Pose, Vec3, pose_from};
@@ -331,6 +333,7 @@ impl Checker<'_> {
             None => Sampling::default(),
             Some(s) => self.sampling(s)?,
         };
+        let sim = self.sim(f.sim.as_ref(), &contact, goal.as_ref())?;
         Ok(Task {
             name,
             scene,
@@ -339,6 +342,73 @@ impl Checker<'_> {
             contact,
             goal,
             sampling,
+            sim,
+        })
+    }
+
+    fn sim(
+        &self,
+        s: Option<&SimFile>,
+        contact: &ContactSettings,
+        goal: Option<&Goal>,
+    ) -> R<SimSettings> {
+        let inf = f64::INFINITY;
+        let value = |v: &Option<S<f64>>, key: &str, default: f64, open: bool| -> R<f64> {
+            match v {
+                Some(x) => self.number(x, key, 0.0, open, inf),
+                None => Ok(default),
+            }
+        };
+        let none = SimFile {
+            period: None,
+            speed: None,
+            f_ref: None,
+            k_f: None,
+            stiffness: None,
+            max_force: None,
+            time_limit: None,
+            goal: None,
+        };
+        let s = s.unwrap_or(&none);
+        let f_ref = value(&s.f_ref, "sim.f_ref", contact.applied_force, true)?;
+        let mut stiffness = [2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0];
+        if let Some(k) = &s.stiffness {
+            for (i, c) in k.get_ref().iter().enumerate() {
+                stiffness[i] = self.number(c, &format!("sim.stiffness[{i}]"), 0.0, true, inf)?;
+            }
+        }
+        let tracks = goal.is_some_and(|g| g.track.is_some());
+        let condition = match &s.goal {
+            None if tracks => GoalCondition::Track,
+            None => GoalCondition::Insert,
+            Some(g) => match g.get_ref().as_str() {
+                "track" if tracks => GoalCondition::Track,
+                "track" => {
+                    return self.err(
+                        g.span(),
+                        "sim.goal",
+                        "`track` needs `goal.track`, the direction to track",
+                    );
+                }
+                "insert" => GoalCondition::Insert,
+                other => {
+                    return self.err(
+                        g.span(),
+                        "sim.goal",
+                        format!("must be `track` or `insert`, got `{other}`"),
+                    );
+                }
+            },
+        };
+        Ok(SimSettings {
+            period: value(&s.period, "sim.period", 0.028, true)?,
+            speed: value(&s.speed, "sim.speed", 0.01, true)?,
+            f_ref,
+            k_f: value(&s.k_f, "sim.k_f", 0.0005, false)?,
+            stiffness,
+            max_force: value(&s.max_force, "sim.max_force", 5.0 * f_ref, true)?,
+            time_limit: value(&s.time_limit, "sim.time_limit", 20.0, true)?,
+            goal: condition,
         })
     }
 

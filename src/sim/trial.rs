@@ -1,0 +1,294 @@
+//! One simulated trial of the task under a controller (DESIGN §9): each control period the
+//! sensed wrench is the settled contact wrench plus sensor noise; in contact the policy (the
+//! compliance map, or the nominal baseline) gives the corrective twist, plus force regulation
+//! along the nominal approach; the commanded pose advances by the twist and the part settles.
+
+use super::physics::{Settled, Stiffness, settle};
+use crate::contact::{Classifier, ContactKind, ContactState};
+use crate::geometry::Side;
+use crate::math::{Pose, Twist, Vec3, Wrench};
+use crate::random::{ball6, words};
+use crate::sample::draw_sample;
+use crate::task::{GoalCondition, Task};
+use nalgebra::{Translation3, UnitQuaternion, Vector6};
+
+/// What a policy answers for a sensed wrench in contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Answer {
+    /// Move along `[v; ω]` with `‖S v‖ = 1` (S = diag(1, 1, 1, L, L, L)); zero holds still.
+    Move(Twist),
+    /// The wrench belongs to a state with no feasible path to the goal.
+    Unrecoverable,
+}
+
+/// The controller's look-up: sensed wrench `[f; m]` (N, N·m, about the reference point, world
+/// axes) to an answer; `None` for a wrench it does not know.
+pub trait Policy: Sync {
+    fn answer(&self, sensed: &Wrench) -> Option<Answer>;
+}
+
+/// The baseline without a map: the nominal motion — `goal.track` once in contact when there is
+/// one, else keep approaching — with the same force regulation.
+pub struct Nominal {
+    pub twist: Twist,
+}
+
+impl Nominal {
+    pub fn of(task: &Task) -> Self {
+        let u = task
+            .goal
+            .as_ref()
+            .and_then(|g| g.track)
+            .unwrap_or(task.motion.direction);
+        Nominal {
+            twist: Vector6::new(u.x, u.y, u.z, 0.0, 0.0, 0.0),
+        }
+    }
+}
+
+impl Policy for Nominal {
+    fn answer(&self, _: &Wrench) -> Option<Answer> {
+        Some(Answer::Move(self.twist))
+    }
+}
+
+/// Why a trial failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Failure {
+    Timeout,
+    OverForce,
+    /// Contact lost while tracking the goal, before sliding past the goal face's edge.
+    LostContact,
+    Unrecoverable,
+    UnknownWrench,
+    /// The contact QP failed or the pose did not settle.
+    Physics,
+}
+
+impl Failure {
+    pub fn key(&self) -> &'static str {
+        match self {
+            Failure::Timeout => "timeout",
+            Failure::OverForce => "over_force",
+            Failure::LostContact => "lost_contact",
+            Failure::Unrecoverable => "unrecoverable",
+            Failure::UnknownWrench => "unknown_wrench",
+            Failure::Physics => "physics",
+        }
+    }
+}
+
+/// One control period of a trial, for `--trace`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceRow {
+    /// Time (s).
+    pub t: f64,
+    /// The actual pose: position (m) and rotation vector (rad).
+    pub position: Vec3,
+    pub rotation: Vec3,
+    /// The sensed wrench `[f; m]`.
+    pub sensed: Wrench,
+    /// The contact state at the actual pose.
+    pub state: ContactState,
+    /// The commanded twist `[v; ω]`.
+    pub command: Twist,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialResult {
+    pub outcome: Result<(), Failure>,
+    /// When the goal state was first reached (s).
+    pub time_to_goal: Option<f64>,
+    /// The largest sensed force magnitude (N).
+    pub peak_force: f64,
+    pub trace: Vec<TraceRow>,
+}
+
+/// Draw numbers of the sensor noise at step k: `SENSOR_DRAWS + 2k` and the next.
+const SENSOR_DRAWS: u32 = 16;
+
+/// Runs trial `trial` (its start drawn from the task's uncertainty under `seed`); records a trace
+/// when `record` is set.
+pub fn run_trial(
+    task: &Task,
+    policy: &dyn Policy,
+    seed: u32,
+    trial: u64,
+    record: bool,
+) -> TrialResult {
+    let sim = &task.sim;
+    let delta = task.contact.tolerance;
+    let reach = 4.0 * delta;
+    let stiffness = Stiffness(Vector6::from_row_slice(&sim.stiffness));
+    let mut seeded = task.clone();
+    seeded.sampling.seed = seed;
+    let draw = draw_sample(&seeded, trial);
+    let approach = draw.direction;
+    let d0 = task.motion.direction;
+    let l = task.contact.length_scale;
+    let mut classifier = Classifier::new(&task.scene, delta);
+    let goal_state = task.goal.as_ref().map(|g| g.state);
+    let mut commanded = draw.start;
+    let mut settled = Settled {
+        pose: draw.start,
+        displacement: Vector6::zeros(),
+        contacts: Vec::new(),
+        wrench: Vector6::zeros(),
+        penetration: 0.0,
+        iterations: 0,
+    };
+    let mut result = TrialResult {
+        outcome: Err(Failure::Timeout),
+        time_to_goal: None,
+        peak_force: 0.0,
+        trace: Vec::new(),
+    };
+    let steps = (sim.time_limit / sim.period).ceil() as u32;
+    let mut tracking = false;
+    for step in 0..=steps {
+        let t = step as f64 * sim.period;
+        let e = ball6(
+            words(seed, trial, SENSOR_DRAWS + 2 * step),
+            words(seed, trial, SENSOR_DRAWS + 2 * step + 1),
+            task.uncertainty.force,
+        );
+        let noise = Vector6::new(e[0], e[1], e[2], e[3] * l, e[4] * l, e[5] * l);
+        let sensed = settled.wrench + noise;
+        let force = sensed.fixed_rows::<3>(0).norm();
+        result.peak_force = result.peak_force.max(force);
+        let state = ContactState::from_ids(classifier.classify(&settled.pose).iter().map(|c| c.id))
+            .unwrap_or(ContactState::EMPTY);
+        let in_goal = goal_state == Some(state);
+        if in_goal && result.time_to_goal.is_none() {
+            result.time_to_goal = Some(t);
+        }
+        let finish = |outcome, trace_command: Twist, result: &mut TrialResult| {
+            if record {
+                result
+                    .trace
+                    .push(row(t, &settled.pose, sensed, state, trace_command));
+            }
+            result.outcome = outcome;
+        };
+        if force > sim.max_force {
+            finish(Err(Failure::OverForce), Vector6::zeros(), &mut result);
+            return result;
+        }
+        if in_goal && sim.goal == GoalCondition::Insert {
+            finish(Ok(()), Vector6::zeros(), &mut result);
+            return result;
+        }
+        let scaled = Vector6::new(
+            sensed[0],
+            sensed[1],
+            sensed[2],
+            sensed[3] / l,
+            sensed[4] / l,
+            sensed[5] / l,
+        );
+        let free =
+            scaled.norm() <= task.uncertainty.force.max(1e-12) && settled.contacts.is_empty();
+        // Tracking starts once the goal state is held with contact force.
+        tracking |= in_goal && !free;
+        let mut v = if free {
+            if tracking {
+                let past = past_goal_edge(task, &settled.pose);
+                finish(
+                    if past {
+                        Ok(())
+                    } else {
+                        Err(Failure::LostContact)
+                    },
+                    Vector6::zeros(),
+                    &mut result,
+                );
+                return result;
+            }
+            Vector6::new(approach.x, approach.y, approach.z, 0.0, 0.0, 0.0) * sim.speed
+        } else {
+            match policy.answer(&sensed) {
+                None => {
+                    finish(Err(Failure::UnknownWrench), Vector6::zeros(), &mut result);
+                    return result;
+                }
+                Some(Answer::Unrecoverable) => {
+                    finish(Err(Failure::Unrecoverable), Vector6::zeros(), &mut result);
+                    return result;
+                }
+                Some(Answer::Move(twist)) => {
+                    // Force regulation along the approach: f_n is the push-back along −d₀.
+                    let f_n = -d0.dot(&sensed.fixed_rows::<3>(0));
+                    let mut v = twist * sim.speed;
+                    let correction = d0 * (sim.k_f * (sim.f_ref - f_n));
+                    v[0] += correction.x;
+                    v[1] += correction.y;
+                    v[2] += correction.z;
+                    v
+                }
+            }
+        };
+        if !v.iter().all(|x| x.is_finite()) {
+            v = Vector6::zeros();
+        }
+        if record {
+            result.trace.push(row(t, &settled.pose, sensed, state, v));
+        }
+        commanded = advance(&commanded, &v, sim.period);
+        settled = match settle(
+            &task.scene,
+            &commanded,
+            &settled.pose,
+            &stiffness,
+            delta,
+            reach,
+        ) {
+            Ok(s) => s,
+            Err(_) => {
+                result.outcome = Err(Failure::Physics);
+                return result;
+            }
+        };
+    }
+    result
+}
+
+fn row(t: f64, pose: &Pose, sensed: Wrench, state: ContactState, command: Twist) -> TraceRow {
+    TraceRow {
+        t,
+        position: pose.translation.vector,
+        rotation: pose.rotation.scaled_axis(),
+        sensed,
+        state,
+        command,
+    }
+}
+
+/// The commanded pose moved by twist `v` for `dt` seconds: `p += v dt`, `R = exp(ω dt) R`.
+fn advance(pose: &Pose, v: &Twist, dt: f64) -> Pose {
+    let dp = Vec3::new(v[0], v[1], v[2]) * dt;
+    let dr = Vec3::new(v[3], v[4], v[5]) * dt;
+    Pose::from_parts(
+        Translation3::from(pose.translation.vector + dp),
+        UnitQuaternion::from_scaled_axis(dr) * pose.rotation,
+    )
+}
+
+/// Whether every moving vertex of the goal's face–vertex contacts has left its goal face's
+/// polygon: the part slid off the face's edge rather than lifting off it.
+fn past_goal_edge(task: &Task, pose: &Pose) -> bool {
+    let Some(goal) = &task.goal else { return false };
+    let scene = &task.scene;
+    for id in goal.ids() {
+        if id.kind() != ContactKind::FixedFaceMovingVertex {
+            continue;
+        }
+        let face = &scene.polyhedron(Side::Fixed(id.piece())).faces[id.fixed_feature().index];
+        let v = pose * scene.moving.shape.vertices[id.moving_feature().index];
+        if face.covers(&v, 0.0) {
+            return false;
+        }
+    }
+    // Every face–vertex contact of the goal has slid off (a goal of edge contacts only has no
+    // face to slide off: losing contact after holding it ends the task).
+    true
+}
