@@ -1,0 +1,125 @@
+//! `comply simulate TASK (--map M.cmap | --no-map) [--trials N] [--seed S] [--trace T.csv]
+//! [--plot P.svg] [--report R.json]`
+
+use super::BadInput;
+use anyhow::Context;
+use comply::sim::{Nominal, Policy, SimReport, TrialResult, run_campaign, run_trial};
+use comply::task::{self, Task};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct SimulateArgs {
+    /// The task file (TOML); its `[sim]` table sets the controller.
+    task: PathBuf,
+    /// The compliance map to run (from `comply build`).
+    #[arg(long, required_unless_present = "no_map", conflicts_with = "no_map")]
+    map: Option<PathBuf>,
+    /// Run the baseline instead: the nominal motion with the same force regulation.
+    #[arg(long)]
+    no_map: bool,
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    trials: u64,
+    /// Seed of the trials' starts and sensor noise [default: the task's `sampling.seed` + 1].
+    #[arg(long)]
+    seed: Option<u32>,
+    /// Write trial 0's time series (CSV).
+    #[arg(long)]
+    trace: Option<PathBuf>,
+    /// Draw trial 0's wrench against time (`.svg` or `.png`).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Write the campaign's JSON report (`comply-sim/1`).
+    #[arg(long)]
+    report: Option<PathBuf>,
+}
+
+pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
+    let task = task::load(&args.task)?;
+    if task.goal.is_none() {
+        return Err(BadInput(format!("{}: `simulate` needs a [goal] table", args.task.display())).into());
+    }
+    for out in [&args.trace, &args.plot, &args.report].into_iter().flatten() {
+        comply::output::check_writable(out)?;
+    }
+    if let Some(p) = &args.plot {
+        super::plot::check_extension(p)?;
+    }
+    let seed = args.seed.unwrap_or(task.sampling.seed.wrapping_add(1));
+    let (policy, map_name): (Box<dyn Policy>, String) = match &args.map {
+        Some(path) => (super::policy::load(path, &task)?, path.display().to_string()),
+        None => (Box::new(Nominal::of(&task)), "none".to_string()),
+    };
+    let started = Instant::now();
+    let report = run_campaign(&task, policy.as_ref(), &map_name, seed, args.trials);
+    let wall = started.elapsed().as_secs_f64();
+    print_summary(&report, wall);
+    if args.trace.is_some() || args.plot.is_some() {
+        let trial = run_trial(&task, policy.as_ref(), seed, 0, true);
+        if let Some(path) = &args.trace {
+            comply::output::write_atomic(path, trace_csv(&task, &trial).as_bytes())?;
+            println!("trace: {}", path.display());
+        }
+        if let Some(path) = &args.plot {
+            super::plot::wrench_plot(path, &trial, &task.name)?;
+            println!("plot: {}", path.display());
+        }
+    }
+    if let Some(path) = &args.report {
+        let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
+        comply::output::write_atomic(path, &json)?;
+        println!("report: {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(r: &SimReport, wall: f64) {
+    println!(
+        "{}: {} trials with map {}, seed {}: {} succeeded ({:.1} %)",
+        r.task,
+        r.trials,
+        r.map,
+        r.seed,
+        r.successes,
+        100.0 * r.success_rate
+    );
+    let failed: Vec<String> = r.failures.iter().filter(|(_, n)| **n > 0).map(|(k, n)| format!("{k} {n}")).collect();
+    if !failed.is_empty() {
+        println!("failures: {}", failed.join(", "));
+    }
+    let q = |x: Option<f64>| x.map_or("–".to_string(), |t| format!("{t:.2} s"));
+    println!(
+        "time to goal: median {}, p95 {}; peak force {:.1} N; {:.1} s wall",
+        q(r.time_to_goal_s.median),
+        q(r.time_to_goal_s.p95),
+        r.peak_force,
+        wall
+    );
+}
+
+/// One row per control period: time, pose, sensed wrench, contact state, commanded twist.
+fn trace_csv(task: &Task, trial: &TrialResult) -> String {
+    let mut out = String::from("t,px,py,pz,rx,ry,rz,fx,fy,fz,mx,my,mz,state,vx,vy,vz,wx,wy,wz\n");
+    for r in &trial.trace {
+        let state: Vec<String> = r
+            .state
+            .ids()
+            .map(|id| comply::contact::ContactLabel::of(&task.scene, id).to_string())
+            .collect();
+        let nums = |v: &[f64]| v.iter().map(|x| format!("{x:.6e}")).collect::<Vec<_>>().join(",");
+        out.push_str(&format!(
+            "{:.4},{},{},{},\"{}\",{}\n",
+            r.t,
+            nums(r.position.as_slice()),
+            nums(r.rotation.as_slice()),
+            nums(r.sensed.as_slice()),
+            state.join("; "),
+            nums(r.command.as_slice()),
+        ));
+    }
+    out
+}
+
+#[allow(dead_code)]
+fn _path(_: &Path) {}

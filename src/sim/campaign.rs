@@ -1,0 +1,87 @@
+//! Success-rate campaigns: many trials in parallel, each from its own deterministic start.
+
+use super::trial::{Failure, Policy, run_trial};
+use crate::task::Task;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+pub const FORMAT: &str = "comply-sim/1";
+
+/// `time_to_goal_s`: over the trials that reached the goal state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Quantiles {
+    pub median: Option<f64>,
+    pub p95: Option<f64>,
+}
+
+/// The campaign's report (DESIGN §11, `comply-sim/1`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimReport {
+    pub format: String,
+    pub task: String,
+    /// The map used, or `"none"` for the nominal baseline.
+    pub map: String,
+    pub seed: u32,
+    pub trials: u64,
+    pub successes: u64,
+    pub success_rate: f64,
+    /// Failures by reason: `timeout`, `over_force`, `lost_contact`, `unrecoverable`,
+    /// `unknown_wrench`, `physics`; every reason listed, zero or not.
+    pub failures: BTreeMap<String, u64>,
+    pub time_to_goal_s: Quantiles,
+    /// The largest sensed force over all trials (N).
+    pub peak_force: f64,
+}
+
+fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    if sorted.is_empty() {
+        return None;
+    }
+    let i = ((sorted.len() - 1) as f64 * q).round() as usize;
+    Some(sorted[i])
+}
+
+/// Runs trials `0..trials` under `seed` in parallel; the report does not depend on the thread
+/// count.
+pub fn run_campaign(task: &Task, policy: &dyn Policy, map: &str, seed: u32, trials: u64) -> SimReport {
+    let results: Vec<_> = (0..trials)
+        .into_par_iter()
+        .map(|i| run_trial(task, policy, seed, i, false))
+        .collect();
+    let mut failures: BTreeMap<String, u64> = [
+        Failure::Timeout,
+        Failure::OverForce,
+        Failure::LostContact,
+        Failure::Unrecoverable,
+        Failure::UnknownWrench,
+        Failure::Physics,
+    ]
+    .iter()
+    .map(|f| (f.key().to_string(), 0))
+    .collect();
+    let mut times: Vec<f64> = results.iter().filter_map(|r| r.time_to_goal).collect();
+    times.sort_by(f64::total_cmp);
+    let mut successes = 0;
+    for r in &results {
+        match r.outcome {
+            Ok(()) => successes += 1,
+            Err(f) => *failures.entry(f.key().to_string()).or_default() += 1,
+        }
+    }
+    SimReport {
+        format: FORMAT.to_string(),
+        task: task.name.clone(),
+        map: map.to_string(),
+        seed,
+        trials,
+        successes,
+        success_rate: if trials > 0 { successes as f64 / trials as f64 } else { 0.0 },
+        failures,
+        time_to_goal_s: Quantiles {
+            median: quantile(&times, 0.5),
+            p95: quantile(&times, 0.95),
+        },
+        peak_force: results.iter().map(|r| r.peak_force).fold(0.0, f64::max),
+    }
+}
