@@ -128,7 +128,7 @@ impl<'s> Classifier<'s> {
 
 /// `+1` or `−1`: the sign that turns `normal` away from the fixed piece's interior, judged by the
 /// fixed edge's outward direction (the sum of its faces' normals), else by the centroid.
-fn oriented_sign(normal: &Vec3, outward: &Vec3, point: &Pt3, fixed: &Polyhedron) -> f64 {
+pub(super) fn oriented_sign(normal: &Vec3, outward: &Vec3, point: &Pt3, fixed: &Polyhedron) -> f64 {
     let by_faces = normal.dot(outward);
     let score = if by_faces.abs() > 1e-9 {
         by_faces

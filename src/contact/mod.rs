@@ -1,12 +1,14 @@
 //! Elementary contacts (`SV`, `EE`) and contact states (DESIGN §4).
 
 mod classify;
+mod evaluate;
 mod form;
 mod id;
 mod label;
 mod state;
 
 pub use classify::{Classifier, Contact, PARALLEL_EDGES};
+pub use evaluate::evaluate;
 pub use form::form;
 pub use id::{ContactId, ContactKind};
 pub use label::{ContactLabel, LabelledContactError, parse_contact_label};
