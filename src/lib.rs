@@ -11,4 +11,5 @@ pub mod output;
 pub mod random;
 pub mod report;
 pub mod sample;
+pub mod solve;
 pub mod task;

@@ -70,15 +70,11 @@ impl Report {
             goal: goal == Some(*state),
             representatives,
         };
-        let mut states: Vec<StateReport> = histogram
-            .sorted()
+        let states: Vec<StateReport> = ordered_states(task, histogram)
             .into_iter()
             .enumerate()
-            .map(|(id, (s, st))| entry(id, s, st.count, st.representatives.clone()))
+            .map(|(id, (s, count, reps))| entry(id, &s, count, reps))
             .collect();
-        if let Some(g) = goal.filter(|g| !histogram.states.contains_key(g)) {
-            states.push(entry(states.len(), &g, 0, Vec::new()));
-        }
         Report {
             format: FORMAT.to_string(),
             task: task.name.clone(),
@@ -100,4 +96,27 @@ impl Report {
             },
         }
     }
+}
+
+/// The states of a run in report order — by descending count, ties by state, then the goal with
+/// count 0 when no sample reached it — with counts and representatives. A state's report id is
+/// its position here.
+pub fn ordered_states(
+    task: &Task,
+    histogram: &StateHistogram,
+) -> Vec<(ContactState, u64, Vec<u64>)> {
+    let mut states: Vec<(ContactState, u64, Vec<u64>)> = histogram
+        .sorted()
+        .into_iter()
+        .map(|(s, st)| (*s, st.count, st.representatives.clone()))
+        .collect();
+    if let Some(g) = task
+        .goal
+        .as_ref()
+        .map(|g| g.state)
+        .filter(|g| !histogram.states.contains_key(g))
+    {
+        states.push((g, 0, Vec::new()));
+    }
+    states
 }

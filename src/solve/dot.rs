@@ -1,0 +1,62 @@
+//! The transition graph as Graphviz DOT: states as nodes labelled with their id, form, contacts
+//! and count; feasible transitions as arcs labelled with their margins. Each state's chosen arc
+//! (its next state) is drawn bold, the others grey; the goal is a gold double circle,
+//! unrecoverable states are red and dashed.
+
+use super::graph::{Route, TransitionGraph};
+
+/// What a node shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DotNode {
+    pub id: usize,
+    pub form: String,
+    pub contacts: Vec<String>,
+    pub count: u64,
+}
+
+fn escape(s: &str) -> String {
+    s.replace('\\', "\\\\").replace('"', "\\\"")
+}
+
+/// DOT text of `graph` (node `i` is `nodes[i]`), with `routes` from [`TransitionGraph::routes`].
+pub fn to_dot(
+    graph: &TransitionGraph,
+    routes: &[Option<Route>],
+    nodes: &[DotNode],
+    name: &str,
+) -> String {
+    let mut out = format!(
+        "digraph \"{}\" {{\n  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\", fontsize=10];\n  edge [fontname=\"Helvetica\", fontsize=9];\n",
+        escape(name)
+    );
+    for (i, n) in nodes.iter().enumerate() {
+        let mut label = format!("{}: {}\\n", n.id, escape(&n.form));
+        for c in &n.contacts {
+            label.push_str(&escape(c));
+            label.push_str("\\n");
+        }
+        label.push_str(&format!("count {}", n.count));
+        let style = if i == graph.goal {
+            ", shape=doubleoctagon, style=filled, fillcolor=gold, penwidth=2".to_string()
+        } else if routes[i].is_none() {
+            ", color=red, fontcolor=red, style=dashed".to_string()
+        } else {
+            String::new()
+        };
+        out.push_str(&format!("  s{} [label=\"{label}\"{style}];\n", n.id));
+    }
+    for (k, a) in graph.arcs.iter().enumerate() {
+        let chosen = routes[a.from].is_some_and(|r| r.arc == k);
+        let style = if chosen {
+            "penwidth=2"
+        } else {
+            "color=gray60, fontcolor=gray40"
+        };
+        out.push_str(&format!(
+            "  s{} -> s{} [label=\"{:.3}\", {style}];\n",
+            nodes[a.from].id, nodes[a.to].id, a.margin
+        ));
+    }
+    out.push_str("}\n");
+    out
+}

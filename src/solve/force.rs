@@ -1,0 +1,160 @@
+//! The force signature's QP (DESIGN §6), in the scaled wrench space (see [`super::scale`]):
+//!
+//! ```text
+//! x* = argmin_{x ≥ 0} ‖ŵ_e + Ŵ x‖²        (= (w_e + W x)ᵀ D⁻¹ (w_e + W x))
+//! ```
+//!
+//! `Ŵ`'s columns are the contacts' scaled `ĥ`, `x` the contact force magnitudes (N, the same in
+//! both spaces), `ŵ_e` the scaled applied wrench. The contact wrench is `ŵ_c = Ŵ x*`; the
+//! residual `ŵ_e + Ŵ x*` is the unbalanced part. `x*` is not unique when `Ŵ` is rank-deficient
+//! (four coplanar contacts of a face), but `ŵ_c` and the residual are: they are the projection of
+//! `−ŵ_e` on the cone spanned by the columns. Compare solutions by those, never by `x`.
+//!
+//! Two solvers: clarabel (the reference) and a Lawson–Hanson NNLS ([`super::nnls`]) whose answer
+//! is accepted only when it passes a KKT certificate, else clarabel decides.
+
+use super::nnls::{kkt_certified, nnls};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+};
+use nalgebra::Vector6;
+use serde::{Deserialize, Serialize};
+
+/// How to solve the force QP.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ForceMethod {
+    /// Lawson–Hanson NNLS, accepted when its KKT certificate holds, else clarabel (default).
+    #[default]
+    CheckedNnls,
+    /// clarabel only.
+    Clarabel,
+}
+
+/// How a force solve ended. A solve that does not converge is a status, never a panic.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ForceStatus {
+    /// Solved to full accuracy (NNLS with a KKT certificate, or clarabel `Solved`).
+    Solved,
+    /// clarabel's `AlmostSolved`: usable, at reduced accuracy.
+    Inaccurate,
+    /// No usable solution: clarabel's status or setup error, as text.
+    Failed(String),
+}
+
+impl ForceStatus {
+    pub fn is_usable(&self) -> bool {
+        !matches!(self, ForceStatus::Failed(_))
+    }
+}
+
+/// Which solver produced a [`ForceSolution`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ForceSolver {
+    Nnls,
+    Clarabel,
+}
+
+/// The answer of the force QP, scaled space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForceSolution {
+    /// Contact force magnitudes (N), one per column; zero when the solve failed.
+    pub x: Vec<f64>,
+    /// `ŵ_c = Ŵ x*`: the contact wrench on the moving part, scaled `[f; m/L]` (N).
+    pub wrench: Vector6<f64>,
+    /// `ŵ_e + ŵ_c`: the unbalanced wrench, scaled (N).
+    pub residual: Vector6<f64>,
+    pub status: ForceStatus,
+    pub solver: ForceSolver,
+}
+
+/// Solves the force QP for scaled contact columns `columns` and scaled applied wrench `applied`.
+pub fn solve_force(
+    columns: &[Vector6<f64>],
+    applied: &Vector6<f64>,
+    method: ForceMethod,
+) -> ForceSolution {
+    if method == ForceMethod::CheckedNnls {
+        let b = -applied;
+        if let Some(x) = nnls(columns, &b).filter(|x| kkt_certified(columns, &b, x)) {
+            return solution(columns, applied, x, ForceStatus::Solved, ForceSolver::Nnls);
+        }
+    }
+    solve_force_clarabel(columns, applied)
+}
+
+fn solution(
+    columns: &[Vector6<f64>],
+    applied: &Vector6<f64>,
+    x: Vec<f64>,
+    status: ForceStatus,
+    solver: ForceSolver,
+) -> ForceSolution {
+    let wrench: Vector6<f64> = columns.iter().zip(&x).map(|(h, xi)| h * *xi).sum();
+    ForceSolution {
+        x,
+        wrench,
+        residual: applied + wrench,
+        status,
+        solver,
+    }
+}
+
+/// The QP with clarabel, lifted to keep it well conditioned whatever `Ŵ`'s rank:
+/// variables `(x, r)`, minimise `½‖r‖²` subject to `r − Ŵx = ŵ_e` (zero cone) and `x ≥ 0`
+/// (nonnegative cone).
+pub fn solve_force_clarabel(columns: &[Vector6<f64>], applied: &Vector6<f64>) -> ForceSolution {
+    let k = columns.len();
+    let n = k + 6;
+    let p = CscMatrix::new_from_triplets(n, n, (k..n).collect(), (k..n).collect(), vec![1.0; 6]);
+    let q = vec![0.0; n];
+    let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+    for (j, h) in columns.iter().enumerate() {
+        for i in 0..6 {
+            if h[i] != 0.0 {
+                rows.push(i);
+                cols.push(j);
+                vals.push(-h[i]);
+            }
+        }
+        rows.push(6 + j);
+        cols.push(j);
+        vals.push(-1.0);
+    }
+    for i in 0..6 {
+        rows.push(i);
+        cols.push(k + i);
+        vals.push(1.0);
+    }
+    let a = CscMatrix::new_from_triplets(6 + k, n, rows, cols, vals);
+    let mut b: Vec<f64> = applied.iter().copied().collect();
+    b.extend(std::iter::repeat_n(0.0, k));
+    let cones = [ZeroConeT(6), NonnegativeConeT(k)];
+    let settings = DefaultSettings {
+        verbose: false,
+        tol_gap_abs: 1e-10,
+        tol_gap_rel: 1e-10,
+        tol_feas: 1e-10,
+        max_threads: 1,
+        ..Default::default()
+    };
+    let failed = |why: String| ForceSolution {
+        x: vec![0.0; k],
+        wrench: Vector6::zeros(),
+        residual: *applied,
+        status: ForceStatus::Failed(why),
+        solver: ForceSolver::Clarabel,
+    };
+    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+        Ok(s) => s,
+        Err(e) => return failed(format!("clarabel setup: {e}")),
+    };
+    solver.solve();
+    let status = match solver.solution.status {
+        SolverStatus::Solved => ForceStatus::Solved,
+        SolverStatus::AlmostSolved => ForceStatus::Inaccurate,
+        other => return failed(format!("clarabel: {other:?}")),
+    };
+    let x = solver.solution.x[..k].iter().map(|v| v.max(0.0)).collect();
+    solution(columns, applied, x, status, ForceSolver::Clarabel)
+}

@@ -1,0 +1,136 @@
+//! The transition graph (DESIGN §7): nodes are the observed states and the goal, an arc is a
+//! feasible transition. Each state's next state is the first step of a shortest feasible path to
+//! the goal — fewest arcs, then the largest *bottleneck* margin (the smallest margin along the
+//! path, so that the chosen route is the most robust of the shortest ones), then the smaller id.
+//! States with no path are unrecoverable.
+
+use super::transition::MotionConstraints;
+use crate::math::Twist;
+use std::collections::VecDeque;
+
+/// A feasible transition `from → to` (node indices).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Arc {
+    pub from: usize,
+    pub to: usize,
+    /// The SOCP's `t*` (m/s for a unit `‖S v‖`).
+    pub margin: f64,
+    /// The transition's twist, `‖S v‖ = 1`.
+    pub twist: Twist,
+    pub constraints: MotionConstraints,
+}
+
+/// The graph over `nodes` nodes, with the goal at index `goal`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TransitionGraph {
+    pub nodes: usize,
+    pub goal: usize,
+    pub arcs: Vec<Arc>,
+}
+
+/// A state's way to the goal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Route {
+    /// The next node.
+    pub next: usize,
+    /// Index in [`TransitionGraph::arcs`] of the arc to `next`.
+    pub arc: usize,
+    /// Arcs to the goal along the route.
+    pub hops: usize,
+    /// The smallest margin along the route.
+    pub bottleneck: f64,
+}
+
+impl TransitionGraph {
+    /// Each node's route to the goal: `None` for the goal itself and for unrecoverable nodes.
+    pub fn routes(&self) -> Vec<Option<Route>> {
+        let mut into: Vec<Vec<usize>> = vec![Vec::new(); self.nodes];
+        for (k, a) in self.arcs.iter().enumerate() {
+            into[a.to].push(k);
+        }
+        // Hops to the goal, breadth first over reversed arcs.
+        let mut hops = vec![usize::MAX; self.nodes];
+        hops[self.goal] = 0;
+        let mut queue = VecDeque::from([self.goal]);
+        let mut order = Vec::with_capacity(self.nodes);
+        while let Some(j) = queue.pop_front() {
+            order.push(j);
+            for &k in &into[j] {
+                let i = self.arcs[k].from;
+                if hops[i] == usize::MAX {
+                    hops[i] = hops[j] + 1;
+                    queue.push_back(i);
+                }
+            }
+        }
+        // In order of hops, each node's best arc one hop closer: its bottleneck is final by then.
+        let mut out: Vec<Vec<usize>> = vec![Vec::new(); self.nodes];
+        for (k, a) in self.arcs.iter().enumerate() {
+            out[a.from].push(k);
+        }
+        let mut bottleneck = vec![f64::NEG_INFINITY; self.nodes];
+        bottleneck[self.goal] = f64::INFINITY;
+        let mut routes: Vec<Option<Route>> = vec![None; self.nodes];
+        for &i in order.iter().skip(1) {
+            let best = out[i]
+                .iter()
+                .map(|&k| (k, &self.arcs[k]))
+                .filter(|(_, a)| hops[a.to] + 1 == hops[i])
+                .map(|(k, a)| (k, a.to, a.margin.min(bottleneck[a.to])))
+                .max_by(|x, y| x.2.total_cmp(&y.2).then(y.1.cmp(&x.1)))
+                .expect("a node reached by the search has an arc one hop closer");
+            bottleneck[i] = best.2;
+            routes[i] = Some(Route {
+                next: best.1,
+                arc: best.0,
+                hops: hops[i],
+                bottleneck: best.2,
+            });
+        }
+        routes
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arc(from: usize, to: usize, margin: f64) -> Arc {
+        Arc {
+            from,
+            to,
+            margin,
+            twist: Twist::zeros(),
+            constraints: MotionConstraints::default(),
+        }
+    }
+
+    #[test]
+    fn fewest_arcs_first_then_the_widest_bottleneck() {
+        // 0 → 3 directly (thin), 0 → 1 → 3 and 0 → 2 → 3 (wide): the direct arc wins on hops.
+        // 4 → 1 → 3 (bottleneck 0.5) beats 4 → 2 → 3 (bottleneck 0.2). 5 is unrecoverable.
+        let g = TransitionGraph {
+            nodes: 6,
+            goal: 3,
+            arcs: vec![
+                arc(0, 3, 0.01),
+                arc(0, 1, 0.9),
+                arc(1, 3, 0.5),
+                arc(0, 2, 0.9),
+                arc(2, 3, 0.9),
+                arc(4, 1, 0.8),
+                arc(4, 2, 0.2),
+                arc(3, 5, 0.9),
+            ],
+        };
+        let r = g.routes();
+        assert_eq!(r[0].map(|r| (r.next, r.hops)), Some((3, 1)));
+        assert_eq!(
+            r[4].map(|r| (r.next, r.hops, r.bottleneck)),
+            Some((1, 2, 0.5))
+        );
+        assert_eq!(r[2].map(|r| r.next), Some(3));
+        assert!(r[3].is_none(), "the goal has no next state");
+        assert!(r[5].is_none(), "5 has no way to the goal");
+    }
+}

@@ -1,0 +1,493 @@
+//! From a sampling run to every state's command (DESIGN §6–§7): regenerate each state's
+//! representative samples from their indices, solve their force QPs, solve the transition SOCPs
+//! between all states at the source state's representative pose, and route every state to the
+//! goal through the transition graph.
+
+use super::force::{ForceMethod, ForceSolution, ForceSolver, ForceStatus, solve_force};
+use super::graph::{Arc, Route, TransitionGraph};
+use super::scale::Scale;
+use super::transition::{
+    DEFAULT_MARGIN, MotionConstraints, MotionSolution, MotionStatus, solve_motion,
+};
+use crate::contact::{ContactState, evaluate};
+use crate::math::{Pose, Pt3, Twist, Vec3};
+use crate::sample::{CpuSampler, SweepOutcome, draw_sample, sensor_error};
+use crate::task::{Goal, Task};
+use nalgebra::Vector6;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// One state to solve, as the report lists it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateInput {
+    /// The report id; ids are `0, 1, …` in order.
+    pub id: usize,
+    pub state: ContactState,
+    pub count: u64,
+    /// Representative sample indices (ascending).
+    pub representatives: Vec<u64>,
+}
+
+/// Settings of the solve stage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveSettings {
+    /// A transition is feasible when its `t*` exceeds this (default [`DEFAULT_MARGIN`]).
+    pub margin: f64,
+    /// The force-QP solver (default: checked NNLS, clarabel as the fallback).
+    pub force: ForceMethod,
+}
+
+impl Default for SolveSettings {
+    fn default() -> Self {
+        SolveSettings {
+            margin: DEFAULT_MARGIN,
+            force: ForceMethod::default(),
+        }
+    }
+}
+
+/// What a state's controller does.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Command {
+    /// Move toward state `next` (a report id) with `velocity` (`[v; ω]`, `‖S v‖ = 1`).
+    Transition {
+        next: usize,
+        velocity: [f64; 6],
+        margin: f64,
+    },
+    /// The goal state, tracking `goal.track` while holding the goal's contacts; `margin` is `uᵀv`.
+    Track { velocity: [f64; 6], margin: f64 },
+    /// The goal state with no tracking direction, or one that cannot be tracked there: hold
+    /// still (zero twist).
+    Hold,
+    /// No feasible path to the goal.
+    Unrecoverable,
+}
+
+impl Command {
+    /// The commanded twist: zero for `Hold`, none for `Unrecoverable`.
+    pub fn velocity(&self) -> Option<Twist> {
+        match self {
+            Command::Transition { velocity, .. } | Command::Track { velocity, .. } => {
+                Some(Twist::from(*velocity))
+            }
+            Command::Hold => Some(Twist::zeros()),
+            Command::Unrecoverable => None,
+        }
+    }
+
+    pub fn margin(&self) -> Option<f64> {
+        match self {
+            Command::Transition { margin, .. } | Command::Track { margin, .. } => Some(*margin),
+            _ => None,
+        }
+    }
+
+    pub fn next(&self) -> Option<usize> {
+        match self {
+            Command::Transition { next, .. } => Some(*next),
+            _ => None,
+        }
+    }
+
+    /// `transition`, `track`, `hold` or `unrecoverable`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Command::Transition { .. } => "transition",
+            Command::Track { .. } => "track",
+            Command::Hold => "hold",
+            Command::Unrecoverable => "unrecoverable",
+        }
+    }
+}
+
+/// Where a state's representative pose (the pose its `h` vectors are evaluated at) came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PoseSource {
+    /// The touch pose of this representative sample (the smallest index that regenerates into
+    /// the state).
+    Representative(u64),
+    /// No sample reached the state (a goal with count 0): the touch pose of the nominal approach
+    /// (nominal start pose along `motion.direction`).
+    NominalTouch,
+    /// Not even the nominal approach touches: the nominal start pose.
+    Nominal,
+}
+
+/// One representative sample's force signature.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Signature {
+    pub index: u64,
+    /// The force QP at the sample's touch pose, scaled space.
+    pub force: ForceSolution,
+    /// The sample's sensor error `e` (scaled, from `sensor_error`).
+    pub sensor: Vector6<f64>,
+}
+
+impl Signature {
+    /// The sensed wrench `ŵ_s = ŵ_c + e`, scaled.
+    pub fn sensed(&self) -> Vector6<f64> {
+        self.force.wrench + self.sensor
+    }
+}
+
+/// One solved state.
+#[derive(Clone, Debug)]
+pub struct StateSolution {
+    pub id: usize,
+    pub state: ContactState,
+    pub count: u64,
+    pub goal: bool,
+    /// The representatives whose force QP was usable.
+    pub signatures: Vec<Signature>,
+    /// Representatives that did not regenerate a touch on the CPU (none for CPU sampling).
+    pub skipped: usize,
+    /// Representatives whose CPU classification differs from the state (none for CPU sampling;
+    /// their force QP still uses the state's contacts, evaluated at their pose).
+    pub mismatched: usize,
+    /// Representatives whose force QP failed (a status, reported).
+    pub failed: usize,
+    pub pose: Pose,
+    pub pose_source: PoseSource,
+    pub command: Command,
+    /// The constraints the command satisfies: for `Hold`, the goal's contacts maintained; none
+    /// for `Unrecoverable`.
+    pub constraints: Option<MotionConstraints>,
+    /// Wall time of this state's force QPs (s).
+    pub force_s: f64,
+    /// Wall time of the motion SOCPs out of this state (s): its transitions, or the goal's
+    /// tracking.
+    pub transition_s: f64,
+}
+
+/// Solver statistics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SolveCounts {
+    pub force_nnls: u64,
+    pub force_clarabel: u64,
+    pub force_inaccurate: u64,
+    pub force_failed: u64,
+    /// Motion SOCPs solved (transitions and tracking).
+    pub socps: u64,
+    pub socp_failed: u64,
+    /// Feasible transitions.
+    pub arcs: u64,
+}
+
+/// Wall times (s).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SolveTiming {
+    pub force_s: f64,
+    pub transition_s: f64,
+}
+
+/// Everything the solve stage found.
+#[derive(Clone, Debug)]
+pub struct Synthesis {
+    /// By id.
+    pub states: Vec<StateSolution>,
+    /// Node `i` is state `i`.
+    pub graph: TransitionGraph,
+    pub routes: Vec<Option<Route>>,
+    pub counts: SolveCounts,
+    pub timing: SolveTiming,
+    pub scale: Scale,
+}
+
+/// The scaled applied wrench `ŵ_e = [f_a d; 0]` for commanded direction `d`.
+pub fn applied_wrench(task: &Task, direction: &Vec3) -> Vector6<f64> {
+    let f = direction * task.contact.applied_force;
+    Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+}
+
+/// The force QP of one representative sample; `None` when it does not regenerate a touch.
+/// `Some((pose, matches, signature))`.
+fn signature(
+    task: &Task,
+    sampler: &CpuSampler,
+    classifier: &mut crate::contact::Classifier,
+    state: &ContactState,
+    index: u64,
+    method: ForceMethod,
+    scale: Scale,
+) -> Option<(Pose, bool, Signature)> {
+    let draw = draw_sample(task, index);
+    let pose = sampler.touch_pose(&draw).ok()?;
+    let matches = ContactState::from_ids(classifier.classify(&pose).iter().map(|c| c.id))
+        .is_some_and(|s| s == *state);
+    let reference = Pt3::from(pose.translation.vector);
+    let columns: Vec<Vector6<f64>> = state
+        .ids()
+        .map(|id| scale.wrench(&evaluate(&task.scene, id, &pose).h(&reference)))
+        .collect();
+    let force = solve_force(&columns, &applied_wrench(task, &draw.direction), method);
+    Some((
+        pose,
+        matches,
+        Signature {
+            index,
+            force,
+            sensor: sensor_error(task, index),
+        },
+    ))
+}
+
+/// The touch pose of the nominal approach, or the nominal pose.
+fn nominal_pose(task: &Task, sampler: &CpuSampler) -> (Pose, PoseSource) {
+    let start = task.scene.moving.pose;
+    let draw = crate::sample::SampleDraw {
+        start,
+        direction: task.motion.direction,
+    };
+    match sampler.touch_pose(&draw) {
+        Ok(p) => (p, PoseSource::NominalTouch),
+        Err(SweepOutcome::Touch { .. }) => unreachable!("touch_pose returns touches as Ok"),
+        Err(_) => (start, PoseSource::Nominal),
+    }
+}
+
+/// Solves every state of a sampling run. `states` are the report's states in id order; the goal
+/// is added (with count 0) when absent.
+pub fn synthesise(
+    task: &Task,
+    goal: &Goal,
+    mut states: Vec<StateInput>,
+    settings: &SolveSettings,
+) -> Synthesis {
+    for (k, s) in states.iter().enumerate() {
+        assert_eq!(s.id, k, "state ids must be 0, 1, … in order");
+    }
+    let goal_index = match states.iter().position(|s| s.state == goal.state) {
+        Some(g) => g,
+        None => {
+            states.push(StateInput {
+                id: states.len(),
+                state: goal.state,
+                count: 0,
+                representatives: Vec::new(),
+            });
+            states.len() - 1
+        }
+    };
+    let scale = Scale::new(task.contact.length_scale);
+    let sampler = CpuSampler::new(task);
+    let mut counts = SolveCounts::default();
+
+    // Force signatures, one state per job.
+    let started = Instant::now();
+    struct Signed {
+        signatures: Vec<Signature>,
+        skipped: usize,
+        mismatched: usize,
+        failed: usize,
+        pose: Option<(Pose, u64)>,
+        force_s: f64,
+        counts: SolveCounts,
+    }
+    let signed: Vec<Signed> = states
+        .par_iter()
+        .map(|s| {
+            let t = Instant::now();
+            let mut classifier = sampler.classifier();
+            let mut out = Signed {
+                signatures: Vec::with_capacity(s.representatives.len()),
+                skipped: 0,
+                mismatched: 0,
+                failed: 0,
+                pose: None,
+                force_s: 0.0,
+                counts: SolveCounts::default(),
+            };
+            let mut fallback_pose = None;
+            for &index in &s.representatives {
+                let Some((pose, matches, sig)) = signature(
+                    task,
+                    &sampler,
+                    &mut classifier,
+                    &s.state,
+                    index,
+                    settings.force,
+                    scale,
+                ) else {
+                    out.skipped += 1;
+                    continue;
+                };
+                if matches {
+                    out.pose = out.pose.or(Some((pose, index)));
+                } else {
+                    out.mismatched += 1;
+                    fallback_pose = fallback_pose.or(Some((pose, index)));
+                }
+                match (&sig.force.status, sig.force.solver) {
+                    (ForceStatus::Failed(_), _) => out.counts.force_failed += 1,
+                    (ForceStatus::Inaccurate, _) => out.counts.force_inaccurate += 1,
+                    _ => {}
+                }
+                match sig.force.solver {
+                    ForceSolver::Nnls => out.counts.force_nnls += 1,
+                    ForceSolver::Clarabel => out.counts.force_clarabel += 1,
+                }
+                if sig.force.status.is_usable() {
+                    out.signatures.push(sig);
+                } else {
+                    out.failed += 1;
+                }
+            }
+            out.pose = out.pose.or(fallback_pose);
+            out.force_s = t.elapsed().as_secs_f64();
+            out
+        })
+        .collect();
+    let force_s = started.elapsed().as_secs_f64();
+    let nominal = nominal_pose(task, &sampler);
+    let poses: Vec<(Pose, PoseSource)> = signed
+        .iter()
+        .map(|s| match s.pose {
+            Some((p, i)) => (p, PoseSource::Representative(i)),
+            None => nominal,
+        })
+        .collect();
+
+    // Transitions between every ordered pair, the goal's tracking motion.
+    let started = Instant::now();
+    let n = states.len();
+    let per_source: Vec<(usize, Vec<(usize, MotionSolution, MotionConstraints)>, f64)> = (0..n)
+        .into_par_iter()
+        .filter(|&i| i != goal_index)
+        .map(|i| {
+            let t = Instant::now();
+            let out = (0..n)
+                .filter(|&j| j != i)
+                .map(|j| {
+                    let c = MotionConstraints::transition(
+                        &task.scene,
+                        &poses[i].0,
+                        &states[i].state,
+                        &states[j].state,
+                    );
+                    (j, solve_motion(&c, scale, settings.margin), c)
+                })
+                .collect();
+            (i, out, t.elapsed().as_secs_f64())
+        })
+        .collect();
+    let mut transition_s_of = vec![0.0; n];
+    let mut solved = Vec::new();
+    for (i, out, secs) in per_source {
+        transition_s_of[i] = secs;
+        solved.extend(out.into_iter().map(|(j, s, c)| (i, j, s, c)));
+    }
+    let track_started = Instant::now();
+    let track = goal.track.map(|u| {
+        let c = MotionConstraints::tracking(&task.scene, &poses[goal_index].0, &goal.state, &u);
+        (solve_motion(&c, scale, settings.margin), c)
+    });
+    transition_s_of[goal_index] = track_started.elapsed().as_secs_f64();
+    let transition_s = started.elapsed().as_secs_f64();
+    counts.socps = solved.len() as u64 + u64::from(track.is_some());
+    counts.socp_failed = solved
+        .iter()
+        .map(|s| &s.2)
+        .chain(track.as_ref().map(|t| &t.0))
+        .filter(|s| matches!(s.status, MotionStatus::Failed(_)))
+        .count() as u64;
+    let arcs: Vec<Arc> = solved
+        .into_iter()
+        .filter(|(_, _, s, _)| s.is_feasible())
+        .map(|(from, to, s, constraints)| Arc {
+            from,
+            to,
+            margin: s.margin,
+            twist: s.twist,
+            constraints,
+        })
+        .collect();
+    counts.arcs = arcs.len() as u64;
+    let graph = TransitionGraph {
+        nodes: n,
+        goal: goal_index,
+        arcs,
+    };
+    let routes = graph.routes();
+
+    let solutions = states
+        .into_iter()
+        .zip(signed)
+        .zip(poses)
+        .enumerate()
+        .map(|(i, ((input, signed), (pose, pose_source)))| {
+            let c = &signed.counts;
+            counts.force_nnls += c.force_nnls;
+            counts.force_clarabel += c.force_clarabel;
+            counts.force_inaccurate += c.force_inaccurate;
+            counts.force_failed += c.force_failed;
+            let (command, constraints) = if i == goal_index {
+                match &track {
+                    Some((s, c)) if s.is_feasible() => (
+                        Command::Track {
+                            velocity: s.twist.into(),
+                            margin: s.margin,
+                        },
+                        Some(c.clone()),
+                    ),
+                    // Hold: its constraints are the goal's contacts, maintained (for a joint
+                    // resolution with overlapping states).
+                    _ => (
+                        Command::Hold,
+                        Some(MotionConstraints::holding(&task.scene, &pose, &goal.state)),
+                    ),
+                }
+            } else {
+                match routes[i] {
+                    Some(r) => {
+                        let arc = &graph.arcs[r.arc];
+                        (
+                            Command::Transition {
+                                next: r.next,
+                                velocity: arc.twist.into(),
+                                margin: arc.margin,
+                            },
+                            Some(arc.constraints.clone()),
+                        )
+                    }
+                    None => (Command::Unrecoverable, None),
+                }
+            };
+            StateSolution {
+                id: input.id,
+                state: input.state,
+                count: input.count,
+                goal: i == goal_index,
+                signatures: signed.signatures,
+                skipped: signed.skipped,
+                mismatched: signed.mismatched,
+                failed: signed.failed,
+                pose,
+                pose_source,
+                command,
+                constraints,
+                force_s: signed.force_s,
+                transition_s: transition_s_of[i],
+            }
+        })
+        .collect();
+    Synthesis {
+        states: solutions,
+        graph,
+        routes,
+        counts,
+        timing: SolveTiming {
+            force_s,
+            transition_s,
+        },
+        scale,
+    }
+}
+
+impl Synthesis {
+    /// The goal's node index.
+    pub fn goal(&self) -> usize {
+        self.graph.goal
+    }
+}

@@ -1,0 +1,327 @@
+//! The motion SOCP of DESIGN §7: a twist that maintains some contacts and pushes others —
+//! acquires (approaches) them, loses (leaves) them, or follows a tracking direction — with the
+//! largest margin `t` for a unit scaled twist.
+//!
+//! ```text
+//! maximise t  over (v, t)
+//! s.t.  h_mᵀ v = 0   (m ∈ maintain),   g_pᵀ v ≥ t   (p ∈ push),   ‖S v‖₂ ≤ 1
+//! ```
+//!
+//! A transition `N_i → N_j` maintains `M = N_i ∩ N_j` and pushes `−h_a` (`a ∈ A = N_j \ N_i`,
+//! acquire: `−h_aᵀv ≥ t`) and `h_l` (`l ∈ L = N_i \ N_j`, lose: `h_lᵀv ≥ t`), every `h` evaluated
+//! at the source state's representative pose (for features that do not touch there, at their
+//! closest points: [`crate::contact::evaluate`]). Goal tracking with `goal.track = u` maintains
+//! the goal's contacts and pushes `[u; 0]`, so that `t = uᵀv` is maximised.
+//!
+//! Each row keeps its contact and [`Role`]; rows are kept in world units (`h = [n; ρ × n]`, `v = [v; ω]`); `hᵀv = ĥᵀv̂` (see
+//! [`super::scale`]), so the SOCP is solved in the scaled twist `v̂ = S v`, where `‖S v‖ ≤ 1` is
+//! a plain second-order cone. clarabel sees: a zero cone for an orthonormal basis of the
+//! maintained rows (redundant rows, as of four coplanar contacts, are dropped), a nonnegative cone
+//! for the pushed rows, and a second-order cone `(1, v̂)`.
+
+use super::scale::Scale;
+use crate::contact::{ContactId, ContactState, evaluate};
+use crate::geometry::Scene;
+use crate::math::{Pose, Pt3, Twist, Vec3};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT, SolverStatus,
+    ZeroConeT,
+};
+use nalgebra::{DMatrix, Vector6};
+use serde::{Deserialize, Serialize};
+
+/// The margin a transition must beat to be feasible (default `1e-6`, m/s for a unit `‖S v‖`).
+pub const DEFAULT_MARGIN: f64 = 1e-6;
+
+/// What a constraint row asks of a twist `v`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Role {
+    /// `hᵀv = 0`.
+    Maintain,
+    /// `hᵀv ≥ t`: the contact opens.
+    Lose,
+    /// `−hᵀv ≥ t`: the contact closes.
+    Acquire,
+    /// `hᵀv ≥ t` with `h = [u; 0]`: progress along the tracking direction `u`.
+    Track,
+}
+
+/// One row: `h = [n; ρ × n]` of a contact (or `[u; 0]` for tracking), world units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    pub role: Role,
+    /// The elementary contact (`ContactId.0`); none for a tracking row.
+    pub contact: Option<u32>,
+    pub h: [f64; 6],
+}
+
+impl Row {
+    /// The row as `g` in `gᵀv ≥ t` (pushed rows) or `hᵀv = 0` (maintained).
+    fn signed(&self) -> Vector6<f64> {
+        let h = Vector6::from(self.h);
+        if self.role == Role::Acquire { -h } else { h }
+    }
+}
+
+/// The constraint rows of one motion, world units: `h` against `v = [v; ω]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MotionConstraints {
+    pub rows: Vec<Row>,
+}
+
+/// How far a twist is from satisfying a [`MotionConstraints`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstraintCheck {
+    /// `max |hᵀv|` over the maintained rows (0 when there are none).
+    pub maintain: f64,
+    /// `min gᵀv` over the pushed rows — `hᵀv` to lose or track, `−hᵀv` to acquire (+∞ when
+    /// there are none).
+    pub push: f64,
+}
+
+fn row(scene: &Scene, role: Role, id: ContactId, pose: &Pose) -> Row {
+    let reference = Pt3::from(pose.translation.vector);
+    Row {
+        role,
+        contact: Some(id.0),
+        h: evaluate(scene, id, pose).h(&reference).into(),
+    }
+}
+
+impl MotionConstraints {
+    /// The transition `from → to` with the moving part at `pose` (`from`'s representative pose).
+    pub fn transition(scene: &Scene, pose: &Pose, from: &ContactState, to: &ContactState) -> Self {
+        let mut rows = Vec::with_capacity(from.len() + to.len());
+        for id in from.ids() {
+            let role = if to.contains(id) {
+                Role::Maintain
+            } else {
+                Role::Lose
+            };
+            rows.push(row(scene, role, id, pose));
+        }
+        for id in to.ids().filter(|id| !from.contains(*id)) {
+            rows.push(row(scene, Role::Acquire, id, pose));
+        }
+        MotionConstraints { rows }
+    }
+
+    /// Tracking the unit direction `track` (world) while maintaining every contact of `state`.
+    pub fn tracking(scene: &Scene, pose: &Pose, state: &ContactState, track: &Vec3) -> Self {
+        let mut rows: Vec<Row> = state
+            .ids()
+            .map(|id| row(scene, Role::Maintain, id, pose))
+            .collect();
+        rows.push(Row {
+            role: Role::Track,
+            contact: None,
+            h: [track.x, track.y, track.z, 0.0, 0.0, 0.0],
+        });
+        MotionConstraints { rows }
+    }
+
+    /// Maintaining every contact of `state`, nothing pushed.
+    pub fn holding(scene: &Scene, pose: &Pose, state: &ContactState) -> Self {
+        MotionConstraints {
+            rows: state
+                .ids()
+                .map(|id| row(scene, Role::Maintain, id, pose))
+                .collect(),
+        }
+    }
+
+    /// One twist for several motions, or `None` when they ask opposite things of one contact
+    /// (maintain it and open it, open it and close it). The motions come from states that one
+    /// sensed wrench cannot tell apart, each evaluated at its own representative pose: for a
+    /// contact they share in one role, the first part's row stands for all (near-duplicate
+    /// equalities from slightly different poses would otherwise over-constrain the twist, and a
+    /// maintained row at one pose against an opened one at another would admit a spurious
+    /// small margin). Tracking rows are all kept. Put the most trusted part first.
+    pub fn joint<'a>(parts: impl IntoIterator<Item = &'a MotionConstraints>) -> Option<Self> {
+        let mut rows: Vec<Row> = Vec::new();
+        let mut seen: rustc_hash::FxHashMap<u32, Role> = Default::default();
+        for p in parts {
+            for r in &p.rows {
+                match r.contact {
+                    None => rows.push(*r),
+                    Some(c) => match seen.get(&c) {
+                        Some(role) if *role != r.role => return None,
+                        Some(_) => {}
+                        None => {
+                            seen.insert(c, r.role);
+                            rows.push(*r);
+                        }
+                    },
+                }
+            }
+        }
+        Some(MotionConstraints { rows })
+    }
+
+    fn maintained(&self) -> impl Iterator<Item = Vector6<f64>> + '_ {
+        self.rows
+            .iter()
+            .filter(|r| r.role == Role::Maintain)
+            .map(Row::signed)
+    }
+
+    fn pushed(&self) -> impl Iterator<Item = Vector6<f64>> + '_ {
+        self.rows
+            .iter()
+            .filter(|r| r.role != Role::Maintain)
+            .map(Row::signed)
+    }
+
+    pub fn check(&self, v: &Twist) -> ConstraintCheck {
+        ConstraintCheck {
+            maintain: self
+                .maintained()
+                .map(|h| h.dot(v).abs())
+                .fold(0.0, f64::max),
+            push: self
+                .pushed()
+                .map(|g| g.dot(v))
+                .fold(f64::INFINITY, f64::min),
+        }
+    }
+
+    /// Whether `v` maintains every maintained row to `tolerance` and pushes every pushed row
+    /// strictly (`gᵀv > 0`).
+    pub fn satisfied_by(&self, v: &Twist, tolerance: f64) -> bool {
+        let c = self.check(v);
+        c.maintain <= tolerance && c.push > 0.0
+    }
+}
+
+/// How a motion SOCP ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum MotionStatus {
+    /// `t* > margin`: the motion exists.
+    Feasible,
+    /// Solved, but `t* ≤ margin`: no twist does it.
+    Infeasible,
+    /// clarabel did not solve it (its status or setup error, as text), or there was nothing to
+    /// push. Treated as infeasible, and counted.
+    Failed(String),
+}
+
+/// The answer of a motion SOCP.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionSolution {
+    pub status: MotionStatus,
+    /// `min gᵀv` of the returned twist (m/s): the achieved `t`.
+    pub margin: f64,
+    /// The twist `[v; ω]`, normalised to `‖S v‖ = 1` (zero when none was found).
+    pub twist: Twist,
+}
+
+impl MotionSolution {
+    pub fn is_feasible(&self) -> bool {
+        self.status == MotionStatus::Feasible
+    }
+}
+
+/// An orthonormal basis (rows) of the span of `rows`, by SVD; rank by a relative cutoff.
+fn orthonormal_rows(rows: &[Vector6<f64>]) -> Vec<Vector6<f64>> {
+    if rows.is_empty() {
+        return Vec::new();
+    }
+    let m = DMatrix::from_fn(rows.len(), 6, |i, j| rows[i][j]);
+    let svd = m.svd(false, true);
+    let vt = svd.v_t.expect("requested");
+    let top = svd.singular_values.max();
+    (0..svd.singular_values.len())
+        .filter(|&k| svd.singular_values[k] > 1e-9 * top)
+        .map(|k| Vector6::from_fn(|j, _| vt[(k, j)]))
+        .collect()
+}
+
+/// Solves the motion SOCP of `c`; feasible when `t* > margin`.
+pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionSolution {
+    let fail = |why: String| MotionSolution {
+        status: MotionStatus::Failed(why),
+        margin: 0.0,
+        twist: Twist::zeros(),
+    };
+    let push: Vec<Vector6<f64>> = c.pushed().map(|g| scale.wrench(&g)).collect();
+    if push.is_empty() {
+        return fail("nothing to push: the margin is unbounded".into());
+    }
+    let maintain = orthonormal_rows(&c.maintained().map(|h| scale.wrench(&h)).collect::<Vec<_>>());
+    let (nm, np) = (maintain.len(), push.len());
+    // Variables (v̂, t); minimise −t.
+    let n = 7;
+    let p = CscMatrix::<f64>::zeros((n, n));
+    let mut q = vec![0.0; n];
+    q[6] = -1.0;
+    let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+    let mut put = |r: usize, c: usize, v: f64| {
+        if v != 0.0 {
+            rows.push(r);
+            cols.push(c);
+            vals.push(v);
+        }
+    };
+    for (i, h) in maintain.iter().enumerate() {
+        for j in 0..6 {
+            put(i, j, h[j]);
+        }
+    }
+    for (i, g) in push.iter().enumerate() {
+        for j in 0..6 {
+            put(nm + i, j, -g[j]);
+        }
+        put(nm + i, 6, 1.0);
+    }
+    // s = b − A x = (1, v̂) in the second-order cone.
+    for j in 0..6 {
+        put(nm + np + 1 + j, j, -1.0);
+    }
+    let m = nm + np + 7;
+    let a = CscMatrix::new_from_triplets(m, n, rows, cols, vals);
+    let mut b = vec![0.0; m];
+    b[nm + np] = 1.0;
+    let mut cones = Vec::with_capacity(3);
+    if nm > 0 {
+        cones.push(ZeroConeT(nm));
+    }
+    cones.push(NonnegativeConeT(np));
+    cones.push(SecondOrderConeT(7));
+    let settings = DefaultSettings {
+        verbose: false,
+        max_threads: 1,
+        ..Default::default()
+    };
+    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+        Ok(s) => s,
+        Err(e) => return fail(format!("clarabel setup: {e}")),
+    };
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+        other => return fail(format!("clarabel: {other:?}")),
+    }
+    let x = &solver.solution.x;
+    // Project exactly onto the maintained rows' null space, then onto ‖v̂‖ = 1.
+    let mut v = Vector6::from_fn(|j, _| x[j]);
+    for h in &maintain {
+        v -= h * h.dot(&v);
+    }
+    let norm = v.norm();
+    if norm > 1e-12 {
+        v /= norm;
+    } else {
+        v = Vector6::zeros();
+    }
+    let t = push.iter().map(|g| g.dot(&v)).fold(f64::INFINITY, f64::min);
+    MotionSolution {
+        status: if t > margin {
+            MotionStatus::Feasible
+        } else {
+            MotionStatus::Infeasible
+        },
+        margin: t,
+        twist: scale.unscale_twist(&v),
+    }
+}
