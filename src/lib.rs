@@ -6,6 +6,7 @@
 
 pub mod contact;
 pub mod geometry;
+pub mod map;
 pub mod math;
 pub mod output;
 pub mod random;

@@ -1,0 +1,253 @@
+//! Building the compliance map from the states' sensed-wrench clouds (DESIGN §8).
+//!
+//! Each state brings the scaled contact wrenches `ŵ_c` of its representative samples. A sensed
+//! wrench `ŵ_s = ŵ_c + e` of that state lies within the sensor radius `ε` of the state's set of
+//! possible `ŵ_c`. The representatives sample that set; the largest distance from a
+//! representative to its nearest fellow (the state's *cloud gap* `γ`, zero for a single point)
+//! estimates how far the set reaches beyond them. So each point explains the sensed wrenches
+//! within its state's **reach** `ε + γ`, and is listed in every grid cell its reach touches.
+//!
+//! A cell that points of states with different commands reach is **ambiguous**. The overlapping
+//! states are resolved together: by a joint SOCP over all their motion constraints when one twist
+//! satisfies them all (`t* > margin`), else by the majority, flagged: the state with the most
+//! samples and, added greedily by descending count, every other overlapping state that one joint
+//! twist can still serve with it (with nobody to add, the majority's own command). The overlap matrix counts, for each pair of states, the cells both reach and the
+//! ambiguous ones among them.
+
+use super::grid::{CellKey, Grid};
+use super::table::{Cell, ComplianceMap, MapBody, MapMeta, MapState, Resolution, ResolutionMethod};
+use crate::solve::{Command, MotionConstraints, Scale, solve_motion};
+use nalgebra::Vector6;
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+use serde::{Deserialize, Serialize};
+
+/// One state's input to the map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateCloud {
+    pub id: u32,
+    pub contacts: Vec<String>,
+    pub form: String,
+    pub count: u64,
+    pub goal: bool,
+    pub command: Command,
+    pub constraints: Option<MotionConstraints>,
+    /// Representative contact wrenches `ŵ_c`, scaled.
+    pub points: Vec<Vector6<f64>>,
+}
+
+/// Map-building settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapSettings {
+    /// Cell side (scaled N; `comply build` defaults it to `uncertainty.force`).
+    pub cell: f64,
+    /// Feasibility margin of the joint SOCP (default `solve::DEFAULT_MARGIN`).
+    pub margin: f64,
+}
+
+/// Pairwise overlap of the states' regions, indexed like `states`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Overlap {
+    /// State ids, the rows' and columns' order.
+    pub states: Vec<u32>,
+    /// `cells[i][j]`: cells reached by both `i` and `j`; the diagonal, the cells of `i`.
+    pub cells: Vec<Vec<u64>>,
+    /// `ambiguous[i][j]`: of those, cells where states with different commands meet.
+    pub ambiguous: Vec<Vec<u64>>,
+}
+
+/// The largest nearest-neighbour distance within a cloud (0 for fewer than two points).
+fn cloud_gap(points: &[Vector6<f64>]) -> f64 {
+    let mut gap = 0.0f64;
+    for (i, a) in points.iter().enumerate() {
+        let nearest = points
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != i)
+            .map(|(_, b)| (a - b).norm())
+            .fold(f64::INFINITY, f64::min);
+        if nearest.is_finite() {
+            gap = gap.max(nearest);
+        }
+    }
+    gap
+}
+
+fn resolve(states: &[u32], clouds: &[StateCloud], scale: Scale, margin: f64) -> Resolution {
+    let count = |s: u32| clouds[s as usize].count;
+    // By descending count, ties by id: the first is the majority.
+    let mut by_count = states.to_vec();
+    by_count.sort_by(|&a, &b| count(b).cmp(&count(a)).then(a.cmp(&b)));
+    let majority = by_count[0];
+    let constraints = |s: u32| clouds[s as usize].constraints.as_ref();
+    // `None`: a state without constraints (unrecoverable); `Some(None)`: opposite roles for one
+    // contact, infeasible without a solve.
+    let joint = |set: &[u32]| -> Option<Option<crate::solve::MotionSolution>> {
+        let parts: Option<Vec<&MotionConstraints>> = set.iter().map(|&s| constraints(s)).collect();
+        parts.map(|p| MotionConstraints::joint(p).map(|c| solve_motion(&c, scale, margin)))
+    };
+    let all = joint(&by_count);
+    if let Some(Some(j)) = all
+        .as_ref()
+        .filter(|j| j.as_ref().is_some_and(|j| j.is_feasible()))
+    {
+        return Resolution {
+            states: states.to_vec(),
+            method: ResolutionMethod::Joint,
+            state: majority,
+            velocity: Some(j.twist.into()),
+            joint_margin: Some(j.margin),
+            served: states.to_vec(),
+        };
+    }
+    // The majority's coalition: add states by descending count while one twist still serves
+    // them all; with nobody to add, the majority's own command.
+    let mut served = vec![majority];
+    let mut velocity = clouds[majority as usize].command.velocity().map(Into::into);
+    if constraints(majority).is_some() {
+        for &s in &by_count[1..] {
+            served.push(s);
+            match joint(&served).flatten().filter(|j| j.is_feasible()) {
+                Some(j) => velocity = Some(j.twist.into()),
+                None => {
+                    served.pop();
+                }
+            }
+        }
+    }
+    served.sort_unstable();
+    Resolution {
+        states: states.to_vec(),
+        method: ResolutionMethod::Majority,
+        state: majority,
+        velocity,
+        joint_margin: all.flatten().map(|j| j.margin),
+        served,
+    }
+}
+
+/// Builds the map; `clouds[i].id` must be `i`.
+pub fn build_map(
+    meta: MapMeta,
+    clouds: Vec<StateCloud>,
+    settings: &MapSettings,
+) -> (ComplianceMap, Overlap) {
+    for (i, c) in clouds.iter().enumerate() {
+        assert_eq!(c.id as usize, i, "clouds must be in id order");
+    }
+    let grid = Grid::new(settings.cell);
+    let scale = Scale::new(meta.length_scale);
+    let n = clouds.len();
+    let classes: Vec<u32> = (0..n)
+        .map(|i| {
+            (0..=i)
+                .find(|&j| clouds[j].command == clouds[i].command)
+                .unwrap() as u32
+        })
+        .collect();
+    let reaches: Vec<f64> = clouds
+        .iter()
+        .map(|c| meta.sensor_radius + cloud_gap(&c.points))
+        .collect();
+
+    let mut points = Vec::new();
+    let mut point_states = Vec::new();
+    for c in &clouds {
+        for p in &c.points {
+            points.push(*p);
+            point_states.push(c.id);
+        }
+    }
+    // (cell, point) for every cell a point's reach touches, grouped by cell.
+    let mut pairs: Vec<(CellKey, u32)> = points
+        .par_iter()
+        .enumerate()
+        .fold(Vec::new, |mut v, (i, p)| {
+            grid.cells_within(p, reaches[point_states[i] as usize], |k| {
+                v.push((k, i as u32))
+            });
+            v
+        })
+        .reduce(Vec::new, |mut a, mut b| {
+            a.append(&mut b);
+            a
+        });
+    pairs.par_sort_unstable();
+
+    let mut cells = Vec::new();
+    let mut cell_points = Vec::with_capacity(pairs.len());
+    let mut sets: FxHashMap<Vec<u32>, u32> = FxHashMap::default();
+    let mut set_list: Vec<Vec<u32>> = Vec::new();
+    let mut overlap_cells = vec![vec![0u64; n]; n];
+    let mut overlap_ambiguous = vec![vec![0u64; n]; n];
+    let mut present: Vec<u32> = Vec::new();
+    for group in pairs.chunk_by(|a, b| a.0 == b.0) {
+        let start = cell_points.len() as u32;
+        present.clear();
+        for &(_, p) in group {
+            cell_points.push(p);
+            present.push(point_states[p as usize]);
+        }
+        present.sort_unstable();
+        present.dedup();
+        let ambiguous = present
+            .iter()
+            .any(|&s| classes[s as usize] != classes[present[0] as usize]);
+        for &a in &present {
+            for &b in &present {
+                overlap_cells[a as usize][b as usize] += 1;
+                if ambiguous {
+                    overlap_ambiguous[a as usize][b as usize] += 1;
+                }
+            }
+        }
+        let resolution = ambiguous.then(|| {
+            *sets.entry(present.clone()).or_insert_with(|| {
+                set_list.push(present.clone());
+                (set_list.len() - 1) as u32
+            })
+        });
+        cells.push(Cell {
+            key: group[0].0,
+            start,
+            len: group.len() as u32,
+            resolution,
+        });
+    }
+    let resolutions: Vec<Resolution> = set_list
+        .par_iter()
+        .map(|s| resolve(s, &clouds, scale, settings.margin))
+        .collect();
+
+    let states = clouds
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| MapState {
+            id: c.id,
+            contacts: c.contacts,
+            form: c.form,
+            count: c.count,
+            goal: c.goal,
+            reach: reaches[i],
+            command: c.command,
+            constraints: c.constraints,
+            class: classes[i],
+        })
+        .collect();
+    let body = MapBody {
+        meta,
+        cell: settings.cell,
+        states,
+        points: points.iter().map(|p| (*p).into()).collect(),
+        point_states,
+        cells,
+        cell_points,
+        resolutions,
+    };
+    let overlap = Overlap {
+        states: (0..n as u32).collect(),
+        cells: overlap_cells,
+        ambiguous: overlap_ambiguous,
+    };
+    (ComplianceMap::new(body), overlap)
+}

@@ -1,0 +1,17 @@
+//! The compliance map (DESIGN §8): sensed-wrench cells in a hash table, each pointing at the
+//! states that explain it and their commands; built from the solved states, queried in
+//! microseconds, stored as a `.cmap` file.
+
+mod build;
+mod clouds;
+mod file;
+mod grid;
+mod table;
+
+pub use build::{MapSettings, Overlap, StateCloud, build_map};
+pub use clouds::state_clouds;
+pub use file::{FORMAT_VERSION, MAGIC, MapFileError, decode, encode, read_map, write_map};
+pub use grid::{CellKey, Grid};
+pub use table::{
+    Cell, ComplianceMap, Hit, MapBody, MapMeta, MapState, Resolution, ResolutionMethod,
+};

@@ -1,0 +1,346 @@
+//! The compliance map (DESIGN §8) and its query.
+//!
+//! The map is a hash table from grid cells of the scaled wrench space to the representative
+//! contact wrenches `ŵ_c` that can explain a sensed wrench in the cell: every point whose
+//! *reach* — the sensor radius plus its state's cloud gap (see [`super::build`]) — touches the
+//! cell's box. So a query needs one lookup to find every candidate within reach, and scans only
+//! those. Only when nothing is within reach does it widen the search to the `3⁶` neighbouring
+//! cells and return the nearest point there, marked as outside.
+
+use super::grid::{CellKey, Grid};
+use crate::math::{Twist, Wrench};
+use crate::solve::{Command, MotionConstraints, Scale};
+use nalgebra::Vector6;
+use rustc_hash::FxHashMap;
+use serde::{Deserialize, Serialize};
+
+/// A state as the map knows it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MapState {
+    /// The report id.
+    pub id: u32,
+    /// Contact labels as the report writes them (`face / vertex`, `edge x edge`).
+    pub contacts: Vec<String>,
+    pub form: String,
+    pub count: u64,
+    pub goal: bool,
+    /// Points of this state within `reach` (scaled N) of a sensed wrench explain it: the sensor
+    /// radius plus the state's cloud gap.
+    pub reach: f64,
+    pub command: Command,
+    /// What the command satisfies; for `Hold`, the goal's maintained contacts. None for
+    /// `Unrecoverable`.
+    pub constraints: Option<MotionConstraints>,
+    /// States with equal commands share a class; only different classes conflict.
+    pub class: u32,
+}
+
+/// One cell: a range of [`MapBody::cell_points`] and, when states with different commands reach
+/// it, the resolution to use where they conflict.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    pub key: CellKey,
+    pub start: u32,
+    pub len: u32,
+    /// Index into [`MapBody::resolutions`]; `Some` exactly when the cell is ambiguous.
+    pub resolution: Option<u32>,
+}
+
+/// How an overlap of states with different commands is resolved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ResolutionMethod {
+    /// One twist satisfies every overlapping state's motion constraints (a joint SOCP).
+    Joint,
+    /// No joint twist for all: the state with the most samples, with the overlapping states one
+    /// joint twist can serve along with it (see `Resolution::served`).
+    Majority,
+}
+
+/// The command for a set of overlapping states.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Resolution {
+    /// The overlapping states (ids, ascending).
+    pub states: Vec<u32>,
+    pub method: ResolutionMethod,
+    /// The majority state (for `Majority`), or the state with the most samples (for `Joint`).
+    pub state: u32,
+    /// The twist (`‖S v‖ = 1`) for the states in `served`; none if the majority state is
+    /// unrecoverable.
+    pub velocity: Option<[f64; 6]>,
+    /// The SOCP's `t*` jointly over all `states` (also when it fails to exceed the margin);
+    /// none when no SOCP was needed to see that no joint twist exists: a state has no
+    /// constraints (it is unrecoverable) or two states ask opposite things of one contact.
+    pub joint_margin: Option<f64>,
+    /// The states whose motion constraints `velocity` satisfies: all of them for `Joint`.
+    pub served: Vec<u32>,
+}
+
+/// Where the map came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MapMeta {
+    pub task: String,
+    pub seed: u32,
+    pub samples: u64,
+    pub keep: u64,
+    /// `L` (m).
+    pub length_scale: f64,
+    /// `uncertainty.force`: the sensor ball's radius (scaled N).
+    pub sensor_radius: f64,
+    /// `comply` version that built it.
+    pub built_by: String,
+}
+
+/// Everything a `.cmap` file holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MapBody {
+    pub meta: MapMeta,
+    /// Cell side (scaled N).
+    pub cell: f64,
+    /// By id.
+    pub states: Vec<MapState>,
+    /// Representative contact wrenches `ŵ_c`, scaled `[f; m/L]`.
+    pub points: Vec<[f64; 6]>,
+    /// The state of each point.
+    pub point_states: Vec<u32>,
+    /// Sorted by key.
+    pub cells: Vec<Cell>,
+    /// Point indices of all cells, cell by cell.
+    pub cell_points: Vec<u32>,
+    pub resolutions: Vec<Resolution>,
+}
+
+/// A point as the query reads it: coordinates, state, class and reach side by side.
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    w: Vector6<f64>,
+    state: u32,
+    class: u32,
+    reach: f64,
+}
+
+/// A map ready to query: the body and its hash index.
+#[derive(Clone, Debug)]
+pub struct ComplianceMap {
+    body: MapBody,
+    grid: Grid,
+    scale: Scale,
+    index: FxHashMap<CellKey, u32>,
+    points: Vec<Point>,
+}
+
+/// The answer to a query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// The state whose region holds the wrench nearest; for an ambiguous wrench resolved by the
+    /// majority, the majority state.
+    pub state: u32,
+    /// `[v; ω]`, `‖S v‖ = 1`; zero for `Hold`, none for an unrecoverable state.
+    pub velocity: Option<Twist>,
+    /// Scaled distance (N) from the sensed wrench to the nearest representative contact wrench of
+    /// `state`.
+    pub distance: f64,
+    /// Whether that point is within its state's reach: the wrench is explained by the state.
+    /// When false, the answer is the nearest point in the neighbourhood: an extrapolation.
+    pub inside: bool,
+    /// States with different commands all explain the wrench; the velocity is their resolution.
+    pub ambiguous: bool,
+    pub resolution: Option<ResolutionMethod>,
+}
+
+impl ComplianceMap {
+    /// Indexes a body. The body must be consistent ([`MapBody::check`]).
+    pub fn new(body: MapBody) -> Self {
+        let grid = Grid::new(body.cell);
+        let scale = Scale::new(body.meta.length_scale);
+        let index = body
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.key, i as u32))
+            .collect();
+        let points = body
+            .points
+            .iter()
+            .zip(&body.point_states)
+            .map(|(w, &s)| {
+                let st = &body.states[s as usize];
+                Point {
+                    w: Vector6::from(*w),
+                    state: s,
+                    class: st.class,
+                    reach: st.reach,
+                }
+            })
+            .collect();
+        ComplianceMap {
+            body,
+            grid,
+            scale,
+            index,
+            points,
+        }
+    }
+
+    pub fn body(&self) -> &MapBody {
+        &self.body
+    }
+
+    pub fn into_body(self) -> MapBody {
+        self.body
+    }
+
+    pub fn scale(&self) -> Scale {
+        self.scale
+    }
+
+    pub fn state(&self, id: u32) -> &MapState {
+        &self.body.states[id as usize]
+    }
+
+    /// Entries: occupied cells.
+    pub fn entries(&self) -> usize {
+        self.body.cells.len()
+    }
+
+    pub fn ambiguous_entries(&self) -> usize {
+        self.body
+            .cells
+            .iter()
+            .filter(|c| c.resolution.is_some())
+            .count()
+    }
+
+    fn candidates(&self, ci: u32) -> &[u32] {
+        let c = &self.body.cells[ci as usize];
+        &self.body.cell_points[c.start as usize..(c.start + c.len) as usize]
+    }
+
+    fn hit_of_state(&self, state: u32, distance: f64, inside: bool) -> Hit {
+        Hit {
+            state,
+            velocity: self.body.states[state as usize].command.velocity(),
+            distance,
+            inside,
+            ambiguous: false,
+            resolution: None,
+        }
+    }
+
+    /// The command for sensed wrench `w = [f; m]` (N, N·m, world axes about the reference
+    /// point); `None` when no representative lies within the neighbourhood.
+    pub fn query(&self, w: &Wrench) -> Option<Hit> {
+        self.query_scaled(&self.scale.wrench(w))
+    }
+
+    /// [`ComplianceMap::query`] for a scaled wrench `[f; m/L]`.
+    pub fn query_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
+        let key = self.grid.key(q);
+        if let Some(&ci) = self.index.get(&key) {
+            // The cell lists every point whose reach touches it: all that can explain q.
+            let mut best = (f64::INFINITY, u32::MAX, u32::MAX);
+            let mut other_class = false;
+            for &p in self.candidates(ci) {
+                let pt = &self.points[p as usize];
+                let d = (pt.w - q).norm();
+                if d > pt.reach {
+                    continue;
+                }
+                if best.1 != u32::MAX && pt.class != best.2 {
+                    other_class = true;
+                }
+                if d < best.0 {
+                    best = (d, pt.state, pt.class);
+                }
+            }
+            if best.1 != u32::MAX {
+                let cell = &self.body.cells[ci as usize];
+                if let (true, Some(r)) = (other_class, cell.resolution) {
+                    let r = &self.body.resolutions[r as usize];
+                    return Some(Hit {
+                        state: match r.method {
+                            ResolutionMethod::Majority => r.state,
+                            ResolutionMethod::Joint => best.1,
+                        },
+                        velocity: r.velocity.map(Twist::from),
+                        distance: best.0,
+                        inside: true,
+                        ambiguous: true,
+                        resolution: Some(r.method),
+                    });
+                }
+                return Some(self.hit_of_state(best.1, best.0, true));
+            }
+        }
+        // Nothing within reach: the nearest point listed anywhere in the neighbourhood.
+        let mut best = (f64::INFINITY, u32::MAX);
+        for k in Grid::neighbourhood(&key) {
+            if let Some(&ci) = self.index.get(&k) {
+                for &p in self.candidates(ci) {
+                    let pt = &self.points[p as usize];
+                    let d = (pt.w - q).norm();
+                    if d < best.0 {
+                        best = (d, pt.state);
+                    }
+                }
+            }
+        }
+        (best.1 != u32::MAX).then(|| self.hit_of_state(best.1, best.0, false))
+    }
+}
+
+impl MapBody {
+    /// Checks every index and size, so that a map read from a file cannot make a query panic.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.states.len();
+        if !(self.cell > 0.0 && self.cell.is_finite()) {
+            return Err(format!("cell size {} is not positive", self.cell));
+        }
+        if !(self.meta.length_scale > 0.0 && self.meta.length_scale.is_finite()) {
+            return Err("the length scale is not positive".into());
+        }
+        for (i, s) in self.states.iter().enumerate() {
+            if s.id as usize != i {
+                return Err(format!("state {i} has id {}", s.id));
+            }
+            if s.command.next().is_some_and(|j| j >= n) {
+                return Err(format!("state {i}'s next state is out of range"));
+            }
+            if !s.reach.is_finite() || s.reach < 0.0 {
+                return Err(format!("state {i}'s reach is not a distance"));
+            }
+        }
+        if self.point_states.len() != self.points.len() {
+            return Err("points and their states differ in number".into());
+        }
+        if self.point_states.iter().any(|&s| s as usize >= n) {
+            return Err("a point names no state".into());
+        }
+        if self
+            .cell_points
+            .iter()
+            .any(|&p| p as usize >= self.points.len())
+        {
+            return Err("a cell names no point".into());
+        }
+        for (i, c) in self.cells.iter().enumerate() {
+            let end = c.start as u64 + c.len as u64;
+            if end > self.cell_points.len() as u64 {
+                return Err(format!("cell {i} runs past the point list"));
+            }
+            if c.resolution
+                .is_some_and(|r| r as usize >= self.resolutions.len())
+            {
+                return Err(format!("cell {i} names no resolution"));
+            }
+            if i > 0 && self.cells[i - 1].key >= c.key {
+                return Err("cells are not sorted and distinct".into());
+            }
+        }
+        for r in &self.resolutions {
+            if r.state as usize >= n || r.states.iter().chain(&r.served).any(|&s| s as usize >= n) {
+                return Err("a resolution names no state".into());
+            }
+        }
+        Ok(())
+    }
+}
