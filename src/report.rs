@@ -3,7 +3,11 @@
 use crate::contact::{ContactLabel, ContactState, form};
 use crate::sample::StateHistogram;
 use crate::task::Task;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
+
+mod build;
+
+pub use build::{MapSummary, WrenchStats};
 
 pub const FORMAT: &str = "comply-report/1";
 
@@ -24,6 +28,21 @@ pub struct Report {
     /// By descending count; the goal state is always listed.
     pub states: Vec<StateReport>,
     pub timing: Timing,
+    /// `comply build`: the id of the goal state.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal: Option<usize>,
+    /// `comply build`: ids of the states with no feasible path to the goal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unrecoverable: Option<Vec<usize>>,
+    /// `comply build`: the map's size and ambiguity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapSummary>,
+    /// `comply build`: the overlap matrix of the states' sensed-wrench regions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overlap: Option<crate::map::Overlap>,
+    /// `comply build`: solver statistics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver: Option<crate::solve::SolveCounts>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,6 +57,49 @@ pub struct StateReport {
     /// The smallest sample indices that reached the state (at most `sampling.keep`): each can be
     /// regenerated exactly from its index.
     pub representatives: Vec<u64>,
+    /// `comply build`: the contact wrench `w_c = W x*` (`[f; m]`, N and N·m, noise-free) over the
+    /// representatives.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wrench: Option<WrenchStats>,
+    /// `comply build`: the next state's id; null in the goal and in unrecoverable states.
+    #[serde(
+        default,
+        deserialize_with = "double_option",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub next: Option<Option<usize>>,
+    /// `comply build`: the margin `t*` of the chosen transition (for the goal, `uᵀv` of the
+    /// tracking twist); null when there is none.
+    #[serde(
+        default,
+        deserialize_with = "double_option",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub margin: Option<Option<f64>>,
+    /// `comply build`: the corrective twist `[v; ω]` (m/s, rad/s), `‖S v‖ = 1`; zeros for a goal
+    /// that holds still, null for an unrecoverable state.
+    #[serde(
+        default,
+        deserialize_with = "double_option",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub velocity: Option<Option<[f64; 6]>>,
+    /// `comply build`: `transition`, `track`, `hold` or `unrecoverable`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub command: Option<String>,
+    /// `comply build`: the mean norm of the unbalanced wrench `w_e + W x*`, scaled (N).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residual: Option<f64>,
+    /// `comply build`: wall time of this state's force QPs and outgoing SOCPs (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solve_s: Option<f64>,
+}
+
+/// Tells a present `null` (`Some(None)`) from an absent key (`None`).
+fn double_option<'de, T: Deserialize<'de>, D: Deserializer<'de>>(
+    d: D,
+) -> Result<Option<Option<T>>, D::Error> {
+    Option::<T>::deserialize(d).map(Some)
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -45,6 +107,19 @@ pub struct Timing {
     /// Wall time of sampling (s).
     pub sample_s: f64,
     pub samples_per_s: f64,
+    /// `comply build`: wall time of the solve stage — the force QPs and the transition and
+    /// tracking SOCPs (s); the map's joint SOCPs count in `map_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solve_s: Option<f64>,
+    /// `comply build`: of which the force QPs (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_s: Option<f64>,
+    /// `comply build`: of which the transition and tracking SOCPs (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transition_s: Option<f64>,
+    /// `comply build`: building the map, its resolutions included (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map_s: Option<f64>,
 }
 
 impl Report {
@@ -69,6 +144,13 @@ impl Report {
             form: form(&task.scene, state),
             goal: goal == Some(*state),
             representatives,
+            wrench: None,
+            next: None,
+            margin: None,
+            velocity: None,
+            command: None,
+            residual: None,
+            solve_s: None,
         };
         let states: Vec<StateReport> = ordered_states(task, histogram)
             .into_iter()
@@ -93,7 +175,16 @@ impl Report {
                 } else {
                     0.0
                 },
+                solve_s: None,
+                force_s: None,
+                transition_s: None,
+                map_s: None,
             },
+            goal: None,
+            unrecoverable: None,
+            map: None,
+            overlap: None,
+            solver: None,
         }
     }
 }

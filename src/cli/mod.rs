@@ -1,6 +1,9 @@
 //! Flags → validated settings → work. Bad input exits 2, internal failure 1.
 
+mod build;
+mod inspect;
 mod progress;
+mod query;
 mod sample;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -21,6 +24,12 @@ struct Cli {
 enum Command {
     /// Sample touch states of a task and report their counts.
     Sample(sample::SampleArgs),
+    /// Sample, solve every state's force signature and corrective motion, and build the map.
+    Build(build::BuildArgs),
+    /// Look up the corrective twist for a sensed wrench in a map.
+    Query(query::QueryArgs),
+    /// Show what a map holds.
+    Inspect(inspect::InspectArgs),
 }
 
 /// Where sampling runs.
@@ -43,14 +52,19 @@ pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
         Command::Sample(args) => sample::run(args),
+        Command::Build(args) => build::run(args),
+        Command::Query(args) => query::run(args),
+        Command::Inspect(args) => inspect::run(args),
     }
 }
 
-/// 2 for bad input (task files, flags, unwritable outputs), 1 for anything else.
+/// 2 for bad input (task files, flags, unwritable outputs, unreadable or damaged maps), 1 for
+/// anything else.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     let user = e.chain().any(|c| {
         c.is::<comply::task::TaskError>()
             || c.is::<comply::output::OutputError>()
+            || c.is::<comply::map::MapFileError>()
             || c.is::<BadInput>()
     });
     if user { 2 } else { 1 }

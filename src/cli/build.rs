@@ -1,0 +1,250 @@
+//! `comply build TASK [--samples N] [--seed S] [--backend auto|gpu|cpu] [--out M.cmap]
+//! [--report R.json] [--dot G.dot] [--cell C] [--margin T] [--force-solver nnls|clarabel]`
+//!
+//! Sampling (through `sample_histogram`, on the chosen backend), the solve stage (force QPs,
+//! transition SOCPs, the transition graph), the map, and the outputs.
+
+use super::sample::sample_histogram;
+use super::{Backend, BadInput};
+use anyhow::Context;
+use comply::map::{MapMeta, MapSettings, build_map, state_clouds, write_map};
+use comply::report::{Report, ordered_states};
+use comply::solve::{
+    DEFAULT_MARGIN, DotNode, ForceMethod, SolveSettings, StateInput, synthesise, to_dot,
+};
+use comply::task::{self, Task};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// The force-QP solver.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ForceSolverArg {
+    /// Lawson–Hanson NNLS, each answer checked by its KKT conditions, clarabel where a check fails.
+    Nnls,
+    /// clarabel for every QP.
+    Clarabel,
+}
+
+#[derive(clap::Args)]
+pub struct BuildArgs {
+    /// The task file (TOML); it needs a `[goal]`.
+    task: PathBuf,
+    /// Number of samples [default: the task's `sampling.samples`].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    samples: Option<u64>,
+    /// Seed of the counter-based generator [default: the task's `sampling.seed`].
+    #[arg(long)]
+    seed: Option<u32>,
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Write the map here [default: the task file's name with `.cmap`, in the current folder].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the JSON report here.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Write the transition graph here (Graphviz DOT).
+    #[arg(long)]
+    dot: Option<PathBuf>,
+    /// Side of the map's cells, scaled wrench units `[f; m/L]` (N) [default: the task's
+    /// `uncertainty.force`].
+    #[arg(long)]
+    cell: Option<f64>,
+    /// A transition is feasible when its SOCP margin exceeds this (m/s for a unit scaled twist).
+    #[arg(long, default_value_t = DEFAULT_MARGIN)]
+    margin: f64,
+    #[arg(long, value_enum, default_value_t = ForceSolverArg::Nnls)]
+    force_solver: ForceSolverArg,
+}
+
+fn default_out(task: &Path) -> PathBuf {
+    let stem = task.file_stem().unwrap_or(task.as_os_str());
+    PathBuf::from(stem).with_extension("cmap")
+}
+
+pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
+    let mut task = task::load(&args.task)?;
+    if let Some(n) = args.samples {
+        task.sampling.samples = n;
+    }
+    if let Some(s) = args.seed {
+        task.sampling.seed = s;
+    }
+    let Some(goal) = task.goal.clone() else {
+        return Err(BadInput(format!(
+            "{}: `comply build` needs a [goal] table (the goal's `contacts`, optionally `track`); this task has none",
+            args.task.display()
+        ))
+        .into());
+    };
+    let cell = args.cell.unwrap_or(task.uncertainty.force);
+    if !(cell > 0.0 && cell.is_finite()) {
+        return Err(BadInput(match args.cell {
+            Some(c) => format!("--cell {c}: the cell size must be a positive number"),
+            None => format!(
+                "{}: `uncertainty.force` is 0, so the map's cell size has no default; give --cell",
+                args.task.display()
+            ),
+        })
+        .into());
+    }
+    if !(args.margin >= 0.0 && args.margin.is_finite()) {
+        return Err(BadInput(format!(
+            "--margin {}: the margin must be a number ≥ 0",
+            args.margin
+        ))
+        .into());
+    }
+    let out = args.out.clone().unwrap_or_else(|| default_out(&args.task));
+    for path in [Some(&out), args.report.as_ref(), args.dot.as_ref()]
+        .into_iter()
+        .flatten()
+    {
+        comply::output::check_writable(path)?;
+    }
+
+    let (mut report, histogram) = sample_histogram(&task, args.backend)?;
+    let inputs: Vec<StateInput> = ordered_states(&task, &histogram)
+        .into_iter()
+        .enumerate()
+        .map(|(id, (state, count, representatives))| StateInput {
+            id,
+            state,
+            count,
+            representatives,
+        })
+        .collect();
+    let settings = SolveSettings {
+        margin: args.margin,
+        force: match args.force_solver {
+            ForceSolverArg::Nnls => ForceMethod::CheckedNnls,
+            ForceSolverArg::Clarabel => ForceMethod::Clarabel,
+        },
+    };
+    let synthesis = synthesise(&task, &goal, inputs, &settings);
+
+    let started = Instant::now();
+    let (map, overlap) = build_map(
+        MapMeta::of(&task, histogram.samples),
+        state_clouds(&task, &synthesis),
+        &MapSettings {
+            cell,
+            margin: args.margin,
+        },
+    );
+    let map_s = started.elapsed().as_secs_f64();
+    report.add_build(&synthesis, &map, overlap, map_s);
+
+    write_map(&out, &map)?;
+    print_summary(&task, &report);
+    println!(
+        "map: {} ({} bytes)",
+        out.display(),
+        std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0)
+    );
+    if let Some(path) = &args.report {
+        let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
+        comply::output::write_atomic(path, &json)?;
+        println!("report: {}", path.display());
+    }
+    if let Some(path) = &args.dot {
+        let nodes: Vec<DotNode> = report
+            .states
+            .iter()
+            .map(|s| DotNode {
+                id: s.id,
+                form: s.form.clone(),
+                contacts: s.contacts.iter().map(|c| c.to_string()).collect(),
+                count: s.count,
+            })
+            .collect();
+        let text = to_dot(&synthesis.graph, &synthesis.routes, &nodes, &task.name);
+        comply::output::write_atomic(path, text.as_bytes())?;
+        println!("graph: {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(task: &Task, r: &Report) {
+    let observed = r.states.iter().filter(|s| s.count > 0).count();
+    println!(
+        "{}: {} samples, seed {}, backend {}{}",
+        task.name,
+        r.samples,
+        r.seed,
+        r.backend,
+        r.threads
+            .map_or(String::new(), |t| format!(" ({t} threads)"))
+    );
+    println!(
+        "{observed} distinct states; missed {}, start overlap {}, overflow {}",
+        r.missed, r.start_overlap, r.overflow
+    );
+    println!(
+        "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7}  contacts",
+        "id", "count", "form", "command", "next", "margin"
+    );
+    const SHOWN: usize = 24;
+    let line = |s: &comply::report::StateReport| {
+        let contacts: Vec<String> = s.contacts.iter().map(|c| c.to_string()).collect();
+        println!(
+            "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7}  {}{}",
+            s.id,
+            s.count,
+            s.form,
+            s.command.as_deref().unwrap_or(""),
+            s.next.flatten().map_or("-".into(), |n| n.to_string()),
+            s.margin.flatten().map_or("-".into(), |m| format!("{m:.4}")),
+            contacts.join(", "),
+            if s.goal { "   <- goal" } else { "" }
+        );
+    };
+    for s in r.states.iter().take(SHOWN) {
+        line(s);
+    }
+    if r.states.len() > SHOWN {
+        println!(
+            "     … {} more states in the report",
+            r.states.len() - SHOWN
+        );
+        if let Some(g) = r.states.iter().skip(SHOWN).find(|s| s.goal) {
+            line(g);
+        }
+    }
+    if let Some(u) = r.unrecoverable.as_ref().filter(|u| !u.is_empty()) {
+        println!("unrecoverable (no feasible path to the goal): {u:?}");
+    }
+    let n = r.states.len().max(1) as f64;
+    if let (Some(solver), Some(solve_s)) = (&r.solver, r.timing.solve_s) {
+        println!(
+            "solved {} states in {:.3} s ({:.2} ms per state): {} force QPs ({} NNLS, {} clarabel, {} failed), {} SOCPs ({} failed), {} feasible transitions",
+            r.states.len(),
+            solve_s,
+            solve_s / n * 1e3,
+            solver.force_nnls + solver.force_clarabel,
+            solver.force_nnls,
+            solver.force_clarabel,
+            solver.force_failed,
+            solver.socps,
+            solver.socp_failed,
+            solver.arcs
+        );
+    }
+    if let Some(m) = &r.map {
+        println!(
+            "map: {} entries (cells of {} scaled N) from {} representative wrenches; {} ambiguous ({} joint, {} majority) in {:.3} s",
+            m.entries,
+            m.cell,
+            m.points,
+            m.ambiguous,
+            m.joint,
+            m.majority,
+            r.timing.map_s.unwrap_or(0.0)
+        );
+    }
+    println!(
+        "sampled in {:.3} s: {:.0} samples/s",
+        r.timing.sample_s, r.timing.samples_per_s
+    );
+}

@@ -1,0 +1,209 @@
+//! `comply inspect M.cmap [--json]`: what a map holds — task, seed, samples, entries, states and
+//! their commands, ambiguity and its resolutions.
+
+use comply::map::{FORMAT_VERSION, MapBody, ResolutionMethod, read_map};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct InspectArgs {
+    /// The map (`.cmap`).
+    map: PathBuf,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct InspectJson<'a> {
+    format: &'static str,
+    map_format_version: u32,
+    task: &'a str,
+    seed: u32,
+    samples: u64,
+    keep: u64,
+    built_by: &'a str,
+    length_scale: f64,
+    sensor_radius: f64,
+    cell: f64,
+    entries: usize,
+    points: usize,
+    ambiguous: usize,
+    states: Vec<StateJson<'a>>,
+    resolutions: Vec<ResolutionJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct StateJson<'a> {
+    id: u32,
+    count: u64,
+    form: &'a str,
+    contacts: &'a [String],
+    goal: bool,
+    command: &'static str,
+    next: Option<usize>,
+    margin: Option<f64>,
+    velocity: Option<[f64; 6]>,
+    reach: f64,
+    points: usize,
+    /// Cells this state's points reach.
+    entries: usize,
+}
+
+#[derive(Serialize)]
+struct ResolutionJson<'a> {
+    states: &'a [u32],
+    method: &'static str,
+    state: u32,
+    velocity: Option<[f64; 6]>,
+    joint_margin: Option<f64>,
+    served: &'a [u32],
+    /// Cells resolved this way.
+    entries: usize,
+}
+
+fn per_state(body: &MapBody) -> (Vec<usize>, Vec<usize>) {
+    let n = body.states.len();
+    let mut points = vec![0; n];
+    for &s in &body.point_states {
+        points[s as usize] += 1;
+    }
+    let mut entries = vec![0; n];
+    let mut seen: Vec<u32> = Vec::new();
+    for c in &body.cells {
+        seen.clear();
+        seen.extend(
+            body.cell_points[c.start as usize..(c.start + c.len) as usize]
+                .iter()
+                .map(|&p| body.point_states[p as usize]),
+        );
+        seen.sort_unstable();
+        seen.dedup();
+        for &s in &seen {
+            entries[s as usize] += 1;
+        }
+    }
+    (points, entries)
+}
+
+pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
+    let map = read_map(&args.map)?;
+    let body = map.body();
+    let (points, entries) = per_state(body);
+    let mut resolved = vec![0usize; body.resolutions.len()];
+    for c in &body.cells {
+        if let Some(r) = c.resolution {
+            resolved[r as usize] += 1;
+        }
+    }
+    let method = |m: ResolutionMethod| match m {
+        ResolutionMethod::Joint => "joint",
+        ResolutionMethod::Majority => "majority",
+    };
+    if args.json {
+        let out = InspectJson {
+            format: "comply-inspect/1",
+            map_format_version: FORMAT_VERSION,
+            task: &body.meta.task,
+            seed: body.meta.seed,
+            samples: body.meta.samples,
+            keep: body.meta.keep,
+            built_by: &body.meta.built_by,
+            length_scale: body.meta.length_scale,
+            sensor_radius: body.meta.sensor_radius,
+            cell: body.cell,
+            entries: map.entries(),
+            points: body.points.len(),
+            ambiguous: map.ambiguous_entries(),
+            states: body
+                .states
+                .iter()
+                .map(|s| StateJson {
+                    id: s.id,
+                    count: s.count,
+                    form: &s.form,
+                    contacts: &s.contacts,
+                    goal: s.goal,
+                    command: s.command.kind(),
+                    next: s.command.next(),
+                    margin: s.command.margin(),
+                    velocity: s.command.velocity().map(Into::into),
+                    reach: s.reach,
+                    points: points[s.id as usize],
+                    entries: entries[s.id as usize],
+                })
+                .collect(),
+            resolutions: body
+                .resolutions
+                .iter()
+                .zip(&resolved)
+                .map(|(r, &n)| ResolutionJson {
+                    states: &r.states,
+                    method: method(r.method),
+                    state: r.state,
+                    velocity: r.velocity,
+                    joint_margin: r.joint_margin,
+                    served: &r.served,
+                    entries: n,
+                })
+                .collect(),
+        };
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let m = &body.meta;
+    println!(
+        "{}: compliance map of task `{}` (format version {FORMAT_VERSION}, {})",
+        args.map.display(),
+        m.task,
+        m.built_by
+    );
+    println!(
+        "{} samples, seed {}, {} representatives kept per state; L = {} m, sensor radius {} scaled N",
+        m.samples, m.seed, m.keep, m.length_scale, m.sensor_radius
+    );
+    println!(
+        "{} entries (cells of {} scaled N) from {} representative wrenches; {} ambiguous",
+        map.entries(),
+        body.cell,
+        body.points.len(),
+        map.ambiguous_entries()
+    );
+    println!(
+        "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7} {:>7} {:>8}  contacts",
+        "id", "count", "form", "command", "next", "margin", "reach", "entries"
+    );
+    for s in &body.states {
+        println!(
+            "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7} {:>7.4} {:>8}  {}{}",
+            s.id,
+            s.count,
+            s.form,
+            s.command.kind(),
+            s.command.next().map_or("-".into(), |n| n.to_string()),
+            s.command.margin().map_or("-".into(), |t| format!("{t:.4}")),
+            s.reach,
+            entries[s.id as usize],
+            s.contacts.join(", "),
+            if s.goal { "   <- goal" } else { "" }
+        );
+    }
+    for (r, n) in body.resolutions.iter().zip(&resolved) {
+        println!(
+            "overlap of states {:?}: {} cells, resolved by {}{}",
+            r.states,
+            n,
+            method(r.method),
+            match r.method {
+                ResolutionMethod::Joint =>
+                    format!(" (margin {:.4})", r.joint_margin.unwrap_or(f64::NAN)),
+                ResolutionMethod::Majority => format!(
+                    " — state {}, its twist serving states {:?}; flagged",
+                    r.state, r.served
+                ),
+            }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,174 @@
+//! `comply query M.cmap --wrench fx,fy,fz,mx,my,mz [--json]`
+
+use super::BadInput;
+use comply::map::{ComplianceMap, Hit, ResolutionMethod, read_map};
+use comply::math::Wrench;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct QueryArgs {
+    /// The map (`.cmap`, from `comply build`).
+    map: PathBuf,
+    /// The sensed wrench `fx,fy,fz,mx,my,mz`: force (N) and moment about the moving part's
+    /// reference point (N·m), world axes.
+    #[arg(long, allow_hyphen_values = true)]
+    wrench: String,
+    /// Print JSON: `{"velocity", "state", "distance", "ambiguous", …}`.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Six comma-separated finite numbers.
+fn parse_wrench(text: &str) -> Result<Wrench, BadInput> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let bad = |why: String| BadInput(format!("--wrench `{text}`: {why}"));
+    if parts.len() != 6 {
+        return Err(bad(format!(
+            "expected six comma-separated numbers fx,fy,fz,mx,my,mz, got {}",
+            parts.len()
+        )));
+    }
+    let mut w = Wrench::zeros();
+    for (k, p) in parts.iter().enumerate() {
+        w[k] = p
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| bad(format!("`{p}` is not a finite number")))?;
+    }
+    Ok(w)
+}
+
+/// `comply query --json`: DESIGN §11's keys, then more.
+#[derive(Serialize)]
+struct QueryJson {
+    /// `[v; ω]` (m/s, rad/s), `‖S v‖ = 1`; null when there is no entry or no command.
+    velocity: Option<[f64; 6]>,
+    state: Option<u32>,
+    /// Scaled distance (N) to the state's nearest representative contact wrench.
+    distance: Option<f64>,
+    ambiguous: bool,
+    /// Whether the wrench lies within the state's reach (else an extrapolation).
+    inside: bool,
+    /// `joint` or `majority` for an ambiguous wrench.
+    resolution: Option<&'static str>,
+    /// The state's command: `transition`, `track`, `hold` or `unrecoverable`.
+    command: Option<&'static str>,
+    next: Option<usize>,
+}
+
+fn method_name(m: ResolutionMethod) -> &'static str {
+    match m {
+        ResolutionMethod::Joint => "joint",
+        ResolutionMethod::Majority => "majority",
+    }
+}
+
+fn to_json(map: &ComplianceMap, hit: Option<&Hit>) -> QueryJson {
+    match hit {
+        None => QueryJson {
+            velocity: None,
+            state: None,
+            distance: None,
+            ambiguous: false,
+            inside: false,
+            resolution: None,
+            command: None,
+            next: None,
+        },
+        Some(h) => {
+            let s = map.state(h.state);
+            QueryJson {
+                velocity: h.velocity.map(Into::into),
+                state: Some(h.state),
+                distance: Some(h.distance),
+                ambiguous: h.ambiguous,
+                inside: h.inside,
+                resolution: h.resolution.map(method_name),
+                command: Some(s.command.kind()),
+                next: s.command.next(),
+            }
+        }
+    }
+}
+
+pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
+    let wrench = parse_wrench(&args.wrench)?;
+    let map = read_map(&args.map)?;
+    let hit = map.query(&wrench);
+    if args.json {
+        println!("{}", serde_json::to_string(&to_json(&map, hit.as_ref()))?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let Some(h) = hit else {
+        println!(
+            "no entry: no representative contact wrench lies within the {}-cell neighbourhood of this wrench (cells of {} scaled N)",
+            "3⁶",
+            map.body().cell
+        );
+        return Ok(ExitCode::SUCCESS);
+    };
+    let s = map.state(h.state);
+    println!(
+        "state {} {}{}: {}",
+        s.id,
+        s.form,
+        if s.goal { " (goal)" } else { "" },
+        s.contacts.join(", ")
+    );
+    match h.velocity {
+        Some(v) => println!(
+            "velocity [v; ω] = [{:.6}, {:.6}, {:.6}, {:.6}, {:.6}, {:.6}] (m/s, rad/s; ‖S v‖ = 1)",
+            v[0], v[1], v[2], v[3], v[4], v[5]
+        ),
+        None => println!("velocity: none — the state is unrecoverable"),
+    }
+    let command = match (h.resolution, s.command.next()) {
+        (Some(ResolutionMethod::Joint), _) => {
+            "a joint twist for every state that explains the wrench".to_string()
+        }
+        (Some(ResolutionMethod::Majority), _) => {
+            "the majority state's command (no joint twist exists)".to_string()
+        }
+        (None, Some(n)) => format!("transition to state {n}"),
+        (None, None) => s.command.kind().to_string(),
+    };
+    println!("command: {command}");
+    println!(
+        "distance {:.4} scaled N to the nearest representative ({}; reach {:.4})",
+        h.distance,
+        if h.inside {
+            "inside the state's region"
+        } else {
+            "outside every state's region: nearest in the neighbourhood"
+        },
+        s.reach
+    );
+    println!(
+        "ambiguous: {}",
+        if h.ambiguous {
+            "yes — states with different commands explain this wrench"
+        } else {
+            "no"
+        }
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrenches_are_six_finite_numbers() {
+        assert_eq!(
+            parse_wrench("0, 0, 9.3,-0.1,0.125,0").unwrap(),
+            Wrench::new(0.0, 0.0, 9.3, -0.1, 0.125, 0.0)
+        );
+        assert!(parse_wrench("1,2,3").is_err());
+        assert!(parse_wrench("1,2,3,4,5,x").is_err());
+        assert!(parse_wrench("1,2,3,4,5,inf").is_err());
+    }
+}
