@@ -11,14 +11,15 @@
 //! - `EE`: the point is the midpoint of the closest points of the two *segments* (clamped to the
 //!   segments when the lines' closest points fall outside), the normal `±(ê₁ × ê₂)` turned away
 //!   from the fixed piece as `classify.rs` turns it, the gap measured along it.
-//!   For (near-)parallel edges, where `ê₁ × ê₂` vanishes, the normal is the direction between the
-//!   closest points, or — when they coincide — the fixed edge's outward direction (the sum of its
-//!   faces' normals), turned the same way.
+//!   For (near-)parallel edges, where `ê₁ × ê₂` vanishes, the normal is the direction from the
+//!   fixed closest point to the moving one, or — when they coincide — the fixed edge's outward
+//!   direction (the sum of its faces' normals). When the closest points are clamped, the gap
+//!   along `±(ê₁ × ê₂)` is not the separation (only `h`, from point and normal, is used).
 
 use super::classify::{Contact, oriented_sign};
 use super::id::{ContactId, ContactKind};
 use crate::geometry::Scene;
-use crate::math::{Pose, Pt3, Vec3};
+use crate::math::{Pose, Pt3};
 
 /// `|ê₁ × ê₂|` below which two edges count as parallel here: the cross product no longer gives
 /// a trustworthy direction. (Much smaller than [`super::PARALLEL_EDGES`], which decides whether
@@ -63,15 +64,15 @@ pub fn evaluate(scene: &Scene, id: ContactId, pose: &Pose) -> Contact {
             let (d1, d2) = (q1 - p1, q2 - p2);
             let cross = d1.cross(&d2);
             let between = c1 - c2;
-            let raw: Vec3 = if cross.norm() > DEGENERATE_CROSS * d1.norm() * d2.norm() {
-                cross.normalize()
+            let normal = if cross.norm() > DEGENERATE_CROSS * d1.norm() * d2.norm() {
+                let raw = cross.normalize();
+                raw * oriented_sign(&raw, &outward, &point, fixed)
             } else if between.norm() > 1e-12 {
+                // From the fixed closest point to the moving one: already oriented.
                 between.normalize()
             } else {
                 outward.normalize()
             };
-            let s = oriented_sign(&raw, &outward, &point, fixed);
-            let normal = raw * s;
             Contact {
                 id,
                 point,
