@@ -74,6 +74,17 @@ pub fn solve_force(
     applied: &Vector6<f64>,
     method: ForceMethod,
 ) -> ForceSolution {
+    let finite = applied.iter().all(|v| v.is_finite())
+        && columns.iter().all(|c| c.iter().all(|v| v.is_finite()));
+    if !finite {
+        return ForceSolution {
+            x: vec![0.0; columns.len()],
+            wrench: Vector6::zeros(),
+            residual: *applied,
+            status: ForceStatus::Failed("non-finite contact or applied wrench".into()),
+            solver: ForceSolver::Nnls,
+        };
+    }
     if method == ForceMethod::CheckedNnls {
         let b = -applied;
         if let Some(x) = nnls(columns, &b).filter(|x| kkt_certified(columns, &b, x)) {
@@ -105,6 +116,15 @@ fn solution(
 /// (nonnegative cone).
 pub fn solve_force_clarabel(columns: &[Vector6<f64>], applied: &Vector6<f64>) -> ForceSolution {
     let k = columns.len();
+    if k == 0 {
+        return solution(
+            columns,
+            applied,
+            Vec::new(),
+            ForceStatus::Solved,
+            ForceSolver::Clarabel,
+        );
+    }
     let n = k + 6;
     let p = CscMatrix::new_from_triplets(n, n, (k..n).collect(), (k..n).collect(), vec![1.0; 6]);
     let q = vec![0.0; n];
