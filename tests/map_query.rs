@@ -1,0 +1,271 @@
+//! The compliance map (DESIGN §8): held-out sensed wrenches on `block_tracking` get a twist that
+//! satisfies their state's transition constraints (or a flagged ambiguous answer); queries on
+//! small hand-made maps; overlap detection and its resolutions.
+
+mod common;
+
+use comply::contact::{ContactState, evaluate};
+use comply::map::{ComplianceMap, MapMeta, MapSettings, ResolutionMethod, StateCloud, build_map};
+use comply::math::{Pt3, Twist};
+use comply::sample::{CpuSampler, SampleOutcome, draw_sample, sensor_error};
+use comply::solve::{
+    Command, DEFAULT_MARGIN, ForceMethod, MotionConstraints, Role, Row, applied_wrench, solve_force,
+};
+use nalgebra::Vector6;
+use rustc_hash::FxHashMap;
+
+#[test]
+fn held_out_wrenches_of_block_tracking_get_twists_that_satisfy_their_states_constraints() {
+    let task = common::shipped("block_tracking");
+    let built = 100_000;
+    let (syn, map, _) = common::build(&task, built);
+    let scale = map.scale();
+    let id_of: FxHashMap<ContactState, usize> =
+        syn.states.iter().map(|s| (s.state, s.id)).collect();
+
+    // The test must be able to fail: another state's twist rarely satisfies a state's
+    // constraints. (Some do, legitimately: rotating about the −x edge to lift the +x side, as the
+    // flat states do, also lifts the +x edge of state (S,E) +x, and lowers its −x vertices a
+    // little at its own pose.)
+    let (mut pairs, mut also) = (0, 0);
+    for a in &syn.states {
+        for b in syn.states.iter().filter(|b| b.id != a.id) {
+            let (Some(c), Some(v)) = (&a.constraints, b.command.velocity()) else {
+                continue;
+            };
+            pairs += 1;
+            also += u32::from(c.satisfied_by(&v, 1e-6));
+        }
+    }
+    println!(
+        "{also} of {pairs} ordered pairs of states: one's twist satisfies the other's constraints"
+    );
+    assert!(pairs > 100 && also * 4 < pairs, "{also} of {pairs}");
+
+    // Held-out samples: indices the map was not built from.
+    let sampler = CpuSampler::new(&task);
+    let mut classifier = sampler.classifier();
+    let (mut total, mut good, mut ambiguous, mut outside, mut unseen) = (0u64, 0u64, 0, 0, 0);
+    let mut right_state = 0u64;
+    for index in built..built + 20_000 {
+        let SampleOutcome::Touch {
+            pose,
+            state: Some(state),
+        } = sampler.outcome(index, &mut classifier)
+        else {
+            continue;
+        };
+        let Some(&id) = id_of.get(&state) else {
+            unseen += 1;
+            continue;
+        };
+        let reference = Pt3::from(pose.translation.vector);
+        let columns: Vec<Vector6<f64>> = state
+            .ids()
+            .map(|c| scale.wrench(&evaluate(&task.scene, c, &pose).h(&reference)))
+            .collect();
+        let direction = draw_sample(&task, index).direction;
+        let force = solve_force(
+            &columns,
+            &applied_wrench(&task, &direction),
+            ForceMethod::CheckedNnls,
+        );
+        let sensed = force.wrench + sensor_error(&task, index);
+        // The query takes world units.
+        let hit = map.query(&scale.unscale_wrench(&sensed));
+        total += 1;
+        let s = &syn.states[id];
+        let ok = match hit {
+            None => false,
+            Some(h) if h.ambiguous => {
+                ambiguous += 1;
+                true
+            }
+            Some(h) => {
+                outside += u64::from(!h.inside);
+                right_state += u64::from(h.state as usize == id);
+                match (&s.constraints, h.velocity) {
+                    (Some(c), Some(v)) if s.command.kind() != "hold" => c.satisfied_by(&v, 1e-6),
+                    _ => h.state as usize == id,
+                }
+            }
+        };
+        good += u64::from(ok);
+    }
+    let rate = good as f64 / total as f64;
+    let clear = total - ambiguous;
+    println!(
+        "{good}/{total} = {rate:.4} held-out wrenches answered correctly; {ambiguous} ambiguous, {outside} outside every reach, {unseen} in unseen states; the unambiguous answers name the sample's own state in {right_state}/{clear}"
+    );
+    assert!(total > 19_000, "most held-out samples touch a known state");
+    assert!(rate >= 0.99, "only {rate:.4} answered correctly");
+    assert!(
+        (ambiguous as f64) < 0.5 * total as f64,
+        "the map answers most wrenches unambiguously"
+    );
+    // Stronger than the constraints: an unambiguous answer names the sample's own state.
+    assert!(right_state as f64 >= 0.99 * clear as f64);
+}
+
+fn meta() -> MapMeta {
+    MapMeta {
+        task: "synthetic".into(),
+        seed: 0,
+        samples: 100,
+        keep: 64,
+        length_scale: 0.05,
+        sensor_radius: 0.5,
+        built_by: "test".into(),
+    }
+}
+
+fn row(role: Role, contact: Option<u32>, h: [f64; 6]) -> Row {
+    Row { role, contact, h }
+}
+
+fn cloud(id: u32, count: u64, at: [f64; 6], velocity: [f64; 6], rows: Vec<Row>) -> StateCloud {
+    StateCloud {
+        id,
+        contacts: vec![format!("c{id}")],
+        form: "(S,V)".into(),
+        count,
+        goal: false,
+        command: Command::Transition {
+            next: 0,
+            velocity,
+            margin: 1.0,
+        },
+        constraints: Some(MotionConstraints { rows }),
+        points: vec![Vector6::from(at)],
+    }
+}
+
+const X: [f64; 6] = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+const Y: [f64; 6] = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+
+fn map_of(clouds: Vec<StateCloud>) -> (ComplianceMap, comply::map::Overlap) {
+    build_map(
+        meta(),
+        clouds,
+        &MapSettings {
+            cell: 0.5,
+            margin: DEFAULT_MARGIN,
+        },
+    )
+}
+
+#[test]
+fn a_query_finds_its_state_reports_the_distance_and_says_when_it_extrapolates() {
+    let a = [0.1, 0.2, 9.0, 1.0, 2.0, 0.0];
+    let b = [0.1, 0.2, 9.0, -2.0, 2.0, 0.0];
+    let (map, overlap) = map_of(vec![
+        cloud(0, 10, a, X, vec![row(Role::Lose, Some(1), X)]),
+        cloud(1, 10, b, Y, vec![row(Role::Lose, Some(2), Y)]),
+    ]);
+    assert_eq!(map.ambiguous_entries(), 0);
+    assert_eq!(overlap.cells[0][1], 0, "the clouds are 3 N apart");
+    assert!(overlap.cells[0][0] > 64 && overlap.cells[0][0] < 729);
+
+    let q = |w: [f64; 6]| map.query_scaled(&Vector6::from(w));
+    let h = q(a).unwrap();
+    assert_eq!(
+        (h.state, h.distance, h.inside, h.ambiguous),
+        (0, 0.0, true, false)
+    );
+    assert_eq!(h.velocity, Some(Twist::from(X)));
+    let near = [0.1, 0.2, 9.0, -1.6, 2.0, 0.0];
+    let h = q(near).unwrap();
+    assert_eq!((h.state, h.inside), (1, true));
+    assert!((h.distance - 0.4).abs() < 1e-12);
+    // Outside both reaches, but in the neighbourhood of b's cells: b, marked outside.
+    let beyond = [0.1, 0.2, 9.0, -2.8, 2.0, 0.0];
+    let h = q(beyond).unwrap();
+    assert_eq!((h.state, h.inside), (1, false));
+    assert!((h.distance - 0.8).abs() < 1e-12);
+    // Free space: nothing near.
+    assert!(q([0.0; 6]).is_none());
+    // World units in, scaled inside: m/L with L = 0.05.
+    let world = Vector6::new(0.1, 0.2, 9.0, 1.0 * 0.05, 2.0 * 0.05, 0.0);
+    assert_eq!(map.query(&world).unwrap().state, 0);
+}
+
+#[test]
+fn overlapping_states_are_resolved_jointly_where_one_twist_serves_both() {
+    let at = [0.0, 0.0, 10.0, 0.0, 0.0, 0.0];
+    let (map, overlap) = map_of(vec![
+        cloud(0, 30, at, X, vec![row(Role::Lose, Some(1), X)]),
+        cloud(1, 20, at, Y, vec![row(Role::Track, None, Y)]),
+    ]);
+    assert!(map.ambiguous_entries() > 0);
+    assert_eq!(overlap.cells[0][1], overlap.cells[0][0], "the same cells");
+    assert_eq!(overlap.ambiguous[0][1], overlap.cells[0][1]);
+    let h = map.query_scaled(&Vector6::from(at)).unwrap();
+    assert!(h.ambiguous && h.inside);
+    assert_eq!(h.resolution, Some(ResolutionMethod::Joint));
+    let v = h.velocity.unwrap();
+    assert!(v[0] > 0.7 && v[1] > 0.7, "serves +x and +y: {v:?}");
+    for s in 0..2 {
+        let c = map.state(s).constraints.as_ref().unwrap();
+        assert!(c.satisfied_by(&v, 1e-9));
+    }
+}
+
+#[test]
+fn conflicting_overlaps_fall_back_to_the_majority_flagged() {
+    let at = [0.0, 0.0, 10.0, 0.0, 0.0, 0.0];
+    let minus_x = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let (map, _) = map_of(vec![
+        // 0 opens contact 1 along +x; 1 closes it; 2 wants −x, 3 wants +y: only 3 can join 0.
+        cloud(0, 50, at, X, vec![row(Role::Lose, Some(1), X)]),
+        cloud(1, 40, at, minus_x, vec![row(Role::Acquire, Some(1), X)]),
+        cloud(2, 30, at, minus_x, vec![row(Role::Lose, Some(2), minus_x)]),
+        cloud(3, 20, at, Y, vec![row(Role::Track, None, Y)]),
+    ]);
+    let h = map.query_scaled(&Vector6::from(at)).unwrap();
+    assert!(h.ambiguous);
+    assert_eq!(h.resolution, Some(ResolutionMethod::Majority));
+    assert_eq!(h.state, 0, "the state with the most samples");
+    let r = &map.body().resolutions[0];
+    assert_eq!(r.served, vec![0, 3], "the majority's coalition");
+    let v = h.velocity.unwrap();
+    assert!(
+        map.state(0)
+            .constraints
+            .as_ref()
+            .unwrap()
+            .satisfied_by(&v, 1e-9)
+    );
+    assert!(
+        map.state(3)
+            .constraints
+            .as_ref()
+            .unwrap()
+            .satisfied_by(&v, 1e-9)
+    );
+    assert!(
+        !map.state(2)
+            .constraints
+            .as_ref()
+            .unwrap()
+            .satisfied_by(&v, 1e-9)
+    );
+}
+
+#[test]
+fn states_with_the_same_command_do_not_make_a_cell_ambiguous() {
+    let at = [0.0, 0.0, 10.0, 0.0, 0.0, 0.0];
+    let mut a = cloud(0, 5, at, X, vec![]);
+    let mut b = cloud(1, 5, at, X, vec![]);
+    a.command = Command::Unrecoverable;
+    b.command = Command::Unrecoverable;
+    a.constraints = None;
+    b.constraints = None;
+    let (map, overlap) = map_of(vec![a, b]);
+    assert_eq!(map.ambiguous_entries(), 0);
+    assert!(overlap.cells[0][1] > 0 && overlap.ambiguous[0][1] == 0);
+    let h = map.query_scaled(&Vector6::from(at)).unwrap();
+    assert!(
+        !h.ambiguous && h.velocity.is_none(),
+        "unrecoverable: no twist"
+    );
+}
