@@ -49,10 +49,10 @@ pub struct BuildArgs {
     dot: Option<PathBuf>,
     /// Side of the map's cells, scaled wrench units `[f; m/L]` (N) [default: the task's
     /// `uncertainty.force`].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     cell: Option<f64>,
     /// A transition is feasible when its SOCP margin exceeds this (m/s for a unit scaled twist).
-    #[arg(long, default_value_t = DEFAULT_MARGIN)]
+    #[arg(long, default_value_t = DEFAULT_MARGIN, allow_hyphen_values = true)]
     margin: f64,
     #[arg(long, value_enum, default_value_t = ForceSolverArg::Nnls)]
     force_solver: ForceSolverArg,

@@ -10,7 +10,9 @@ mod table;
 
 pub use build::{MapSettings, Overlap, StateCloud, build_map};
 pub use clouds::state_clouds;
-pub use file::{FORMAT_VERSION, MAGIC, MapFileError, decode, encode, read_map, write_map};
+pub use file::{
+    FORMAT_VERSION, MAGIC, MapFileError, MapProblem, decode, encode, read_map, write_map,
+};
 pub use grid::{CellKey, Grid};
 pub use table::{
     Cell, ComplianceMap, Hit, MapBody, MapMeta, MapState, Resolution, ResolutionMethod,
