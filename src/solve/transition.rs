@@ -244,6 +244,9 @@ pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionS
         margin: 0.0,
         twist: Twist::zeros(),
     };
+    if c.rows.iter().any(|r| r.h.iter().any(|v| !v.is_finite())) {
+        return fail("a non-finite constraint row".into());
+    }
     let push: Vec<Vector6<f64>> = c.pushed().map(|g| scale.wrench(&g)).collect();
     if push.is_empty() {
         return fail("nothing to push: the margin is unbounded".into());
