@@ -269,3 +269,104 @@ fn states_with_the_same_command_do_not_make_a_cell_ambiguous() {
         "unrecoverable: no twist"
     );
 }
+
+/// xorshift64*.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn vector(&mut self, half: f64) -> Vector6<f64> {
+        Vector6::from_fn(|_, _| (2.0 * self.next() - 1.0) * half)
+    }
+}
+
+#[test]
+fn both_query_paths_agree_with_their_brute_force_definitions() {
+    let mut rng = Rng(0x1234_5678_9abc_def1);
+    // Twelve states, clouds of 1–9 points, crowded enough to overlap.
+    let clouds: Vec<StateCloud> = (0..12)
+        .map(|s| {
+            let centre = rng.vector(1.5);
+            let n = 1 + (rng.next() * 9.0) as usize;
+            let mut c = cloud(
+                s,
+                10 + s as u64,
+                [0.0; 6],
+                X,
+                vec![row(Role::Lose, Some(s), X)],
+            );
+            c.points = (0..n).map(|_| centre + rng.vector(0.3)).collect();
+            c.command = Command::Transition {
+                next: 0,
+                velocity: rng.vector(1.0).normalize().into(),
+                margin: 1.0,
+            };
+            c
+        })
+        .collect();
+    let (map, _) = map_of(clouds);
+    let body = map.body();
+    let reach = |p: usize| body.states[body.point_states[p] as usize].reach;
+    let (mut inside, mut outside, mut none) = (0, 0, 0);
+    for i in 0..20_000 {
+        let q = if i % 2 == 0 {
+            let p = (rng.next() * body.points.len() as f64) as usize;
+            Vector6::from(body.points[p]) + rng.vector(0.45)
+        } else {
+            rng.vector(3.0)
+        };
+        let dist = |p: usize| (Vector6::from(body.points[p]) - q).norm();
+        let hit = map.query_scaled(&q);
+        // Inside: the nearest point whose reach holds q.
+        let within = (0..body.points.len())
+            .filter(|&p| dist(p) <= reach(p))
+            .min_by(|&a, &b| dist(a).total_cmp(&dist(b)));
+        if let Some(p) = within {
+            let h = hit.expect("a wrench within reach has an answer");
+            assert!(h.inside);
+            assert!((h.distance - dist(p)).abs() < 1e-12);
+            if !h.ambiguous {
+                assert_eq!(h.state, body.point_states[p]);
+            }
+            inside += 1;
+            continue;
+        }
+        // Outside: the nearest point whose reach touches the 3⁶ block of cells around q.
+        let key = comply::map::Grid::new(body.cell).key(&q);
+        let to_block = |p: usize| {
+            (0..6)
+                .map(|k| {
+                    let (lo, hi) = (
+                        (key[k] - 1) as f64 * body.cell,
+                        (key[k] + 2) as f64 * body.cell,
+                    );
+                    let x = body.points[p][k];
+                    let g = (lo - x).max(x - hi).max(0.0);
+                    g * g
+                })
+                .sum::<f64>()
+                .sqrt()
+        };
+        let near = (0..body.points.len())
+            .filter(|&p| to_block(p) <= reach(p))
+            .min_by(|&a, &b| dist(a).total_cmp(&dist(b)));
+        match (near, hit) {
+            (Some(p), Some(h)) => {
+                assert!(!h.inside && !h.ambiguous);
+                assert_eq!(h.state, body.point_states[p]);
+                assert!((h.distance - dist(p)).abs() < 1e-12);
+                outside += 1;
+            }
+            (None, None) => none += 1,
+            (n, h) => panic!("brute force {n:?}, query {h:?} at {q:?}"),
+        }
+    }
+    assert!(
+        inside > 1000 && outside > 1000 && none > 1000,
+        "{inside} {outside} {none}"
+    );
+}

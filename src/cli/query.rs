@@ -104,8 +104,7 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
     }
     let Some(h) = hit else {
         println!(
-            "no entry: no representative contact wrench lies within the {}-cell neighbourhood of this wrench (cells of {} scaled N)",
-            "3⁶",
+            "no entry: no state's sensed-wrench region reaches this wrench's cell or its 3⁶ − 1 neighbours (cells of {} scaled N)",
             map.body().cell
         );
         return Ok(ExitCode::SUCCESS);
@@ -130,7 +129,7 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
             "a joint twist for every state that explains the wrench".to_string()
         }
         (Some(ResolutionMethod::Majority), _) => {
-            "the majority state's command (no joint twist exists)".to_string()
+            "the majority's twist, flagged (no one twist serves every state here)".to_string()
         }
         (None, Some(n)) => format!("transition to state {n}"),
         (None, None) => s.command.kind().to_string(),

@@ -4,8 +4,10 @@
 //! wrench `ŵ_s = ŵ_c + e` of that state lies within the sensor radius `ε` of the state's set of
 //! possible `ŵ_c`. The representatives sample that set; the largest distance from a
 //! representative to its nearest fellow (the state's *cloud gap* `γ`, zero for a single point)
-//! estimates how far the set reaches beyond them. So each point explains the sensed wrenches
-//! within its state's **reach** `ε + γ`, and is listed in every grid cell its reach touches.
+//! estimates how far the set reaches beyond them. Representatives closer than
+//! [`MapSettings::merge`] to one already kept add nothing and are merged. So each point explains
+//! the sensed wrenches within its state's **reach** `ε + γ + merge`, and is listed in every grid
+//! cell its reach touches.
 //!
 //! A cell that points of states with different commands reach is **ambiguous**. The overlapping
 //! states are resolved together: by a joint SOCP over all their motion constraints when one twist
@@ -43,6 +45,26 @@ pub struct MapSettings {
     pub cell: f64,
     /// Feasibility margin of the joint SOCP (default `solve::DEFAULT_MARGIN`).
     pub margin: f64,
+}
+
+impl MapSettings {
+    /// Representatives of one state closer than this to one already kept are merged
+    /// (scaled N): `cell / 50`. Distances are then exact to this much, and reaches grow by it.
+    pub fn merge(&self) -> f64 {
+        self.cell / 50.0
+    }
+}
+
+/// The points of a cloud with near-duplicates (closer than `tolerance` to a kept one) dropped,
+/// in order.
+fn merged(points: &[Vector6<f64>], tolerance: f64) -> Vec<Vector6<f64>> {
+    let mut kept: Vec<Vector6<f64>> = Vec::with_capacity(points.len());
+    for p in points {
+        if kept.iter().all(|k| (k - p).norm() >= tolerance) {
+            kept.push(*p);
+        }
+    }
+    kept
 }
 
 /// Pairwise overlap of the states' regions, indexed like `states`.
@@ -145,16 +167,17 @@ pub fn build_map(
                 .unwrap() as u32
         })
         .collect();
+    let merge = settings.merge();
     let reaches: Vec<f64> = clouds
         .iter()
-        .map(|c| meta.sensor_radius + cloud_gap(&c.points))
+        .map(|c| meta.sensor_radius + cloud_gap(&c.points) + merge)
         .collect();
 
     let mut points = Vec::new();
     let mut point_states = Vec::new();
     for c in &clouds {
-        for p in &c.points {
-            points.push(*p);
+        for p in merged(&c.points, merge) {
+            points.push(p);
             point_states.push(c.id);
         }
     }

@@ -5,7 +5,9 @@
 //! *reach* — the sensor radius plus its state's cloud gap (see [`super::build`]) — touches the
 //! cell's box. So a query needs one lookup to find every candidate within reach, and scans only
 //! those. Only when nothing is within reach does it widen the search to the `3⁶` neighbouring
-//! cells and return the nearest point there, marked as outside.
+//! cells and return the nearest point listed there, marked as outside; an index of the points
+//! by home cell in coarse cells (rebuilt on load, not stored) finds them in at most `2⁶`
+//! lookups.
 
 use super::grid::{CellKey, Grid};
 use crate::math::{Twist, Wrench};
@@ -118,7 +120,11 @@ struct Point {
     reach: f64,
 }
 
-/// A map ready to query: the body and its hash index.
+/// A map ready to query: the body, its hash index, and for the rare wrench that no state
+/// explains, every point by its home cell in coarse cells of `2R + 1` cells a side, `R` the
+/// farthest (in cells) a point's reach extends beyond its home cell, plus one: the points that
+/// reach a cell's `3⁶` neighbourhood have their home within `R` cells of it, a window that
+/// overlaps at most `2⁶` coarse cells.
 #[derive(Clone, Debug)]
 pub struct ComplianceMap {
     body: MapBody,
@@ -126,6 +132,16 @@ pub struct ComplianceMap {
     scale: Scale,
     index: FxHashMap<CellKey, u32>,
     points: Vec<Point>,
+    /// `R`: home cells within this many cells of a query's cell can reach its neighbourhood.
+    radius: i32,
+    /// Coarse cell → range of `homes`.
+    coarse: FxHashMap<CellKey, (u32, u32)>,
+    /// Points, grouped by coarse cell.
+    homes: Vec<u32>,
+}
+
+fn coarse_of(key: &CellKey, side: i32) -> CellKey {
+    key.map(|k| k.div_euclid(side))
 }
 
 /// The answer to a query.
@@ -172,12 +188,32 @@ impl ComplianceMap {
                 }
             })
             .collect();
+        let reach = body.states.iter().map(|s| s.reach).fold(0.0, f64::max);
+        let radius = 2 + (reach / body.cell).ceil().min(1e6) as i32;
+        let side = 2 * radius + 1;
+        let mut keyed: Vec<(CellKey, u32)> = body
+            .points
+            .iter()
+            .enumerate()
+            .map(|(i, w)| (coarse_of(&grid.key(&Vector6::from(*w)), side), i as u32))
+            .collect();
+        keyed.sort_unstable();
+        let mut coarse = FxHashMap::default();
+        let mut start = 0;
+        for group in keyed.chunk_by(|a, b| a.0 == b.0) {
+            coarse.insert(group[0].0, (start, start + group.len() as u32));
+            start += group.len() as u32;
+        }
+        let homes = keyed.into_iter().map(|(_, i)| i).collect();
         ComplianceMap {
             body,
             grid,
             scale,
             index,
             points,
+            radius,
+            coarse,
+            homes,
         }
     }
 
@@ -227,7 +263,8 @@ impl ComplianceMap {
     }
 
     /// The command for sensed wrench `w = [f; m]` (N, N·m, world axes about the reference
-    /// point); `None` when no representative lies within the neighbourhood.
+    /// point); `None` when no representative lies in the wrench's cell or its `3⁶ − 1`
+    /// neighbours, nor reaches it.
     pub fn query(&self, w: &Wrench) -> Option<Hit> {
         self.query_scaled(&self.scale.wrench(w))
     }
@@ -271,16 +308,38 @@ impl ComplianceMap {
                 return Some(self.hit_of_state(best.1, best.0, true));
             }
         }
-        // Nothing within reach: the nearest point listed anywhere in the neighbourhood.
+        // Nothing within reach: the nearest of the points whose reach touches the 3⁶
+        // neighbourhood (the points its cells list), found through the coarse cells.
+        let side = 2 * self.radius + 1;
+        let lo: [i32; 6] = std::array::from_fn(|k| (key[k] - self.radius).div_euclid(side));
+        let hi: [i32; 6] = std::array::from_fn(|k| (key[k] + self.radius).div_euclid(side));
+        let c = self.grid.cell;
+        let block_lo: [f64; 6] = std::array::from_fn(|k| (key[k] - 1) as f64 * c);
+        let block_hi: [f64; 6] = std::array::from_fn(|k| (key[k] + 2) as f64 * c);
         let mut best = (f64::INFINITY, u32::MAX);
-        for k in Grid::neighbourhood(&key) {
-            if let Some(&ci) = self.index.get(&k) {
-                for &p in self.candidates(ci) {
-                    let pt = &self.points[p as usize];
-                    let d = (pt.w - q).norm();
-                    if d < best.0 {
-                        best = (d, pt.state);
-                    }
+        for n in 0..64u32 {
+            if (0..6).any(|k| n >> k & 1 == 1 && hi[k] == lo[k]) {
+                continue;
+            }
+            let coarse: CellKey =
+                std::array::from_fn(|k| if n >> k & 1 == 1 { hi[k] } else { lo[k] });
+            let Some(&(a, b)) = self.coarse.get(&coarse) else {
+                continue;
+            };
+            for &p in &self.homes[a as usize..b as usize] {
+                let pt = &self.points[p as usize];
+                let to_block: f64 = (0..6)
+                    .map(|k| {
+                        let g = (block_lo[k] - pt.w[k]).max(pt.w[k] - block_hi[k]).max(0.0);
+                        g * g
+                    })
+                    .sum();
+                if to_block > pt.reach * pt.reach {
+                    continue;
+                }
+                let d = (pt.w - q).norm();
+                if d < best.0 {
+                    best = (d, pt.state);
                 }
             }
         }
