@@ -7,10 +7,12 @@
 pub mod contact;
 pub mod geometry;
 pub mod gpu;
+pub mod map;
 pub mod math;
 pub mod output;
 pub mod random;
 pub mod report;
 pub mod sample;
 pub mod sim;
+pub mod solve;
 pub mod task;

@@ -1,7 +1,10 @@
 //! Flags → validated settings → work. Bad input exits 2, internal failure 1.
 
 mod bench;
+mod build;
+mod inspect;
 mod progress;
+mod query;
 mod sample;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -24,6 +27,12 @@ enum Command {
     Sample(sample::SampleArgs),
     /// Time every available sampling backend on one task and seed.
     Bench(bench::BenchArgs),
+    /// Sample, solve every state's force signature and corrective motion, and build the map.
+    Build(build::BuildArgs),
+    /// Look up the corrective twist for a sensed wrench in a map.
+    Query(query::QueryArgs),
+    /// Show what a map holds.
+    Inspect(inspect::InspectArgs),
 }
 
 /// Where sampling runs.
@@ -47,14 +56,19 @@ pub fn run() -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Sample(args) => sample::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Build(args) => build::run(args),
+        Command::Query(args) => query::run(args),
+        Command::Inspect(args) => inspect::run(args),
     }
 }
 
-/// 2 for bad input (task files, flags, unwritable outputs), 1 for anything else.
+/// 2 for bad input (task files, flags, unwritable outputs, unreadable or damaged maps), 1 for
+/// anything else.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     let user = e.chain().any(|c| {
         c.is::<comply::task::TaskError>()
             || c.is::<comply::output::OutputError>()
+            || c.is::<comply::map::MapFileError>()
             || c.is::<BadInput>()
     });
     if user { 2 } else { 1 }
