@@ -3,9 +3,12 @@
 mod bench;
 mod build;
 mod inspect;
+mod plot;
+mod policy;
 mod progress;
 mod query;
 mod sample;
+mod simulate;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
@@ -33,6 +36,8 @@ enum Command {
     Query(query::QueryArgs),
     /// Show what a map holds.
     Inspect(inspect::InspectArgs),
+    /// Run the task in closed loop under a map (or the nominal baseline) and report success.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Where sampling runs.
@@ -59,6 +64,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Build(args) => build::run(args),
         Command::Query(args) => query::run(args),
         Command::Inspect(args) => inspect::run(args),
+        Command::Simulate(args) => simulate::run(args),
     }
 }
 

@@ -39,9 +39,17 @@ pub fn wrench_plot(path: &Path, trial: &TrialResult, title: &str) -> anyhow::Res
     ));
     let size = (1200, 900);
     let drawn = if path.extension().and_then(|e| e.to_str()) == Some("png") {
-        draw(BitMapBackend::new(&tmp, size).into_drawing_area(), trial, title)
+        draw(
+            BitMapBackend::new(&tmp, size).into_drawing_area(),
+            trial,
+            title,
+        )
     } else {
-        draw(SVGBackend::new(&tmp, size).into_drawing_area(), trial, title)
+        draw(
+            SVGBackend::new(&tmp, size).into_drawing_area(),
+            trial,
+            title,
+        )
     };
     if let Err(e) = drawn {
         let _ = std::fs::remove_file(&tmp);
@@ -68,7 +76,14 @@ where
         ("sans-serif", 24),
     )?;
     let panels = root.split_evenly((3, 2));
-    let names = ["fx (N)", "mx (N·m)", "fy (N)", "my (N·m)", "fz (N)", "mz (N·m)"];
+    let names = [
+        "fx (N)",
+        "mx (N·m)",
+        "fy (N)",
+        "my (N·m)",
+        "fz (N)",
+        "mz (N·m)",
+    ];
     // Panels run row by row: forces on the left, moments on the right.
     let components = [0, 3, 1, 4, 2, 5];
     let t_end = trial.trace.last().map_or(1.0, |r| r.t).max(1e-3);

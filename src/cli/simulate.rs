@@ -5,7 +5,7 @@ use super::BadInput;
 use anyhow::Context;
 use comply::sim::{Nominal, Policy, SimReport, TrialResult, run_campaign, run_trial};
 use comply::task::{self, Task};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -38,9 +38,16 @@ pub struct SimulateArgs {
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let task = task::load(&args.task)?;
     if task.goal.is_none() {
-        return Err(BadInput(format!("{}: `simulate` needs a [goal] table", args.task.display())).into());
+        return Err(BadInput(format!(
+            "{}: `simulate` needs a [goal] table",
+            args.task.display()
+        ))
+        .into());
     }
-    for out in [&args.trace, &args.plot, &args.report].into_iter().flatten() {
+    for out in [&args.trace, &args.plot, &args.report]
+        .into_iter()
+        .flatten()
+    {
         comply::output::check_writable(out)?;
     }
     if let Some(p) = &args.plot {
@@ -48,7 +55,10 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     }
     let seed = args.seed.unwrap_or(task.sampling.seed.wrapping_add(1));
     let (policy, map_name): (Box<dyn Policy>, String) = match &args.map {
-        Some(path) => (super::policy::load(path, &task)?, path.display().to_string()),
+        Some(path) => (
+            super::policy::load(path, &task)?,
+            path.display().to_string(),
+        ),
         None => (Box::new(Nominal::of(&task)), "none".to_string()),
     };
     let started = Instant::now();
@@ -84,7 +94,12 @@ fn print_summary(r: &SimReport, wall: f64) {
         r.successes,
         100.0 * r.success_rate
     );
-    let failed: Vec<String> = r.failures.iter().filter(|(_, n)| **n > 0).map(|(k, n)| format!("{k} {n}")).collect();
+    let failed: Vec<String> = r
+        .failures
+        .iter()
+        .filter(|(_, n)| **n > 0)
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect();
     if !failed.is_empty() {
         println!("failures: {}", failed.join(", "));
     }
@@ -107,7 +122,12 @@ fn trace_csv(task: &Task, trial: &TrialResult) -> String {
             .ids()
             .map(|id| comply::contact::ContactLabel::of(&task.scene, id).to_string())
             .collect();
-        let nums = |v: &[f64]| v.iter().map(|x| format!("{x:.6e}")).collect::<Vec<_>>().join(",");
+        let nums = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.6e}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
         out.push_str(&format!(
             "{:.4},{},{},{},\"{}\",{}\n",
             r.t,
@@ -120,6 +140,3 @@ fn trace_csv(task: &Task, trial: &TrialResult) -> String {
     }
     out
 }
-
-#[allow(dead_code)]
-fn _path(_: &Path) {}

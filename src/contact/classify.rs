@@ -171,7 +171,7 @@ impl<'s> Classifier<'s> {
 /// The unit normal nearest `n` in an edge's normal cone, the arc from `a` to `b` (the normals of
 /// the edge's faces; `n` perpendicular to the edge): `n` itself when `n = αa + βb` with
 /// `α, β ≥ 0`, else the nearer face normal.
-fn clamp_to_normal_cone(n: &Vec3, a: &Vec3, b: &Vec3) -> Vec3 {
+pub(super) fn clamp_to_normal_cone(n: &Vec3, a: &Vec3, b: &Vec3) -> Vec3 {
     let ab = a.cross(b);
     let alpha = n.cross(b).dot(&ab);
     let beta = a.cross(n).dot(&ab);

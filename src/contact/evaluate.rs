@@ -16,7 +16,7 @@
 //!   direction (the sum of its faces' normals). When the closest points are clamped, the gap
 //!   along `±(ê₁ × ê₂)` is not the separation (only `h`, from point and normal, is used).
 
-use super::classify::{Contact, oriented_sign};
+use super::classify::{Contact, clamp_to_normal_cone, oriented_sign};
 use super::id::{ContactId, ContactKind};
 use crate::geometry::Scene;
 use crate::math::{Pose, Pt3};
@@ -66,7 +66,12 @@ pub fn evaluate(scene: &Scene, id: ContactId, pose: &Pose) -> Contact {
             let between = c1 - c2;
             let normal = if cross.norm() > DEGENERATE_CROSS * d1.norm() * d2.norm() {
                 let raw = cross.normalize();
-                raw * oriented_sign(&raw, &outward, &point, fixed)
+                let [fa, fb] = fedge.faces.map(|f| fixed.faces[f].normal);
+                clamp_to_normal_cone(
+                    &(raw * oriented_sign(&raw, &outward, &point, fixed)),
+                    &fa,
+                    &fb,
+                )
             } else if between.norm() > 1e-12 {
                 // From the fixed closest point to the moving one: already oriented.
                 between.normalize()
@@ -88,6 +93,17 @@ pub fn evaluate(scene: &Scene, id: ContactId, pose: &Pose) -> Contact {
 /// (polyhedra are validated at load).
 pub(crate) fn closest_points(p1: Pt3, q1: Pt3, p2: Pt3, q2: Pt3) -> (Pt3, Pt3) {
     let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    // Interior closest points from cross products, exactly as the classifier computes them
+    // (stable for nearly parallel edges).
+    let cross = d1.cross(&d2);
+    let nn = cross.norm_squared();
+    if nn > 0.0 {
+        let w = p2 - p1;
+        let (s, t) = (w.cross(&d2).dot(&cross) / nn, w.cross(&d1).dot(&cross) / nn);
+        if (0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&t) {
+            return (p1 + d1 * s, p2 + d2 * t);
+        }
+    }
     let (a, e, f) = (d1.dot(&d1), d2.dot(&d2), d2.dot(&r));
     let (b, c) = (d1.dot(&d2), d1.dot(&r));
     let denom = a * e - b * b;

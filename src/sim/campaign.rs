@@ -44,7 +44,13 @@ fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
 
 /// Runs trials `0..trials` under `seed` in parallel; the report does not depend on the thread
 /// count.
-pub fn run_campaign(task: &Task, policy: &dyn Policy, map: &str, seed: u32, trials: u64) -> SimReport {
+pub fn run_campaign(
+    task: &Task,
+    policy: &dyn Policy,
+    map: &str,
+    seed: u32,
+    trials: u64,
+) -> SimReport {
     let results: Vec<_> = (0..trials)
         .into_par_iter()
         .map(|i| run_trial(task, policy, seed, i, false))
@@ -76,7 +82,11 @@ pub fn run_campaign(task: &Task, policy: &dyn Policy, map: &str, seed: u32, tria
         seed,
         trials,
         successes,
-        success_rate: if trials > 0 { successes as f64 / trials as f64 } else { 0.0 },
+        success_rate: if trials > 0 {
+            successes as f64 / trials as f64
+        } else {
+            0.0
+        },
         failures,
         time_to_goal_s: Quantiles {
             median: quantile(&times, 0.5),

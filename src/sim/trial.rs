@@ -104,6 +104,10 @@ pub struct TrialResult {
     pub trace: Vec<TraceRow>,
 }
 
+/// In contact, the map is consulted once the push-back along the approach reaches this fraction
+/// of `f_ref`; below it the controller only presses (force regulation).
+const RAMP: f64 = 0.8;
+
 /// Draw numbers of the sensor noise at step k: `SENSOR_DRAWS + 2k` and the next.
 const SENSOR_DRAWS: u32 = 16;
 
@@ -186,8 +190,10 @@ pub fn run_trial(
             sensed[4] / l,
             sensed[5] / l,
         );
-        let free =
-            scaled.norm() <= task.uncertainty.force.max(1e-12) && settled.contacts.is_empty();
+        let free = scaled.norm() <= task.uncertainty.force.max(1e-12);
+        // Force regulation along the approach: f_n is the push-back along −d₀.
+        let f_n = -d0.dot(&sensed.fixed_rows::<3>(0));
+        let regulation = d0 * (sim.k_f * (sim.f_ref - f_n));
         // Tracking starts once the goal state is held with contact force.
         tracking |= in_goal && !free;
         let mut v = if free {
@@ -206,7 +212,14 @@ pub fn run_trial(
             }
             Vector6::new(approach.x, approach.y, approach.z, 0.0, 0.0, 0.0) * sim.speed
         } else {
-            match policy.answer(&sensed) {
+            // The map's signatures are the contact wrenches at the applied force: until the
+            // regulation has brought the push-back near f_ref, only press.
+            let answer = if f_n < RAMP * sim.f_ref {
+                Some(Answer::Move(Vector6::zeros()))
+            } else {
+                policy.answer(&sensed)
+            };
+            match answer {
                 None => {
                     finish(Err(Failure::UnknownWrench), Vector6::zeros(), &mut result);
                     return result;
@@ -216,13 +229,10 @@ pub fn run_trial(
                     return result;
                 }
                 Some(Answer::Move(twist)) => {
-                    // Force regulation along the approach: f_n is the push-back along −d₀.
-                    let f_n = -d0.dot(&sensed.fixed_rows::<3>(0));
                     let mut v = twist * sim.speed;
-                    let correction = d0 * (sim.k_f * (sim.f_ref - f_n));
-                    v[0] += correction.x;
-                    v[1] += correction.y;
-                    v[2] += correction.z;
+                    v[0] += regulation.x;
+                    v[1] += regulation.y;
+                    v[2] += regulation.z;
                     v
                 }
             }
