@@ -1,0 +1,125 @@
+//! `comply simulate` end to end: build a small map, run campaigns with and without it, write the
+//! trace, plot and report; bad input exits 2 and writes nothing.
+
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_comply");
+const TASK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tasks/block_tracking.toml");
+
+fn comply(args: &[&str]) -> std::process::Output {
+    Command::new(BIN).args(args).output().expect("comply runs")
+}
+
+#[test]
+fn simulate_writes_report_trace_and_plot_and_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let out = comply(&[
+        "build",
+        TASK,
+        "--samples",
+        "20000",
+        "--backend",
+        "cpu",
+        "--out",
+        &p("m.cmap"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let map = p("m.cmap");
+    for (report, extra) in [
+        ("a.json", vec!["--map", map.as_str()]),
+        ("b.json", vec!["--no-map"]),
+    ] {
+        let r = p(report);
+        let mut args = vec!["simulate", TASK, "--trials", "8", "--report", r.as_str()];
+        args.extend(extra);
+        let out = comply(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json: serde_json::Value = serde_json::from_slice(&std::fs::read(&r).unwrap()).unwrap();
+        assert_eq!(json["format"], "comply-sim/1");
+        assert_eq!(json["trials"], 8);
+        let failures: u64 = json["failures"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|v| v.as_u64().unwrap())
+            .sum();
+        assert_eq!(json["successes"].as_u64().unwrap() + failures, 8);
+    }
+    // Determinism: the same seed gives the same report.
+    let again = p("again.json");
+    let out = comply(&[
+        "simulate", TASK, "--trials", "8", "--no-map", "--report", &again,
+    ]);
+    assert!(out.status.success());
+    assert_eq!(
+        std::fs::read(p("b.json")).unwrap(),
+        std::fs::read(&again).unwrap()
+    );
+    // Trace and plot of trial 0.
+    let (trace, plot) = (p("t.csv"), p("f.svg"));
+    let out = comply(&[
+        "simulate", TASK, "--trials", "1", "--no-map", "--trace", &trace, "--plot", &plot,
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(&trace).unwrap();
+    assert!(csv.starts_with("t,px,py,pz,rx,ry,rz,fx,fy,fz,mx,my,mz,state,vx,vy,vz,wx,wy,wz\n"));
+    assert!(csv.lines().count() > 10);
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("fz (N)"));
+}
+
+#[test]
+fn simulate_refuses_bad_input_with_exit_2_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("r.json");
+    let r = report.to_str().unwrap();
+    let missing = dir.path().join("missing.cmap");
+    let bad_plot = dir.path().join("f.jpg");
+    for args in [
+        vec![
+            "simulate",
+            TASK,
+            "--map",
+            missing.to_str().unwrap(),
+            "--report",
+            r,
+        ],
+        vec![
+            "simulate",
+            TASK,
+            "--no-map",
+            "--plot",
+            bad_plot.to_str().unwrap(),
+            "--report",
+            r,
+        ],
+        vec!["simulate", TASK, "--report", r],
+        vec![
+            "simulate",
+            TASK,
+            "--no-map",
+            "--report",
+            "/nonexistent/dir/r.json",
+        ],
+    ] {
+        let out = comply(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(!report.exists(), "{args:?} wrote a report");
+        assert!(!bad_plot.exists());
+    }
+}
