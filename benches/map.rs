@@ -80,10 +80,11 @@ fn synthetic(states: usize, per_state: usize, side: f64, seed: u64) -> Complianc
         meta,
         clouds,
         &MapSettings {
-            cell: 0.5,
-            margin: 1e-6,
+            max_listings: u64::MAX,
+            ..MapSettings::new(0.5, 1e-6)
         },
     )
+    .expect("no budget")
     .0
 }
 
@@ -125,11 +126,9 @@ fn real() -> ComplianceMap {
     build_map(
         MapMeta::of(&task, h.samples),
         comply::map::state_clouds(&task, &syn),
-        &MapSettings {
-            cell: task.uncertainty.force,
-            margin: 1e-6,
-        },
+        &MapSettings::new(task.uncertainty.force, 1e-6),
     )
+    .expect("the map fits its budget")
     .0
 }
 

@@ -144,14 +144,8 @@ const X: [f64; 6] = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
 const Y: [f64; 6] = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
 
 fn map_of(clouds: Vec<StateCloud>) -> (ComplianceMap, comply::map::Overlap) {
-    build_map(
-        meta(),
-        clouds,
-        &MapSettings {
-            cell: 0.5,
-            margin: DEFAULT_MARGIN,
-        },
-    )
+    build_map(meta(), clouds, &MapSettings::new(0.5, DEFAULT_MARGIN))
+        .expect("the map fits its budget")
 }
 
 #[test]
@@ -369,4 +363,50 @@ fn both_query_paths_agree_with_their_brute_force_definitions() {
         inside > 1000 && outside > 1000 && none > 1000,
         "{inside} {outside} {none}"
     );
+}
+
+#[test]
+fn a_map_over_its_budget_coarsens_its_cells_or_says_why_not() {
+    let clouds = || -> Vec<StateCloud> {
+        let mut rng = Rng(0xfeed);
+        (0..6)
+            .map(|s| {
+                let mut c = cloud(s, 10, [0.0; 6], X, vec![row(Role::Lose, Some(s), X)]);
+                let centre = rng.vector(3.0);
+                c.points = (0..8).map(|_| centre + rng.vector(0.3)).collect();
+                c
+            })
+            .collect()
+    };
+    let fine = build_map(meta(), clouds(), &MapSettings::new(0.5, DEFAULT_MARGIN))
+        .unwrap()
+        .0;
+    let listings = fine.body().cell_points.len() as u64;
+    assert_eq!(fine.body().cell, 0.5, "within the default budget");
+    let tight = MapSettings {
+        max_listings: listings / 4,
+        ..MapSettings::new(0.5, DEFAULT_MARGIN)
+    };
+    let coarse = build_map(meta(), clouds(), &tight).unwrap().0;
+    assert!(
+        coarse.body().cell >= 1.0,
+        "coarsened to {}",
+        coarse.body().cell
+    );
+    assert!((coarse.body().cell_points.len() as u64) < listings);
+    // The same wrenches find the same states.
+    for p in &fine.body().points {
+        let q = Vector6::from(*p);
+        assert_eq!(
+            fine.query_scaled(&q).map(|h| h.state),
+            coarse.query_scaled(&q).map(|h| h.state)
+        );
+    }
+    let refuse = MapSettings {
+        coarsen: false,
+        ..tight
+    };
+    let e = build_map(meta(), clouds(), &refuse).unwrap_err();
+    assert_eq!(e.cell, 0.5);
+    assert!(e.to_string().contains("--cell"), "{e}");
 }

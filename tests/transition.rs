@@ -234,3 +234,93 @@ fn block_tracking_tracks_along_x_holding_both_line_contact_vertices_and_routes_e
         );
     }
 }
+
+#[test]
+fn the_infeasibility_screen_never_contradicts_clarabel() {
+    // Every transition between the states of a small peg-in-hole run, screened and not.
+    let task = common::shipped("peg_in_hole");
+    let h = CpuSampler::new(&task).run(SampleRange::first(1_000), 1 << 16, |_| {});
+    let inputs = common::inputs(&task, &h);
+    let sampler = CpuSampler::new(&task);
+    let poses: Vec<Pose> = inputs
+        .iter()
+        .filter_map(|s| s.representatives.first())
+        .map(|&i| {
+            sampler
+                .touch_pose(&comply::sample::draw_sample(&task, i))
+                .unwrap()
+        })
+        .collect();
+    let scale = Scale::new(task.contact.length_scale);
+    let (mut screened, mut infeasible, mut feasible) = (0, 0, 0);
+    for (i, from) in inputs.iter().enumerate().take(poses.len()).step_by(4) {
+        for to in inputs.iter().step_by(3) {
+            if to.id == from.id {
+                continue;
+            }
+            let c = MotionConstraints::transition(&task.scene, &poses[i], &from.state, &to.state);
+            let fast = solve_motion(&c, scale, DEFAULT_MARGIN);
+            let reference = comply::solve::solve_motion_clarabel(&c, scale, DEFAULT_MARGIN);
+            assert!(!reference.screened);
+            if fast.screened {
+                screened += 1;
+                assert_ne!(
+                    reference.status,
+                    MotionStatus::Feasible,
+                    "{} → {}: screened out, but clarabel finds t* = {}",
+                    from.id,
+                    to.id,
+                    reference.margin
+                );
+            } else {
+                assert_eq!(
+                    fast, reference,
+                    "unscreened problems go to clarabel unchanged"
+                );
+            }
+            match reference.status {
+                MotionStatus::Feasible => feasible += 1,
+                _ => infeasible += 1,
+            }
+        }
+    }
+    println!("{screened} of {infeasible} infeasible transitions screened; {feasible} feasible");
+    assert!(feasible > 50 && infeasible > 50, "both kinds are covered");
+    assert!(
+        screened * 2 > infeasible,
+        "the screen proves most infeasible ones"
+    );
+}
+
+#[test]
+fn layer_by_layer_search_finds_the_routes_of_the_complete_graph() {
+    for (name, samples) in [("block_tracking", 20_000), ("box_in_corner", 1_000)] {
+        let task = common::shipped(name);
+        let goal = task.goal.clone().unwrap();
+        let h = CpuSampler::new(&task).run(SampleRange::first(samples), 1 << 16, |_| {});
+        let complete = SolveSettings {
+            complete_graph_nodes: usize::MAX,
+            ..SolveSettings::default()
+        };
+        let layered = SolveSettings {
+            complete_graph_nodes: 0,
+            ..SolveSettings::default()
+        };
+        let a = synthesise(&task, &goal, common::inputs(&task, &h), &complete);
+        let b = synthesise(&task, &goal, common::inputs(&task, &h), &layered);
+        assert!(b.counts.socps <= a.counts.socps);
+        let hops = |s: &comply::solve::Synthesis| -> Vec<Option<usize>> {
+            s.routes.iter().map(|r| r.map(|r| r.hops)).collect()
+        };
+        assert_eq!(hops(&a), hops(&b), "{name}: the same distances to the goal");
+        for (x, y) in a.states.iter().zip(&b.states) {
+            assert_eq!(x.command, y.command, "{name}: state {}", x.id);
+        }
+        println!(
+            "{name}: {} states, {} SOCPs complete, {} layered",
+            a.states.len(),
+            a.counts.socps,
+            b.counts.socps
+        );
+    }
+}

@@ -48,7 +48,7 @@ pub struct BuildArgs {
     #[arg(long)]
     dot: Option<PathBuf>,
     /// Side of the map's cells, scaled wrench units `[f; m/L]` (N) [default: the task's
-    /// `uncertainty.force`].
+    /// `uncertainty.force`, doubled until the map fits its budget of 2²² cell listings].
     #[arg(long, allow_hyphen_values = true)]
     cell: Option<f64>,
     /// A transition is feasible when its SOCP margin exceeds this (m/s for a unit scaled twist).
@@ -121,18 +121,29 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             ForceSolverArg::Nnls => ForceMethod::CheckedNnls,
             ForceSolverArg::Clarabel => ForceMethod::Clarabel,
         },
+        ..SolveSettings::default()
     };
     let synthesis = synthesise(&task, &goal, inputs, &settings);
 
     let started = Instant::now();
+    let map_settings = MapSettings {
+        // The default cell coarsens to fit; a cell the user chose is kept or refused.
+        coarsen: args.cell.is_none(),
+        ..MapSettings::new(cell, args.margin)
+    };
     let (map, overlap) = build_map(
         MapMeta::of(&task, histogram.samples),
         state_clouds(&task, &synthesis),
-        &MapSettings {
-            cell,
-            margin: args.margin,
-        },
-    );
+        &map_settings,
+    )
+    .map_err(|e| BadInput(e.to_string()))?;
+    if map.body().cell != cell {
+        eprintln!(
+            "note: cells of {cell} scaled N (uncertainty.force) would list more than {} (cell, wrench) pairs; the map uses cells of {} (give --cell to choose)",
+            map_settings.max_listings,
+            map.body().cell
+        );
+    }
     let map_s = started.elapsed().as_secs_f64();
     report.add_build(&synthesis, &map, overlap, map_s);
 
@@ -213,12 +224,22 @@ fn print_summary(task: &Task, r: &Report) {
         }
     }
     if let Some(u) = r.unrecoverable.as_ref().filter(|u| !u.is_empty()) {
-        println!("unrecoverable (no feasible path to the goal): {u:?}");
+        let shown: Vec<String> = u.iter().take(20).map(|i| i.to_string()).collect();
+        println!(
+            "{} unrecoverable (no feasible path to the goal): {}{}",
+            u.len(),
+            shown.join(", "),
+            if u.len() > 20 {
+                ", … (all in the report)"
+            } else {
+                ""
+            }
+        );
     }
     let n = r.states.len().max(1) as f64;
     if let (Some(solver), Some(solve_s)) = (&r.solver, r.timing.solve_s) {
         println!(
-            "solved {} states in {:.3} s ({:.2} ms per state): {} force QPs ({} NNLS, {} clarabel, {} failed), {} SOCPs ({} failed), {} feasible transitions",
+            "solved {} states in {:.3} s ({:.2} ms per state): {} force QPs ({} NNLS, {} clarabel, {} failed), {} SOCPs ({} proven infeasible without clarabel, {} failed), {} feasible transitions",
             r.states.len(),
             solve_s,
             solve_s / n * 1e3,
@@ -227,6 +248,7 @@ fn print_summary(task: &Task, r: &Report) {
             solver.force_clarabel,
             solver.force_failed,
             solver.socps,
+            solver.socp_screened,
             solver.socp_failed,
             solver.arcs
         );

@@ -45,14 +45,66 @@ pub struct MapSettings {
     pub cell: f64,
     /// Feasibility margin of the joint SOCP (default `solve::DEFAULT_MARGIN`).
     pub margin: f64,
+    /// The most `(cell, representative)` listings the map may hold (default
+    /// [`MAX_LISTINGS`]): in six dimensions a reach of one cell touches about 400 cells, so a task
+    /// with tens of thousands of representatives needs a coarser grid.
+    pub max_listings: u64,
+    /// When `cell` would need more listings: double it until they fit (`true`, the default), or
+    /// fail with [`MapTooLarge`].
+    pub coarsen: bool,
 }
 
+/// Default [`MapSettings::max_listings`]: 2²², about 17 MB of point indices.
+pub const MAX_LISTINGS: u64 = 1 << 22;
+
 impl MapSettings {
-    /// Representatives of one state closer than this to one already kept are merged
-    /// (scaled N): `cell / 50`. Distances are then exact to this much, and reaches grow by it.
-    pub fn merge(&self) -> f64 {
-        self.cell / 50.0
+    /// `cell` and `margin`, with the default budget and coarsening.
+    pub fn new(cell: f64, margin: f64) -> Self {
+        MapSettings {
+            cell,
+            margin,
+            max_listings: MAX_LISTINGS,
+            coarsen: true,
+        }
     }
+}
+
+/// Representatives of one state closer than this to one already kept are merged (scaled N):
+/// `cell / 50`. Distances are then exact to this much, and reaches grow by it.
+pub fn merge_tolerance(cell: f64) -> f64 {
+    cell / 50.0
+}
+
+/// A map that would not fit its budget of listings.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "a map with cells of {cell} scaled N would list about {estimate:.3e} (cell, wrench) pairs, more than the {budget} allowed; choose a larger --cell or keep fewer representatives (`sampling.keep`)"
+)]
+pub struct MapTooLarge {
+    pub cell: f64,
+    pub estimate: f64,
+    pub budget: u64,
+}
+
+/// Volumes of the unit k-balls, k = 0 … 6.
+const BALL_VOLUME: [f64; 7] = [
+    1.0,
+    2.0,
+    std::f64::consts::PI,
+    4.0 * std::f64::consts::PI / 3.0,
+    std::f64::consts::PI * std::f64::consts::PI / 2.0,
+    8.0 * std::f64::consts::PI * std::f64::consts::PI / 15.0,
+    std::f64::consts::PI * std::f64::consts::PI * std::f64::consts::PI / 6.0,
+];
+
+/// The expected number of grid cells of side `cell` that a 6-ball of radius `r` touches, by
+/// Steiner's formula for the volume of a cell grown by the ball: `Σ_k C(6,k) V_k (r/cell)^k`.
+fn cells_touched(r: f64, cell: f64) -> f64 {
+    const BINOMIAL: [f64; 7] = [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0];
+    let x = r / cell;
+    (0..7)
+        .map(|k| BINOMIAL[k] * BALL_VOLUME[k] * x.powi(k as i32))
+        .sum()
 }
 
 /// The points of a cloud with near-duplicates (closer than `tolerance` to a kept one) dropped,
@@ -76,6 +128,18 @@ pub struct Overlap {
     pub cells: Vec<Vec<u64>>,
     /// `ambiguous[i][j]`: of those, cells where states with different commands meet.
     pub ambiguous: Vec<Vec<u64>>,
+}
+
+/// The most a cloud gap may widen a state's reach: half the sensor radius (or, without sensor
+/// noise, half a cell). A state with a few scattered representatives says little about the
+/// wrenches between them, and an unbounded reach would make a point touch exponentially many
+/// cells.
+fn gap_cap(meta: &MapMeta, cell: f64) -> f64 {
+    if meta.sensor_radius > 0.0 {
+        meta.sensor_radius / 2.0
+    } else {
+        cell / 2.0
+    }
 }
 
 /// The largest nearest-neighbour distance within a cloud (0 for fewer than two points).
@@ -148,16 +212,16 @@ fn resolve(states: &[u32], clouds: &[StateCloud], scale: Scale, margin: f64) -> 
     }
 }
 
-/// Builds the map; `clouds[i].id` must be `i`.
+/// Builds the map; `clouds[i].id` must be `i`. The cell actually used is the body's `cell`
+/// (larger than `settings.cell` when it had to coarsen).
 pub fn build_map(
     meta: MapMeta,
     clouds: Vec<StateCloud>,
     settings: &MapSettings,
-) -> (ComplianceMap, Overlap) {
+) -> Result<(ComplianceMap, Overlap), MapTooLarge> {
     for (i, c) in clouds.iter().enumerate() {
         assert_eq!(c.id as usize, i, "clouds must be in id order");
     }
-    let grid = Grid::new(settings.cell);
     let scale = Scale::new(meta.length_scale);
     let n = clouds.len();
     let classes: Vec<u32> = (0..n)
@@ -167,20 +231,42 @@ pub fn build_map(
                 .unwrap() as u32
         })
         .collect();
-    let merge = settings.merge();
-    let reaches: Vec<f64> = clouds
-        .iter()
-        .map(|c| meta.sensor_radius + cloud_gap(&c.points) + merge)
-        .collect();
+    let gaps: Vec<f64> = clouds.iter().map(|c| cloud_gap(&c.points)).collect();
 
-    let mut points = Vec::new();
-    let mut point_states = Vec::new();
-    for c in &clouds {
-        for p in merged(&c.points, merge) {
-            points.push(p);
-            point_states.push(c.id);
+    // The finest cell, from the one asked for, whose listings fit the budget.
+    let mut cell = settings.cell;
+    let (points, point_states, reaches) = loop {
+        let merge = merge_tolerance(cell);
+        let reaches: Vec<f64> = gaps
+            .iter()
+            .map(|g| meta.sensor_radius + g.min(gap_cap(&meta, cell)) + merge)
+            .collect();
+        let mut points = Vec::new();
+        let mut point_states = Vec::new();
+        for c in &clouds {
+            for p in merged(&c.points, merge) {
+                points.push(p);
+                point_states.push(c.id);
+            }
         }
-    }
+        let estimate: f64 = point_states
+            .iter()
+            .map(|&s| cells_touched(reaches[s as usize], cell))
+            .sum();
+        if estimate <= settings.max_listings as f64 {
+            break (points, point_states, reaches);
+        }
+        if !settings.coarsen || points.len() as u64 > settings.max_listings {
+            return Err(MapTooLarge {
+                cell,
+                estimate,
+                budget: settings.max_listings,
+            });
+        }
+        cell *= 2.0;
+    };
+    let grid = Grid::new(cell);
+
     // (cell, point) for every cell a point's reach touches, grouped by cell.
     let mut pairs: Vec<(CellKey, u32)> = points
         .par_iter()
@@ -259,7 +345,7 @@ pub fn build_map(
         .collect();
     let body = MapBody {
         meta,
-        cell: settings.cell,
+        cell,
         states,
         points: points.iter().map(|p| (*p).into()).collect(),
         point_states,
@@ -272,5 +358,5 @@ pub fn build_map(
         cells: overlap_cells,
         ambiguous: overlap_ambiguous,
     };
-    (ComplianceMap::new(body), overlap)
+    Ok((ComplianceMap::new(body), overlap))
 }

@@ -8,7 +8,9 @@ mod file;
 mod grid;
 mod table;
 
-pub use build::{MapSettings, Overlap, StateCloud, build_map};
+pub use build::{
+    MAX_LISTINGS, MapSettings, MapTooLarge, Overlap, StateCloud, build_map, merge_tolerance,
+};
 pub use clouds::state_clouds;
 pub use file::{
     FORMAT_VERSION, MAGIC, MapFileError, MapProblem, decode, encode, read_map, write_map,

@@ -1,6 +1,8 @@
 //! The transition graph as Graphviz DOT: states as nodes labelled with their id, form, contacts
-//! and count; feasible transitions as arcs labelled with their margins. Each state's chosen arc
-//! (its next state) is drawn bold, the others grey; the goal is a gold double circle,
+//! and count; the feasible transitions that were solved (all of them for small graphs, see
+//! [`super::TransitionGraph`]) as arcs labelled with their margins. Each state's chosen arc
+//! (its next state) is drawn bold, the others grey (above [`DOT_ALL_ARCS`] transitions only the
+//! chosen ones are drawn); the goal is a gold double circle,
 //! unrecoverable states are red and dashed.
 
 use super::graph::{Route, TransitionGraph};
@@ -17,6 +19,9 @@ pub struct DotNode {
 fn escape(s: &str) -> String {
     s.replace('\\', "\\\\").replace('"', "\\\"")
 }
+
+/// Graphs with more feasible transitions than this draw only each state's chosen one.
+pub const DOT_ALL_ARCS: usize = 1000;
 
 /// DOT text of `graph` (node `i` is `nodes[i]`), with `routes` from [`TransitionGraph::routes`].
 pub fn to_dot(
@@ -45,8 +50,18 @@ pub fn to_dot(
         };
         out.push_str(&format!("  s{} [label=\"{label}\"{style}];\n", n.id));
     }
+    let all = graph.arcs.len() <= DOT_ALL_ARCS;
+    if !all {
+        out.push_str(&format!(
+            "  // {} feasible transitions; only each state's chosen one is drawn.\n",
+            graph.arcs.len()
+        ));
+    }
     for (k, a) in graph.arcs.iter().enumerate() {
         let chosen = routes[a.from].is_some_and(|r| r.arc == k);
+        if !all && !chosen {
+            continue;
+        }
         let style = if chosen {
             "penwidth=2"
         } else {

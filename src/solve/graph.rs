@@ -3,6 +3,10 @@
 //! the goal — fewest arcs, then the largest *bottleneck* margin (the smallest margin along the
 //! path, so that the chosen route is the most robust of the shortest ones), then the smaller id.
 //! States with no path are unrecoverable.
+//!
+//! The graph holds the transitions that were solved: every ordered pair for small graphs, else
+//! (see `synthesis::layered`) each state's transitions into the layer of states one arc closer
+//! to the goal — all that shortest routes can use.
 
 use super::transition::MotionConstraints;
 use crate::math::Twist;

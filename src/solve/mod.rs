@@ -14,13 +14,13 @@ pub use force::{
     ForceMethod, ForceSolution, ForceSolver, ForceStatus, solve_force, solve_force_clarabel,
 };
 pub use graph::{Arc, Route, TransitionGraph};
-pub use nnls::{kkt_certified, nnls};
+pub use nnls::{kkt_certified, nnls, nnls_dense};
 pub use scale::Scale;
 pub use synthesis::{
-    Command, PoseSource, Signature, SolveCounts, SolveSettings, SolveTiming, StateInput,
-    StateSolution, Synthesis, applied_wrench, synthesise,
+    COMPLETE_GRAPH_NODES, Command, PoseSource, Signature, SolveCounts, SolveSettings, SolveTiming,
+    StateInput, StateSolution, Synthesis, applied_wrench, synthesise,
 };
 pub use transition::{
     ConstraintCheck, DEFAULT_MARGIN, MotionConstraints, MotionSolution, MotionStatus, Role, Row,
-    solve_motion,
+    infeasibility_certificate, solve_motion, solve_motion_clarabel,
 };

@@ -1,35 +1,45 @@
-//! Lawson–Hanson nonnegative least squares for the small force QP (6 rows, at most 16 columns),
-//! with a KKT certificate so that a caller can trust an answer or fall back to clarabel.
+//! Lawson–Hanson nonnegative least squares for small dense problems — the force QP (6 rows, at
+//! most 16 columns) and the motion SOCP's infeasibility screen (at most 7 rows) — with a KKT
+//! certificate so that a caller can trust an answer or fall back to clarabel.
 //!
 //! `min_{x ≥ 0} ½‖A x − b‖²`. The passive-set least-squares steps use an SVD, so rank-deficient
 //! passive sets (dependent contact columns) take the minimum-norm solution instead of failing.
 
-use nalgebra::{Dyn, OMatrix, U6, Vector6};
+use nalgebra::{DMatrix, DVector, Vector6};
 
 /// Relative tolerance of the certificate and of the algorithm's sign tests.
 const REL_TOL: f64 = 1e-9;
 
-fn scale_of(a: &[Vector6<f64>], b: &Vector6<f64>) -> f64 {
-    let amax = a.iter().map(|c| c.norm()).fold(0.0, f64::max);
+fn scale_of(a: &DMatrix<f64>, b: &DVector<f64>) -> f64 {
+    let amax = a.column_iter().map(|c| c.norm()).fold(0.0, f64::max);
     (amax * b.norm()).max(f64::MIN_POSITIVE)
 }
 
-fn matrix(a: &[Vector6<f64>], pick: impl Fn(usize) -> bool) -> (OMatrix<f64, U6, Dyn>, Vec<usize>) {
-    let idx: Vec<usize> = (0..a.len()).filter(|&j| pick(j)).collect();
-    let m = OMatrix::<f64, U6, Dyn>::from_fn(idx.len(), |i, j| a[idx[j]][i]);
+fn columns(a: &DMatrix<f64>, pick: impl Fn(usize) -> bool) -> (DMatrix<f64>, Vec<usize>) {
+    let idx: Vec<usize> = (0..a.ncols()).filter(|&j| pick(j)).collect();
+    let m = DMatrix::from_fn(a.nrows(), idx.len(), |i, j| a[(i, idx[j])]);
     (m, idx)
 }
 
 /// The gradient `Aᵀ(A x − b)`.
-fn gradient(a: &[Vector6<f64>], b: &Vector6<f64>, x: &[f64]) -> Vec<f64> {
-    let r: Vector6<f64> = a.iter().zip(x).map(|(c, xi)| c * *xi).sum::<Vector6<f64>>() - b;
-    a.iter().map(|c| c.dot(&r)).collect()
+fn gradient(a: &DMatrix<f64>, b: &DVector<f64>, x: &[f64]) -> Vec<f64> {
+    let r = a * DVector::from_column_slice(x) - b;
+    (a.transpose() * r).iter().copied().collect()
+}
+
+fn dense(a: &[Vector6<f64>]) -> DMatrix<f64> {
+    DMatrix::from_fn(6, a.len(), |i, j| a[j][i])
+}
+
+/// Lawson–Hanson for six-row columns `a` (the force QP's `Ŵ`).
+pub fn nnls(a: &[Vector6<f64>], b: &Vector6<f64>) -> Option<Vec<f64>> {
+    nnls_dense(&dense(a), &DVector::from_column_slice(b.as_slice()))
 }
 
 /// Lawson–Hanson (*Solving Least Squares Problems*, 1974, ch. 23). `None` if it does not finish
 /// within its iteration budget.
-pub fn nnls(a: &[Vector6<f64>], b: &Vector6<f64>) -> Option<Vec<f64>> {
-    let k = a.len();
+pub fn nnls_dense(a: &DMatrix<f64>, b: &DVector<f64>) -> Option<Vec<f64>> {
+    let k = a.ncols();
     let tol = REL_TOL * scale_of(a, b);
     let mut x = vec![0.0; k];
     let mut passive = vec![false; k];
@@ -51,7 +61,7 @@ pub fn nnls(a: &[Vector6<f64>], b: &Vector6<f64>) -> Option<Vec<f64>> {
             if inner > budget {
                 return None;
             }
-            let (m, idx) = matrix(a, |i| passive[i]);
+            let (m, idx) = columns(a, |i| passive[i]);
             let svd = m.svd(true, true);
             let cutoff = 1e-10 * svd.singular_values.max();
             let z_p = svd.solve(b, cutoff).ok()?;
@@ -89,8 +99,9 @@ pub fn nnls(a: &[Vector6<f64>], b: &Vector6<f64>) -> Option<Vec<f64>> {
 /// tolerance: `x ≥ 0`, gradient `g ≥ 0` where `x = 0`, `g = 0` where `x > 0`. The problem is
 /// convex, so this certifies that `A x` is the optimum (up to the tolerance).
 pub fn kkt_certified(a: &[Vector6<f64>], b: &Vector6<f64>, x: &[f64]) -> bool {
-    let tol = 1e3 * REL_TOL * scale_of(a, b);
-    let g = gradient(a, b, x);
+    let (a, b) = (dense(a), DVector::from_column_slice(b.as_slice()));
+    let tol = 1e3 * REL_TOL * scale_of(&a, &b);
+    let g = gradient(&a, &b, x);
     x.iter().all(|v| *v >= 0.0 && v.is_finite())
         && x.iter().zip(&g).all(|(xi, gi)| {
             if *xi > 0.0 {

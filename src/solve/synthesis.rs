@@ -36,6 +36,10 @@ pub struct SolveSettings {
     pub margin: f64,
     /// The force-QP solver (default: checked NNLS, clarabel as the fallback).
     pub force: ForceMethod,
+    /// Graphs of at most this many nodes get every ordered pair's transition solved; larger
+    /// ones are searched layer by layer from the goal, which finds the same routes (default
+    /// [`COMPLETE_GRAPH_NODES`]).
+    pub complete_graph_nodes: usize,
 }
 
 impl Default for SolveSettings {
@@ -43,6 +47,7 @@ impl Default for SolveSettings {
         SolveSettings {
             margin: DEFAULT_MARGIN,
             force: ForceMethod::default(),
+            complete_graph_nodes: COMPLETE_GRAPH_NODES,
         }
     }
 }
@@ -168,8 +173,10 @@ pub struct SolveCounts {
     pub force_clarabel: u64,
     pub force_inaccurate: u64,
     pub force_failed: u64,
-    /// Motion SOCPs solved (transitions and tracking).
+    /// Motion SOCPs posed (transitions and tracking).
     pub socps: u64,
+    /// Of which proven infeasible by the screen, without clarabel.
+    pub socp_screened: u64,
     pub socp_failed: u64,
     /// Feasible transitions.
     pub arcs: u64,
@@ -245,6 +252,87 @@ fn nominal_pose(task: &Task, sampler: &CpuSampler) -> (Pose, PoseSource) {
         Err(SweepOutcome::Touch { .. }) => unreachable!("touch_pose returns touches as Ok"),
         Err(_) => (start, PoseSource::Nominal),
     }
+}
+
+/// Graphs of at most this many nodes get every ordered pair's transition solved by default (a
+/// complete picture for the DOT graph, 4032 SOCPs at most); larger ones are searched layer by
+/// layer from the goal.
+pub const COMPLETE_GRAPH_NODES: usize = 64;
+
+/// `(from, to, solution, constraints)` of solved transitions.
+type Solved = Vec<(usize, usize, MotionSolution, MotionConstraints)>;
+
+/// The transitions from each of `sources` to each of `targets` (itself excluded), in parallel
+/// over sources, with each source's wall time (indexed by node).
+fn solve_from(
+    task: &Task,
+    states: &[StateInput],
+    poses: &[(Pose, PoseSource)],
+    sources: &[usize],
+    targets: &[usize],
+    scale: Scale,
+    settings: &SolveSettings,
+) -> (Solved, Vec<f64>) {
+    let per_source: Vec<(usize, Solved, f64)> = sources
+        .par_iter()
+        .map(|&i| {
+            let t = Instant::now();
+            let out = targets
+                .iter()
+                .filter(|&&j| j != i)
+                .map(|&j| {
+                    let c = MotionConstraints::transition(
+                        &task.scene,
+                        &poses[i].0,
+                        &states[i].state,
+                        &states[j].state,
+                    );
+                    (i, j, solve_motion(&c, scale, settings.margin), c)
+                })
+                .collect();
+            (i, out, t.elapsed().as_secs_f64())
+        })
+        .collect();
+    let mut secs = vec![0.0; states.len()];
+    let mut solved = Vec::new();
+    for (i, out, s) in per_source {
+        secs[i] += s;
+        solved.extend(out);
+    }
+    (solved, secs)
+}
+
+/// Breadth first from the goal: layer 0 is the goal, layer `h + 1` the states not yet placed
+/// with a feasible transition into layer `h`. Every arc a shortest route can use — each state's
+/// arcs into the layer just below it — is solved, so the routes are those of the complete
+/// graph, at the cost of `Σ_h |unplaced_h| · |layer_h|` SOCPs instead of `n²`.
+fn layered(
+    task: &Task,
+    states: &[StateInput],
+    poses: &[(Pose, PoseSource)],
+    goal: usize,
+    scale: Scale,
+    settings: &SolveSettings,
+) -> (Solved, Vec<f64>) {
+    let n = states.len();
+    let mut layer = vec![goal];
+    let mut unplaced: Vec<usize> = (0..n).filter(|&i| i != goal).collect();
+    let mut solved = Vec::new();
+    let mut secs = vec![0.0; n];
+    while !layer.is_empty() && !unplaced.is_empty() {
+        let (s, t) = solve_from(task, states, poses, &unplaced, &layer, scale, settings);
+        for (a, b) in secs.iter_mut().zip(t) {
+            *a += b;
+        }
+        let mut reached = vec![false; n];
+        for (i, _, sol, _) in &s {
+            reached[*i] |= sol.is_feasible();
+        }
+        layer = unplaced.iter().copied().filter(|&i| reached[i]).collect();
+        unplaced.retain(|&i| !reached[i]);
+        solved.extend(s);
+    }
+    (solved, secs)
 }
 
 /// Solves every state of a sampling run. `states` are the report's states in id order; the goal
@@ -349,35 +437,18 @@ pub fn synthesise(
         })
         .collect();
 
-    // Transitions between every ordered pair, the goal's tracking motion.
+    // Transitions, the goal's tracking motion.
     let started = Instant::now();
     let n = states.len();
-    let per_source: Vec<(usize, Vec<(usize, MotionSolution, MotionConstraints)>, f64)> = (0..n)
-        .into_par_iter()
-        .filter(|&i| i != goal_index)
-        .map(|i| {
-            let t = Instant::now();
-            let out = (0..n)
-                .filter(|&j| j != i)
-                .map(|j| {
-                    let c = MotionConstraints::transition(
-                        &task.scene,
-                        &poses[i].0,
-                        &states[i].state,
-                        &states[j].state,
-                    );
-                    (j, solve_motion(&c, scale, settings.margin), c)
-                })
-                .collect();
-            (i, out, t.elapsed().as_secs_f64())
-        })
-        .collect();
-    let mut transition_s_of = vec![0.0; n];
-    let mut solved = Vec::new();
-    for (i, out, secs) in per_source {
-        transition_s_of[i] = secs;
-        solved.extend(out.into_iter().map(|(j, s, c)| (i, j, s, c)));
-    }
+    let (solved, transition_s_of_sources) = if n <= settings.complete_graph_nodes {
+        let sources: Vec<usize> = (0..n).filter(|&i| i != goal_index).collect();
+        let all: Vec<usize> = (0..n).collect();
+        let (solved, secs) = solve_from(task, &states, &poses, &sources, &all, scale, settings);
+        (solved, secs)
+    } else {
+        layered(task, &states, &poses, goal_index, scale, settings)
+    };
+    let mut transition_s_of = transition_s_of_sources;
     let track_started = Instant::now();
     let track = goal.track.map(|u| {
         let c = MotionConstraints::tracking(&task.scene, &poses[goal_index].0, &goal.state, &u);
@@ -386,6 +457,7 @@ pub fn synthesise(
     transition_s_of[goal_index] = track_started.elapsed().as_secs_f64();
     let transition_s = started.elapsed().as_secs_f64();
     counts.socps = solved.len() as u64 + u64::from(track.is_some());
+    counts.socp_screened = solved.iter().filter(|s| s.2.screened).count() as u64;
     counts.socp_failed = solved
         .iter()
         .map(|s| &s.2)

@@ -17,7 +17,9 @@
 //! [`super::scale`]), so the SOCP is solved in the scaled twist `v̂ = S v`, where `‖S v‖ ≤ 1` is
 //! a plain second-order cone. clarabel sees: a zero cone for an orthonormal basis of the
 //! maintained rows (redundant rows, as of four coplanar contacts, are dropped), a nonnegative cone
-//! for the pushed rows, and a second-order cone `(1, v̂)`.
+//! for the pushed rows, and a second-order cone `(1, v̂)`. Most transitions between the states
+//! of a large task are impossible; a cheap certificate ([`infeasibility_certificate`]) proves
+//! many of them so without clarabel, which decides all the others.
 
 use super::scale::Scale;
 use crate::contact::{ContactId, ContactState, evaluate};
@@ -214,6 +216,9 @@ pub struct MotionSolution {
     pub margin: f64,
     /// The twist `[v; ω]`, normalised to `‖S v‖ = 1` (zero when none was found).
     pub twist: Twist,
+    /// Infeasibility was certified by the screen ([`infeasibility_certificate`]), without
+    /// clarabel.
+    pub screened: bool,
 }
 
 impl MotionSolution {
@@ -243,6 +248,7 @@ pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionS
         status: MotionStatus::Failed(why),
         margin: 0.0,
         twist: Twist::zeros(),
+        screened: false,
     };
     if c.rows.iter().any(|r| r.h.iter().any(|v| !v.is_finite())) {
         return fail("a non-finite constraint row".into());
@@ -252,6 +258,67 @@ pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionS
         return fail("nothing to push: the margin is unbounded".into());
     }
     let maintain = orthonormal_rows(&c.maintained().map(|h| scale.wrench(&h)).collect::<Vec<_>>());
+    if infeasibility_certificate(&maintain, &push).is_some_and(|p| p <= margin) {
+        return MotionSolution {
+            status: MotionStatus::Infeasible,
+            margin: 0.0,
+            twist: Twist::zeros(),
+            screened: true,
+        };
+    }
+    solve_socp(&maintain, &push, scale, margin)
+}
+
+/// A bound on the SOCP's optimum without solving it. With `P` the projector onto the maintained
+/// rows' null space (`maintain` orthonormal) and `q_i = P g_i` the pushed rows projected there,
+///
+/// ```text
+/// t* = max_{‖z‖ ≤ 1, z ∈ range P} min_i q_iᵀ z = dist(0, conv{q_i})   when that is positive,
+/// ```
+///
+/// (minimax over the simplex; by Gordan's alternative, when the origin is in the hull no twist
+/// pushes every row and `t* ≤ 0`). So any convex combination `p = Σ λ_i q_i` bounds
+/// `t* ≤ ‖p‖`. NNLS on `min_{λ ≥ 0} ‖Σ λ_i q_i‖² + w² (Σ λ_i − 1)²` proposes the combination;
+/// its norm is then computed exactly, so the bound holds whatever the NNLS's accuracy. `None`
+/// when it proposes nothing usable.
+pub fn infeasibility_certificate(maintain: &[Vector6<f64>], push: &[Vector6<f64>]) -> Option<f64> {
+    if push.is_empty() {
+        return None;
+    }
+    let project = |g: &Vector6<f64>| {
+        let mut q = *g;
+        for h in maintain {
+            q -= h * h.dot(g);
+        }
+        q
+    };
+    let q: Vec<Vector6<f64>> = push.iter().map(project).collect();
+    let w = 10.0 * q.iter().map(|v| v.norm()).fold(1.0, f64::max);
+    let a = DMatrix::from_fn(7, q.len(), |i, j| if i < 6 { q[j][i] } else { w });
+    let mut b = nalgebra::DVector::zeros(7);
+    b[6] = w;
+    let lambda = super::nnls::nnls_dense(&a, &b)?;
+    let sum: f64 = lambda.iter().sum();
+    if !(sum > 0.0 && sum.is_finite()) {
+        return None;
+    }
+    let p: Vector6<f64> = q.iter().zip(&lambda).map(|(v, l)| v * (l / sum)).sum();
+    Some(p.norm())
+}
+
+/// clarabel on the SOCP with orthonormal maintained rows and pushed rows, scaled.
+fn solve_socp(
+    maintain: &[Vector6<f64>],
+    push: &[Vector6<f64>],
+    scale: Scale,
+    margin: f64,
+) -> MotionSolution {
+    let fail = |why: String| MotionSolution {
+        status: MotionStatus::Failed(why),
+        margin: 0.0,
+        twist: Twist::zeros(),
+        screened: false,
+    };
     let (nm, np) = (maintain.len(), push.len());
     // Variables (v̂, t); minimise −t.
     let n = 7;
@@ -308,7 +375,7 @@ pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionS
     let x = &solver.solution.x;
     // Project exactly onto the maintained rows' null space, then onto ‖v̂‖ = 1.
     let mut v = Vector6::from_fn(|j, _| x[j]);
-    for h in &maintain {
+    for h in maintain {
         v -= h * h.dot(&v);
     }
     let norm = v.norm();
@@ -326,5 +393,17 @@ pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionS
         },
         margin: t,
         twist: scale.unscale_twist(&v),
+        screened: false,
     }
+}
+
+/// [`solve_motion`] without the screen: clarabel decides every problem (for tests and
+/// comparisons).
+pub fn solve_motion_clarabel(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionSolution {
+    let push: Vec<Vector6<f64>> = c.pushed().map(|g| scale.wrench(&g)).collect();
+    if push.is_empty() || c.rows.iter().any(|r| r.h.iter().any(|v| !v.is_finite())) {
+        return solve_motion(c, scale, margin);
+    }
+    let maintain = orthonormal_rows(&c.maintained().map(|h| scale.wrench(&h)).collect::<Vec<_>>());
+    solve_socp(&maintain, &push, scale, margin)
 }

@@ -81,10 +81,8 @@ pub fn build(task: &Task, samples: u64) -> (Synthesis, ComplianceMap, Overlap) {
     let (map, overlap) = build_map(
         MapMeta::of(task, samples),
         state_clouds(task, &synthesis),
-        &MapSettings {
-            cell: task.uncertainty.force,
-            margin: comply::solve::DEFAULT_MARGIN,
-        },
-    );
+        &MapSettings::new(task.uncertainty.force, comply::solve::DEFAULT_MARGIN),
+    )
+    .expect("the map fits its budget");
     (synthesis, map, overlap)
 }
