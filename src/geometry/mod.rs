@@ -2,10 +2,13 @@
 
 mod aabb;
 mod boxes;
+pub mod mesh;
 mod polyhedron;
 mod scene;
 
 pub use aabb::Aabb;
 pub use boxes::box_polyhedron;
 pub use polyhedron::{Edge, Face, Feature, FeatureKind, GeometryError, Polyhedron};
-pub use scene::{FixedPiece, LabelError, MovingPart, Primitive, ResolvedFeature, Scene, Side};
+pub use scene::{
+    ConvexMesh, FixedPiece, LabelError, MovingPart, Primitive, ResolvedFeature, Scene, Side,
+};

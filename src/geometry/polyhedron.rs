@@ -98,11 +98,28 @@ impl Polyhedron {
         face_labels: Vec<String>,
         edge_label: impl Fn([usize; 2]) -> String,
     ) -> Result<Self, GeometryError> {
-        let scale = vertices
-            .iter()
-            .map(|v| v.coords.amax())
-            .fold(0.0, f64::max)
-            .max(f64::MIN_POSITIVE);
+        let scale = coordinate_scale(&vertices);
+        Self::from_faces_within(
+            vertices,
+            loops,
+            vertex_labels,
+            face_labels,
+            edge_label,
+            1e-9 * scale,
+        )
+    }
+
+    /// As [`Polyhedron::from_faces`], with vertices allowed up to `flatness` (m) outside a face's
+    /// plane: for faces merged from nearly coplanar mesh triangles.
+    pub fn from_faces_within(
+        vertices: Vec<Pt3>,
+        loops: Vec<Vec<usize>>,
+        vertex_labels: Vec<String>,
+        face_labels: Vec<String>,
+        edge_label: impl Fn([usize; 2]) -> String,
+        flatness: f64,
+    ) -> Result<Self, GeometryError> {
+        let scale = coordinate_scale(&vertices);
         let faces = loops
             .into_iter()
             .enumerate()
@@ -131,7 +148,7 @@ impl Polyhedron {
         for (fi, f) in faces.iter().enumerate() {
             for (vi, v) in vertices.iter().enumerate() {
                 let d = f.plane_distance(v);
-                if d > 1e-9 * scale {
+                if d > flatness {
                     return Err(GeometryError::NotConvex {
                         vertex: vi,
                         face: fi,
@@ -140,21 +157,7 @@ impl Polyhedron {
                 }
             }
         }
-        let volume: f64 = faces
-            .iter()
-            .map(|f| {
-                let p0 = vertices[f.vertices[0]].coords;
-                (1..f.vertices.len() - 1)
-                    .map(|j| {
-                        let (p1, p2) = (
-                            vertices[f.vertices[j]].coords,
-                            vertices[f.vertices[j + 1]].coords,
-                        );
-                        p0.dot(&p1.cross(&p2)) / 6.0
-                    })
-                    .sum::<f64>()
-            })
-            .sum();
+        let volume = enclosed_volume(&vertices, &faces);
         if volume.is_nan() || volume <= 1e-12 * scale.powi(3) {
             return Err(GeometryError::ZeroVolume);
         }
@@ -258,11 +261,44 @@ impl Polyhedron {
             })
     }
 
+    /// The enclosed volume (m³).
+    pub fn volume(&self) -> f64 {
+        enclosed_volume(&self.vertices, &self.faces)
+    }
+
     /// The mean of the vertices: a point strictly inside a convex solid.
     pub fn centroid(&self) -> Pt3 {
         let sum: Vec3 = self.vertices.iter().map(|v| v.coords).sum();
         Pt3::from(sum / self.vertices.len() as f64)
     }
+}
+
+/// The largest absolute coordinate: the scale of relative tolerances.
+fn coordinate_scale(vertices: &[Pt3]) -> f64 {
+    vertices
+        .iter()
+        .map(|v| v.coords.amax())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE)
+}
+
+/// The volume enclosed by outward face loops (divergence theorem, faces fanned).
+fn enclosed_volume(vertices: &[Pt3], faces: &[Face]) -> f64 {
+    faces
+        .iter()
+        .map(|f| {
+            let p0 = vertices[f.vertices[0]].coords;
+            (1..f.vertices.len() - 1)
+                .map(|j| {
+                    let (p1, p2) = (
+                        vertices[f.vertices[j]].coords,
+                        vertices[f.vertices[j + 1]].coords,
+                    );
+                    p0.dot(&p1.cross(&p2)) / 6.0
+                })
+                .sum::<f64>()
+        })
+        .sum()
 }
 
 fn make_face(vertices: &[Pt3], loop_: Vec<usize>, scale: f64) -> Option<Face> {

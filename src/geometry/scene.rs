@@ -3,13 +3,66 @@
 
 use super::aabb::Aabb;
 use super::polyhedron::{Feature, Polyhedron};
-use crate::math::Pose;
+use crate::math::{Pose, Pt3, Vec3, to_parry};
+use parry3d_f64::shape::{ConvexPolyhedron, Cuboid, Shape};
 
 /// The shape a polyhedron was made from, for the sweep's collision shapes.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Primitive {
-    /// A box with these full side lengths (m).
+    /// A box with these full side lengths (m), centred on the local origin.
     Box([f64; 3]),
+    /// A convex polyhedron (a mesh's hull or a piece of its decomposition), in the local frame.
+    Convex(ConvexMesh),
+}
+
+/// A convex polyhedron as the sweep's collision shape takes it: the vertices and the faces fanned
+/// into outward triangles, in the part's local frame (m).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConvexMesh {
+    pub vertices: Vec<Pt3>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl ConvexMesh {
+    pub fn of(p: &Polyhedron) -> Self {
+        ConvexMesh {
+            vertices: p.vertices.clone(),
+            triangles: p
+                .faces
+                .iter()
+                .flat_map(|f| {
+                    let v = &f.vertices;
+                    (1..v.len() - 1).map(move |j| [v[0], v[j], v[j + 1]].map(|i| i as u32))
+                })
+                .collect(),
+        }
+    }
+}
+
+impl Primitive {
+    /// parry's collision shape for the sweep, in the local frame; `None` when parry refuses a
+    /// convex mesh (checked when a task is loaded, so the sweep can rely on it).
+    pub fn collision_shape(&self) -> Option<Box<dyn Shape>> {
+        match self {
+            Primitive::Box(size) => Some(Box::new(Cuboid::new(to_parry::vector(
+                &(Vec3::from(*size) / 2.0),
+            )))),
+            Primitive::Convex(m) => {
+                let points = m
+                    .vertices
+                    .iter()
+                    .map(|p| to_parry::vector(&p.coords))
+                    .collect();
+                ConvexPolyhedron::from_convex_mesh(points, &m.triangles)
+                    .map(|c| Box::new(c) as Box<dyn Shape>)
+            }
+        }
+    }
+
+    /// Whether the shape is a box (the GPU path projects boxes in closed form).
+    pub fn is_box(&self) -> bool {
+        matches!(self, Primitive::Box(_))
+    }
 }
 
 /// The part the robot holds. Its local origin is the reference point of twists and wrenches.

@@ -127,11 +127,13 @@ impl GpuScene {
         s.moving = s.push(&scene.moving.shape);
         for piece in &scene.pieces {
             let poly = s.push(&piece.world);
+            // Boxes are projected in closed form; any other convex shape by its vertices.
             let half_axes = match piece.primitive {
                 Primitive::Box(size) => {
                     let r = piece.pose.rotation.to_rotation_matrix();
                     [0, 1, 2].map(|k| v4(&(r.matrix().column(k) * size[k] / 2.0), 1.0))
                 }
+                Primitive::Convex(_) => [[0.0; 4]; 3],
             };
             s.pieces.push(GpuPiece {
                 aabb_min: v4(&piece.aabb.min.coords, 0.0),

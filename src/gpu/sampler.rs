@@ -5,7 +5,6 @@ use super::layout::{GpuParams, GpuScene, RngParams};
 use super::shaders;
 use super::table::{TABLE_CAPACITY, read_table, table_words};
 use crate::contact::{ContactId, ContactState, MAX_CONTACTS};
-use crate::geometry::Primitive;
 use crate::sample::{SampleRange, StateHistogram};
 use crate::task::Task;
 use wgpu::util::DeviceExt;
@@ -161,8 +160,12 @@ impl<'a> GpuSampler<'a> {
                 center.x as f32,
                 center.y as f32,
                 center.z as f32,
-                match task.scene.moving.primitive {
-                    Primitive::Box(_) => 1.0,
+                // 1: the moving part is its bounding box (closed-form projections); 0: project
+                // its vertices.
+                if task.scene.moving.primitive.is_box() {
+                    1.0
+                } else {
+                    0.0
                 },
             ],
             moving_half: [half.x as f32, half.y as f32, half.z as f32, 0.0],

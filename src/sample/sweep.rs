@@ -4,7 +4,7 @@
 use crate::geometry::{Aabb, Primitive, Scene};
 use crate::math::{Pose, Pt3, Vec3, to_parry};
 use parry3d_f64::query::{self, ShapeCastOptions, ShapeCastStatus};
-use parry3d_f64::shape::{Cuboid, Shape};
+use parry3d_f64::shape::Shape;
 
 /// Where a sweep ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,9 +26,8 @@ pub struct Sweeper {
 }
 
 fn parry_shape(p: &Primitive) -> Box<dyn Shape> {
-    match p {
-        Primitive::Box(size) => Box::new(Cuboid::new(to_parry::vector(&(Vec3::from(*size) / 2.0)))),
-    }
+    p.collision_shape()
+        .expect("task validation checked that parry takes every convex mesh")
 }
 
 impl Sweeper {

@@ -1,0 +1,90 @@
+//! Convex decomposition of a non-convex fixed part with parry's VHACD (voxel-based approximate
+//! convex decomposition), each part's hull computed from the mesh's own triangles clipped to it.
+
+use super::{MeshError, TriangleMesh, convex_hull};
+use crate::geometry::Polyhedron;
+use parry3d_f64::math::Vector as PVec;
+use parry3d_f64::transformation::vhacd::{VHACD, VHACDParameters};
+
+/// Voxels along the mesh's longest side (parry's default).
+const RESOLUTION: u32 = 64;
+/// The largest concavity a piece may keep, as a fraction of the mesh's size (parry's default).
+const CONCAVITY: f64 = 0.01;
+
+/// Convex pieces approximating a mesh.
+#[derive(Clone, Debug)]
+pub struct Decomposition {
+    /// Ordered by their lowest vertex (lexicographically by x, y, z), then by volume.
+    pub pieces: Vec<Polyhedron>,
+    /// The mesh's enclosed volume.
+    pub mesh_volume: f64,
+    /// The sum of the pieces' volumes (overlaps counted twice).
+    pub pieces_volume: f64,
+}
+
+impl Decomposition {
+    /// `(Σ piece volumes − mesh volume) / mesh volume`: positive where the pieces overfill the
+    /// mesh's concavities or overlap each other, negative where they leave parts of it out.
+    pub fn volume_error(&self) -> f64 {
+        (self.pieces_volume - self.mesh_volume) / self.mesh_volume
+    }
+}
+
+/// Decomposes `mesh` into at most `max_pieces` convex pieces.
+pub fn decompose(mesh: &TriangleMesh, max_pieces: usize) -> Result<Decomposition, MeshError> {
+    let points: Vec<PVec> = mesh
+        .vertices
+        .iter()
+        .map(|p| PVec::new(p.x, p.y, p.z))
+        .collect();
+    let params = VHACDParameters {
+        resolution: RESOLUTION,
+        concavity: CONCAVITY,
+        max_convex_hulls: max_pieces.max(1) as u32,
+        ..Default::default()
+    };
+    let vhacd = VHACD::decompose(&params, &points, &mesh.triangles, true);
+    let mut pieces = Vec::new();
+    for (hull_points, _) in vhacd.compute_exact_convex_hulls(&points, &mesh.triangles) {
+        let p: Vec<_> = hull_points
+            .iter()
+            .map(|v| crate::math::Pt3::new(v.x, v.y, v.z))
+            .collect();
+        match convex_hull(&p) {
+            Ok(h) => pieces.push(h),
+            // A sliver of no volume adds nothing to the part; its absence shows in the volume
+            // error.
+            Err(MeshError::ZeroVolume) => {}
+            Err(e) => return Err(e),
+        }
+    }
+    if pieces.is_empty() {
+        return Err(MeshError::Decomposition(
+            "the convex decomposition (VHACD) produced no piece with a volume".into(),
+        ));
+    }
+    if pieces.len() > max_pieces {
+        return Err(MeshError::Decomposition(format!(
+            "the convex decomposition (VHACD) needs {} pieces; at most {max_pieces} are left",
+            pieces.len()
+        )));
+    }
+    let lowest = |p: &Polyhedron| {
+        let v = p.vertices[0];
+        [v.x, v.y, v.z]
+    };
+    pieces.sort_by(|a, b| {
+        let (la, lb) = (lowest(a), lowest(b));
+        la[0]
+            .total_cmp(&lb[0])
+            .then(la[1].total_cmp(&lb[1]))
+            .then(la[2].total_cmp(&lb[2]))
+            .then(a.volume().total_cmp(&b.volume()))
+    });
+    let pieces_volume = pieces.iter().map(Polyhedron::volume).sum();
+    Ok(Decomposition {
+        pieces,
+        mesh_volume: mesh.volume(),
+        pieces_volume,
+    })
+}

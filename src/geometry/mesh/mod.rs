@@ -1,0 +1,259 @@
+//! Triangle meshes read from STL and OBJ files (DESIGN §3): checked to be closed, oriented
+//! manifolds enclosing a volume, then turned into labelled convex polyhedra — a convex hull with
+//! coplanar triangles merged into planar faces ([`hull`]), or for a non-convex fixed part, convex
+//! pieces from parry's VHACD ([`decompose`]).
+
+mod decompose;
+mod hull;
+mod read;
+
+pub use decompose::{Decomposition, decompose};
+pub use hull::{CONVEX_TOLERANCE, FLATNESS, convex_hull};
+pub use read::{MeshFormat, read_mesh, read_obj, read_stl};
+
+use crate::math::{Pt3, Vec3};
+use std::collections::HashMap;
+
+/// Why a mesh cannot be used. Coordinates in messages are in the file's own units.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MeshError {
+    #[error("it is not a readable {format} file: {why}")]
+    Unreadable { format: &'static str, why: String },
+    #[error("it holds no triangles")]
+    Empty,
+    #[error("vertex {0} has a coordinate that is not a finite number")]
+    NonFinite(usize),
+    #[error("it is not closed: the edge from {} to {} borders only one triangle", point(.0), point(.1))]
+    NotClosed([f64; 3], [f64; 3]),
+    #[error("it is not a manifold: the edge from {} to {} borders {} triangles", point(.0), point(.1), .2)]
+    NotManifold([f64; 3], [f64; 3], usize),
+    #[error("it is not consistently oriented: two triangles run the edge from {} to {} the same way", point(.0), point(.1))]
+    NotOriented([f64; 3], [f64; 3]),
+    #[error("it encloses no volume (its points lie in a plane or on a line)")]
+    ZeroVolume,
+    #[error("its convex hull cannot be made into a polyhedron: {0}")]
+    Hull(String),
+    #[error("{0}")]
+    Decomposition(String),
+}
+
+fn point(p: &[f64; 3]) -> String {
+    format!("({}, {}, {})", p[0], p[1], p[2])
+}
+
+/// A closed, consistently oriented triangle mesh (outward normals) enclosing a positive volume.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TriangleMesh {
+    /// Distinct vertices (exactly equal coordinates welded), in order of first use.
+    pub vertices: Vec<Pt3>,
+    /// Counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl TriangleMesh {
+    /// Welds exactly equal vertices, drops triangles that repeat a vertex, and checks that the
+    /// result is a closed, consistently oriented manifold with a positive volume; a mesh whose
+    /// triangles all face inward is turned outward.
+    pub fn new(points: Vec<[f64; 3]>, triangles: Vec<[usize; 3]>) -> Result<Self, MeshError> {
+        if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+            return Err(MeshError::NonFinite(i));
+        }
+        // Weld by exact value (`+ 0.0` turns −0 into +0), keeping the order of first use.
+        let mut index: HashMap<[u64; 3], u32> = HashMap::new();
+        let mut vertices: Vec<Pt3> = Vec::new();
+        let mut remap = vec![u32::MAX; points.len()];
+        let mut tris = Vec::with_capacity(triangles.len());
+        for t in &triangles {
+            let mut w = [0u32; 3];
+            for (k, &v) in t.iter().enumerate() {
+                if remap[v] == u32::MAX {
+                    let p = points[v].map(|c| c + 0.0);
+                    remap[v] = *index.entry(p.map(f64::to_bits)).or_insert_with(|| {
+                        vertices.push(Pt3::new(p[0], p[1], p[2]));
+                        (vertices.len() - 1) as u32
+                    });
+                }
+                w[k] = remap[v];
+            }
+            if w[0] != w[1] && w[1] != w[2] && w[2] != w[0] {
+                tris.push(w);
+            }
+        }
+        if tris.is_empty() {
+            return Err(MeshError::Empty);
+        }
+        let mut mesh = TriangleMesh {
+            vertices,
+            triangles: tris,
+        };
+        mesh.check_manifold()?;
+        let volume = mesh.volume();
+        let extent = mesh.extent();
+        if volume.abs().is_nan() || volume.abs() <= 1e-12 * extent.powi(3) {
+            return Err(MeshError::ZeroVolume);
+        }
+        if volume < 0.0 {
+            for t in &mut mesh.triangles {
+                t.swap(1, 2);
+            }
+        }
+        Ok(mesh)
+    }
+
+    /// Every edge is run once in each direction: by exactly two triangles, oppositely.
+    fn check_manifold(&self) -> Result<(), MeshError> {
+        let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
+        for t in &self.triangles {
+            for k in 0..3 {
+                *directed.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
+            }
+        }
+        let mut undirected: Vec<(u32, u32)> = directed
+            .keys()
+            .map(|&(a, b)| (a.min(b), a.max(b)))
+            .collect();
+        undirected.sort_unstable();
+        undirected.dedup();
+        let at = |v: u32| {
+            let p = self.vertices[v as usize];
+            [p.x, p.y, p.z]
+        };
+        for (a, b) in undirected {
+            let f = directed.get(&(a, b)).copied().unwrap_or(0);
+            let g = directed.get(&(b, a)).copied().unwrap_or(0);
+            match (f, g) {
+                (1, 1) => {}
+                _ if f + g == 1 => return Err(MeshError::NotClosed(at(a), at(b))),
+                _ if f + g > 2 => return Err(MeshError::NotManifold(at(a), at(b), f + g)),
+                _ => return Err(MeshError::NotOriented(at(a), at(b))),
+            }
+        }
+        Ok(())
+    }
+
+    /// The enclosed volume (divergence theorem; positive for outward triangles).
+    pub fn volume(&self) -> f64 {
+        let origin = self.vertices[0].coords;
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| self.vertices[v as usize].coords - origin);
+                a.dot(&b.cross(&c)) / 6.0
+            })
+            .sum()
+    }
+
+    /// The largest extent of the mesh's bounding box along an axis.
+    pub fn extent(&self) -> f64 {
+        let (lo, hi) = self.vertices.iter().fold(
+            (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)),
+        );
+        (hi - lo).max()
+    }
+
+    /// The same mesh with every coordinate divided by `divisor` (1000 for a file in mm): a
+    /// division, not a multiplication by 0.001, so that `15 mm` is exactly the metre value `0.015`.
+    pub fn scaled_down(&self, divisor: f64) -> Self {
+        TriangleMesh {
+            vertices: self
+                .vertices
+                .iter()
+                .map(|p| Pt3::from(p.coords / divisor))
+                .collect(),
+            triangles: self.triangles.clone(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A unit cube's 8 corners and 12 outward triangles.
+    pub(crate) fn cube() -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
+        let p = (0..8)
+            .map(|i| [(i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2 & 1) as f64])
+            .collect();
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let t = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        (p, t)
+    }
+
+    #[test]
+    fn a_cube_is_a_closed_manifold_of_volume_one() {
+        let (p, t) = cube();
+        let m = TriangleMesh::new(p, t).unwrap();
+        assert_eq!((m.vertices.len(), m.triangles.len()), (8, 12));
+        assert!((m.volume() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_inward_cube_is_turned_outward() {
+        let (p, mut t) = cube();
+        for x in &mut t {
+            x.swap(0, 1);
+        }
+        let m = TriangleMesh::new(p, t).unwrap();
+        assert!((m.volume() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn open_non_manifold_flipped_and_flat_meshes_are_refused() {
+        let (p, t) = cube();
+        let open = TriangleMesh::new(p.clone(), t[1..].to_vec());
+        assert!(matches!(open, Err(MeshError::NotClosed(..))), "{open:?}");
+        let mut three = t.clone();
+        three.push([0, 2, 7]);
+        three.push([0, 7, 2]);
+        three.push([0, 3, 2]);
+        let nm = TriangleMesh::new(p.clone(), three);
+        assert!(matches!(nm, Err(MeshError::NotManifold(..))), "{nm:?}");
+        let mut flipped = t.clone();
+        flipped[0].swap(0, 1);
+        flipped[1].swap(0, 1);
+        let f = TriangleMesh::new(p.clone(), flipped);
+        assert!(
+            matches!(
+                f,
+                Err(MeshError::NotOriented(..)) | Err(MeshError::NotClosed(..))
+            ),
+            "{f:?}"
+        );
+        // A triangle, both sides: closed and oriented, but flat.
+        let tri = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]];
+        let flat = TriangleMesh::new(tri, vec![[0, 1, 2], [0, 2, 1]]);
+        assert_eq!(flat, Err(MeshError::ZeroVolume));
+        let mut nan = p;
+        nan[3][1] = f64::NAN;
+        assert_eq!(TriangleMesh::new(nan, t), Err(MeshError::NonFinite(3)));
+    }
+
+    #[test]
+    fn duplicate_vertices_and_signed_zeros_are_welded() {
+        let (mut p, mut t) = cube();
+        // A second copy of vertex 0 written as −0.
+        p.push([-0.0, 0.0, -0.0]);
+        t[0][0] = 8;
+        let m = TriangleMesh::new(p, t).unwrap();
+        assert_eq!(m.vertices.len(), 8);
+    }
+
+    #[test]
+    fn millimetres_become_exact_metres() {
+        let (p, t) = cube();
+        let p = p.into_iter().map(|v| v.map(|c| c * 15.0)).collect();
+        let m = TriangleMesh::new(p, t).unwrap().scaled_down(1000.0);
+        assert!(m.vertices.iter().any(|v| v.x == 0.015));
+    }
+}
