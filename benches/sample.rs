@@ -7,7 +7,12 @@ use comply::task::Task;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::path::Path;
 
-const TASKS: [&str; 4] = ["block_tracking", "cube_on_plane", "box_in_corner", "peg_in_hole"];
+const TASKS: [&str; 4] = [
+    "block_tracking",
+    "cube_on_plane",
+    "box_in_corner",
+    "peg_in_hole",
+];
 
 fn task(name: &str) -> Task {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tasks/{name}.toml"));
@@ -44,10 +49,15 @@ fn gpu_sampling(c: &mut Criterion) {
     group.throughput(Throughput::Elements(N));
     for name in TASKS {
         let task = task(name);
-        let sampler = GpuSampler::new(&gpu.device, &gpu.queue, &task).expect("box tasks run on the GPU");
+        let sampler =
+            GpuSampler::new(&gpu.device, &gpu.queue, &task).expect("box tasks run on the GPU");
         sampler.warm_up().expect("the pipeline compiles");
         group.bench_function(name, |b| {
-            b.iter(|| sampler.run(SampleRange::first(N), 1 << 22, |_| {}).expect("sampling runs"))
+            b.iter(|| {
+                sampler
+                    .run(SampleRange::first(N), 1 << 22, |_| {})
+                    .expect("sampling runs")
+            })
         });
     }
     group.finish();

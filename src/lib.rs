@@ -8,6 +8,7 @@ pub mod contact;
 pub mod geometry;
 pub mod gpu;
 pub mod math;
+pub mod merge;
 pub mod output;
 pub mod random;
 pub mod report;

@@ -1,7 +1,7 @@
 //! The report (DESIGN §11, `format = "comply-report/1"`).
 
 use crate::contact::{ContactLabel, ContactState, form};
-use crate::sample::StateHistogram;
+use crate::sample::{SampleRange, Shard, StateHistogram, report_order};
 use crate::task::Task;
 use serde::{Deserialize, Serialize};
 
@@ -11,17 +11,36 @@ pub const FORMAT: &str = "comply-report/1";
 pub struct Report {
     pub format: String,
     pub task: String,
-    /// `cpu` or `gpu:<adapter>`.
+    /// The task's fingerprint (`Task::fingerprint`): shards to merge must share it.
+    #[serde(default)]
+    pub task_fingerprint: String,
+    /// `cpu` or `gpu:<adapter>`; merged shards of several backends list each, joined by ` + `.
     pub backend: String,
     /// Worker threads of the CPU backend.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threads: Option<usize>,
+    /// Samples this report holds.
     pub samples: u64,
+    /// Samples of the whole run that this report is (a part of): `samples` unless it is a shard.
+    #[serde(default)]
+    pub total_samples: u64,
+    /// The shards (`k/K`) this report holds when it holds part of a run; empty (left out) for a
+    /// whole run.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shards: Vec<String>,
+    /// The sample-index ranges `[start, end)` this report holds, ascending and coalesced:
+    /// `[[0, total_samples]]` for a whole run.
+    #[serde(default)]
+    pub ranges: Vec<[u64; 2]>,
     pub seed: u32,
+    /// Representatives kept per state (`sampling.keep`).
+    #[serde(default)]
+    pub keep: usize,
     pub missed: u64,
     pub start_overlap: u64,
     pub overflow: u64,
-    /// By descending count; the goal state is always listed.
+    /// By descending count, ties by the smallest representative; the goal state is always
+    /// listed, last when no sample reached it.
     pub states: Vec<StateReport>,
     pub timing: Timing,
 }
@@ -42,13 +61,24 @@ pub struct StateReport {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
-    /// Wall time of sampling (s).
+    /// Wall time of sampling (s); for merged shards, the sum of theirs.
     pub sample_s: f64,
     pub samples_per_s: f64,
 }
 
+/// A state before it is numbered: what [`Report::assemble`] orders.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateEntry {
+    pub count: u64,
+    pub contacts: Vec<ContactLabel>,
+    pub form: String,
+    pub goal: bool,
+    pub representatives: Vec<u64>,
+}
+
 impl Report {
-    /// The report of a sampling run; `sample_s` is its wall time (s).
+    /// The report of a sampling run over `[0, histogram.samples)`; `sample_s` is its wall
+    /// time (s).
     pub fn from_histogram(
         task: &Task,
         histogram: &StateHistogram,
@@ -56,12 +86,37 @@ impl Report {
         threads: Option<usize>,
         sample_s: f64,
     ) -> Self {
+        let all = SampleRange::first(histogram.samples);
+        Self::from_shard(
+            task,
+            histogram,
+            Shard::WHOLE,
+            all,
+            backend,
+            threads,
+            sample_s,
+        )
+    }
+
+    /// The report of shard `shard` of a run of `task.sampling.samples`, whose indices `range`
+    /// the histogram holds.
+    pub fn from_shard(
+        task: &Task,
+        histogram: &StateHistogram,
+        shard: Shard,
+        range: SampleRange,
+        backend: String,
+        threads: Option<usize>,
+        sample_s: f64,
+    ) -> Self {
+        assert_eq!(
+            histogram.samples,
+            range.len(),
+            "the histogram holds the range"
+        );
         let goal = task.goal.as_ref().map(|g| g.state);
-        let total = histogram.samples.max(1) as f64;
-        let entry = |id, state: &ContactState, count, representatives: Vec<u64>| StateReport {
-            id,
+        let entry = |state: &ContactState, count, representatives: Vec<u64>| StateEntry {
             count,
-            fraction: count as f64 / total,
             contacts: state
                 .ids()
                 .map(|c| ContactLabel::of(&task.scene, c))
@@ -70,34 +125,98 @@ impl Report {
             goal: goal == Some(*state),
             representatives,
         };
-        let mut states: Vec<StateReport> = histogram
+        let mut states: Vec<StateEntry> = histogram
             .sorted()
             .into_iter()
-            .enumerate()
-            .map(|(id, (s, st))| entry(id, s, st.count, st.representatives.clone()))
+            .map(|(s, st)| entry(s, st.count, st.representatives.clone()))
             .collect();
         if let Some(g) = goal.filter(|g| !histogram.states.contains_key(g)) {
-            states.push(entry(states.len(), &g, 0, Vec::new()));
+            states.push(entry(&g, 0, Vec::new()));
         }
-        Report {
+        let total = if shard.is_whole() {
+            histogram.samples
+        } else {
+            task.sampling.samples
+        };
+        let mut r = Report {
             format: FORMAT.to_string(),
             task: task.name.clone(),
+            task_fingerprint: task.fingerprint.clone(),
             backend,
             threads,
             samples: histogram.samples,
+            total_samples: total,
+            shards: Vec::new(),
+            ranges: Vec::new(),
             seed: task.sampling.seed,
+            keep: task.sampling.keep,
             missed: histogram.missed,
             start_overlap: histogram.start_overlap,
             overflow: histogram.overflow,
-            states,
+            states: Vec::new(),
             timing: Timing {
                 sample_s,
-                samples_per_s: if sample_s > 0.0 {
-                    histogram.samples as f64 / sample_s
-                } else {
-                    0.0
-                },
+                samples_per_s: 0.0,
             },
+        };
+        let shards = if shard.is_whole() {
+            Vec::new()
+        } else {
+            vec![shard.to_string()]
+        };
+        let ranges = if range.is_empty() {
+            Vec::new()
+        } else {
+            vec![[range.start, range.end]]
+        };
+        r.assemble(shards, ranges, states);
+        r
+    }
+
+    /// Fills in the shards, ranges, states (numbered in report order) and the rate, from the
+    /// header fields already set: the one place a report's states are ordered, for one run and
+    /// for merged shards alike. A report holding all of `[0, total_samples)` lists no shards.
+    pub fn assemble(
+        &mut self,
+        mut shards: Vec<String>,
+        ranges: Vec<[u64; 2]>,
+        mut states: Vec<StateEntry>,
+    ) {
+        if ranges == [[0, self.total_samples]] {
+            shards.clear();
         }
+        self.shards = shards;
+        self.ranges = ranges;
+        // Reached states in report order, then the goal if no sample reached it.
+        states.sort_by(|a, b| {
+            (b.count > 0).cmp(&(a.count > 0)).then(report_order(
+                (a.count, a.representatives.first().copied()),
+                (b.count, b.representatives.first().copied()),
+            ))
+        });
+        let total = self.samples.max(1) as f64;
+        self.states = states
+            .into_iter()
+            .enumerate()
+            .map(|(id, e)| StateReport {
+                id,
+                count: e.count,
+                fraction: e.count as f64 / total,
+                contacts: e.contacts,
+                form: e.form,
+                goal: e.goal,
+                representatives: e.representatives,
+            })
+            .collect();
+        self.timing.samples_per_s = if self.timing.sample_s > 0.0 {
+            self.samples as f64 / self.timing.sample_s
+        } else {
+            0.0
+        };
+    }
+
+    /// Samples that touched something: in a state or an overflow.
+    pub fn touched(&self) -> u64 {
+        self.samples - self.missed - self.start_overlap
     }
 }

@@ -59,7 +59,7 @@ fn timed(
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let task: Task = match &args.task {
-        Some(p) => task::load(p)?,
+        Some(p) => super::load_task(p)?,
         None => task::parse(Path::new("tasks/block_tracking.toml"), DEFAULT_TASK)?,
     };
     let range = SampleRange::first(args.samples);

@@ -1,6 +1,7 @@
 //! Flags → validated settings → work. Bad input exits 2, internal failure 1.
 
 mod bench;
+mod merge;
 mod progress;
 mod sample;
 
@@ -24,6 +25,8 @@ enum Command {
     Sample(sample::SampleArgs),
     /// Time every available sampling backend on one task and seed.
     Bench(bench::BenchArgs),
+    /// Combine shard reports (`sample --shard k/K`) of one run into the report of that run.
+    Merge(merge::MergeArgs),
 }
 
 /// Where sampling runs.
@@ -47,7 +50,17 @@ pub fn run() -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Sample(args) => sample::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Merge(args) => merge::run(args),
     }
+}
+
+/// Loads and validates a task file, printing its warnings (one `warning: ` line each) on stderr.
+pub fn load_task(path: &std::path::Path) -> anyhow::Result<comply::task::Task> {
+    let task = comply::task::load(path)?;
+    for w in &task.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(task)
 }
 
 /// 2 for bad input (task files, flags, unwritable outputs), 1 for anything else.
@@ -55,6 +68,7 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
     let user = e.chain().any(|c| {
         c.is::<comply::task::TaskError>()
             || c.is::<comply::output::OutputError>()
+            || c.is::<comply::merge::MergeError>()
             || c.is::<BadInput>()
     });
     if user { 2 } else { 1 }

@@ -1,12 +1,13 @@
-//! `comply sample TASK [--samples N] [--seed S] [--backend auto|gpu|cpu] [--report R.json]`
+//! `comply sample TASK [--samples N] [--seed S] [--backend auto|gpu|cpu] [--shard k/K]
+//! [--report R.json]`
 
 use super::{Backend, BadInput, progress};
 use anyhow::Context;
 use comply::gpu::{self, AdapterChoice, Gpu, GpuError, GpuSampler};
 use comply::report::Report;
-use comply::sample::{CpuSampler, SampleRange};
+use comply::sample::{CpuSampler, SampleRange, Shard};
 use comply::task::{self, Task};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -27,25 +28,37 @@ pub struct SampleArgs {
     seed: Option<u32>,
     #[arg(long, value_enum, default_value_t = Backend::Auto)]
     backend: Backend,
+    /// Sample only the k-th of K contiguous, equal ranges of the sample indices (k = 0 … K−1),
+    /// for `comply merge` to combine.
+    #[arg(long, value_name = "k/K")]
+    shard: Option<String>,
     /// Write the JSON report here.
     #[arg(long)]
     report: Option<PathBuf>,
 }
 
 pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
-    let mut task = task::load(&args.task)?;
+    let mut task = super::load_task(&args.task)?;
     if let Some(n) = args.samples {
         task.sampling.samples = n;
     }
     if let Some(s) = args.seed {
         task.sampling.seed = s;
     }
+    let shard = match &args.shard {
+        None => Shard::WHOLE,
+        Some(text) => Shard::parse(text).map_err(|e| BadInput(format!("--shard {e}")))?,
+    };
+    let range = shard
+        .range(task.sampling.samples)
+        .map_err(|e| BadInput(format!("--shard {e}")))?;
     if let Some(path) = &args.report {
         comply::output::check_writable(path)?;
     }
 
-    let (report, _) = sample_histogram(&task, args.backend)?;
-    print_summary(&task, &report);
+    let (report, _) = sample_range(&task, args.backend, shard, range)?;
+    check_touched(&args.task, &task, &report, shard)?;
+    print_summary(&task, &report, shard);
     if let Some(path) = &args.report {
         let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
         comply::output::write_atomic(path, &json)?;
@@ -54,11 +67,71 @@ pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// A run in which no sample touched anything is refused: every sample missed (the travel is too
+/// short or the approach points away) or started overlapping (the nominal pose is inside a fixed
+/// part). Such a report holds no state to build a map from, and the cause is in the task file, so
+/// it is bad input naming the key to fix. A shard is only part of a run, so there it is a warning
+/// and the report is written; `comply merge` refuses the whole run the same way.
+fn check_touched(path: &Path, task: &Task, r: &Report, shard: Shard) -> anyhow::Result<()> {
+    let Some((key, why)) = no_touch(task, r) else {
+        return Ok(());
+    };
+    if shard.is_whole() {
+        return Err(task::error_at_key(path, key, why).into());
+    }
+    eprintln!("warning: shard {shard}: {why}");
+    Ok(())
+}
+
+/// The task key to blame and the sentence, when no sample of `r` touched anything.
+pub fn no_touch(task: &Task, r: &Report) -> Option<(&'static str, String)> {
+    if r.touched() > 0 {
+        return None;
+    }
+    let n = r.samples;
+    Some(if r.missed == n {
+        (
+            "motion.travel",
+            format!(
+                "every one of the {n} samples missed: the moving part touches nothing within the travel of {} m along the approach (lengthen `motion.travel`, or check `motion.direction` and the poses)",
+                task.motion.travel
+            ),
+        )
+    } else if r.start_overlap == n {
+        (
+            "moving.pose",
+            format!(
+                "every one of the {n} samples overlaps a fixed part at its start pose: move the moving part's nominal pose clear of the fixed parts"
+            ),
+        )
+    } else {
+        (
+            "moving.pose",
+            format!(
+                "no sample touched anything: {} of the {n} missed within the travel of {} m and {} overlapped a fixed part at the start (check `moving.pose`, `motion.direction` and `motion.travel`)",
+                r.missed, task.motion.travel, r.start_overlap
+            ),
+        )
+    })
+}
+
 /// Samples the task's `sampling.samples` on the chosen backend, with a progress bar; the report
-/// holds the keys up to `form`.
+/// holds the keys up to `form`. The entry point `comply build` samples through.
+#[allow(dead_code)]
 pub fn sample_histogram(
     task: &Task,
     backend: Backend,
+) -> anyhow::Result<(Report, comply::sample::StateHistogram)> {
+    let all = SampleRange::first(task.sampling.samples);
+    sample_range(task, backend, Shard::WHOLE, all)
+}
+
+/// Samples `range`, shard `shard` of the task's `sampling.samples`, on the chosen backend.
+pub fn sample_range(
+    task: &Task,
+    backend: Backend,
+    shard: Shard,
+    range: SampleRange,
 ) -> anyhow::Result<(Report, comply::sample::StateHistogram)> {
     let user_error = |e: GpuError| -> anyhow::Error {
         match e {
@@ -68,21 +141,22 @@ pub fn sample_histogram(
             other => anyhow::Error::new(other).context("sampling on the GPU"),
         }
     };
+    let cpu = || sample_cpu(task, shard, range);
     match backend {
-        Backend::Cpu => Ok(sample_cpu(task)),
+        Backend::Cpu => Ok(cpu()),
         Backend::Gpu => {
             let gpu = gpu::acquire(AdapterChoice::Any).map_err(user_error)?;
-            sample_gpu(task, &gpu).map_err(user_error)
+            sample_gpu(task, &gpu, shard, range).map_err(user_error)
         }
         Backend::Auto => match gpu::acquire(AdapterChoice::Hardware) {
             Err(_) => {
                 eprintln!("backend auto: no hardware GPU found; sampling on the CPU");
-                Ok(sample_cpu(task))
+                Ok(cpu())
             }
-            Ok(gpu) => match sample_gpu(task, &gpu) {
+            Ok(gpu) => match sample_gpu(task, &gpu, shard, range) {
                 Err(GpuError::Unsupported(why)) => {
                     eprintln!("backend auto: {why}; sampling on the CPU");
-                    Ok(sample_cpu(task))
+                    Ok(cpu())
                 }
                 other => other.map_err(user_error),
             },
@@ -90,42 +164,60 @@ pub fn sample_histogram(
     }
 }
 
-/// Samples the task's `sampling.samples` on `gpu` with a progress bar per batch.
+/// Samples `range` on `gpu` with a progress bar per batch.
 fn sample_gpu(
     task: &Task,
     gpu: &Gpu,
+    shard: Shard,
+    range: SampleRange,
 ) -> Result<(Report, comply::sample::StateHistogram), GpuError> {
-    let n = task.sampling.samples;
     let sampler = GpuSampler::new(&gpu.device, &gpu.queue, task)?;
-    let bar = progress::bar(n, "sampling (gpu)");
+    let bar = progress::bar(range.len(), "sampling (gpu)");
     let started = Instant::now();
-    let histogram = sampler.run(SampleRange::first(n), GPU_BATCH, |done| {
-        bar.set_position(done)
-    })?;
+    let histogram = sampler.run(range, GPU_BATCH, |done| bar.set_position(done))?;
     let elapsed = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    let report = Report::from_histogram(task, &histogram, gpu.label(), None, elapsed);
+    let report = Report::from_shard(task, &histogram, shard, range, gpu.label(), None, elapsed);
     Ok((report, histogram))
 }
 
-/// Samples the task's `sampling.samples` on the CPU with a progress bar.
-fn sample_cpu(task: &Task) -> (Report, comply::sample::StateHistogram) {
-    let n = task.sampling.samples;
-    let bar = progress::bar(n, "sampling (cpu)");
+/// Samples `range` on the CPU with a progress bar.
+fn sample_cpu(
+    task: &Task,
+    shard: Shard,
+    range: SampleRange,
+) -> (Report, comply::sample::StateHistogram) {
+    let bar = progress::bar(range.len(), "sampling (cpu)");
     let started = Instant::now();
-    let histogram =
-        CpuSampler::new(task).run(SampleRange::first(n), BATCH, |done| bar.set_position(done));
+    let histogram = CpuSampler::new(task).run(range, BATCH, |done| bar.set_position(done));
     let elapsed = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let threads = rayon::current_num_threads();
-    let report = Report::from_histogram(task, &histogram, "cpu".into(), Some(threads), elapsed);
+    let backend = "cpu".to_string();
+    let report = Report::from_shard(
+        task,
+        &histogram,
+        shard,
+        range,
+        backend,
+        Some(threads),
+        elapsed,
+    );
     (report, histogram)
 }
 
-fn print_summary(task: &Task, r: &Report) {
+fn print_summary(task: &Task, r: &Report, shard: Shard) {
     let observed = r.states.iter().filter(|s| s.count > 0).count();
+    let part = match r.ranges[..] {
+        [[a, b]] if !shard.is_whole() => format!(
+            " (shard {shard}: samples {a}…{} of {})",
+            b - 1,
+            r.total_samples
+        ),
+        _ => String::new(),
+    };
     println!(
-        "{}: {} samples, seed {}, backend {}{}",
+        "{}: {} samples{part}, seed {}, backend {}{}",
         task.name,
         r.samples,
         r.seed,

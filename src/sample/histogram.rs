@@ -96,16 +96,30 @@ impl StateHistogram {
         }
     }
 
-    /// States by descending count, ties by state: the order report ids follow.
+    /// States in [`report_order`]: the order report ids follow.
     pub fn sorted(&self) -> Vec<(&ContactState, &StateStats)> {
         let mut v: Vec<_> = self.states.iter().collect();
-        v.sort_by(|a, b| b.1.count.cmp(&a.1.count).then(a.0.cmp(b.0)));
+        v.sort_by(|a, b| {
+            report_order(
+                (a.1.count, a.1.representatives.first().copied()),
+                (b.1.count, b.1.representatives.first().copied()),
+            )
+            .then(a.0.cmp(b.0))
+        });
         v
     }
 }
 
+/// The order of states in a report, from `(count, smallest representative)`: by descending count,
+/// ties by the smallest sample index that reached the state. Representatives of different states
+/// are different samples, so this orders any two reached states, and it needs nothing but what a
+/// report holds: `comply merge` sorts merged shards exactly as one run does.
+pub fn report_order(a: (u64, Option<u64>), b: (u64, Option<u64>)) -> std::cmp::Ordering {
+    b.0.cmp(&a.0).then(a.1.cmp(&b.1))
+}
+
 /// The `keep` smallest of two ascending lists of distinct indices, ascending.
-fn merge_smallest(a: &[u64], b: &[u64], keep: usize) -> Vec<u64> {
+pub fn merge_smallest(a: &[u64], b: &[u64], keep: usize) -> Vec<u64> {
     let mut out = Vec::with_capacity(keep.min(a.len() + b.len()));
     let (mut i, mut j) = (0, 0);
     while out.len() < keep && (i < a.len() || j < b.len()) {

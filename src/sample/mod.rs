@@ -4,11 +4,13 @@
 mod cpu;
 mod draw;
 mod histogram;
+mod shard;
 mod sweep;
 
 pub use cpu::{CpuSampler, SampleOutcome};
 pub use draw::{SampleDraw, draw_sample, sensor_error};
-pub use histogram::{StateHistogram, StateStats};
+pub use histogram::{StateHistogram, StateStats, merge_smallest, report_order};
+pub use shard::{Shard, ShardError};
 pub use sweep::{SweepOutcome, Sweeper};
 
 /// A contiguous range of sample indices `[start, end)`.

@@ -3,10 +3,13 @@
 
 mod error;
 mod file;
+mod fingerprint;
+mod shape;
 mod validate;
 
 pub use error::TaskError;
-pub use validate::{load, parse};
+pub use fingerprint::digest;
+pub use validate::{error_at_key, load, parse};
 
 use crate::contact::{ContactId, ContactState};
 use crate::geometry::Scene;
@@ -22,6 +25,12 @@ pub struct Task {
     pub contact: ContactSettings,
     pub goal: Option<Goal>,
     pub sampling: Sampling,
+    /// A digest of everything that decides what the samples become, the mesh files' bytes
+    /// included, but not the name, the sample count or the seed: shards of one task share it.
+    pub fingerprint: String,
+    /// Things the user should be told that do not stop the task (a non-convex moving mesh, the
+    /// volume error of a decomposition), one sentence each.
+    pub warnings: Vec<String>,
 }
 
 /// The nominal motion of the moving part.

@@ -2,11 +2,14 @@
 
 use super::error::{TaskError, enclosing_table};
 use super::file::*;
+use super::fingerprint;
+use super::shape::Role;
 use super::{ContactSettings, Goal, Motion, Sampling, Task, Uncertainty};
 use crate::contact::{ContactState, MAX_CONTACTS, parse_contact_label};
-use crate::geometry::{FixedPiece, MovingPart, Polyhedron, Primitive, Scene, box_polyhedron};
+use crate::geometry::{FixedPiece, MovingPart, Scene};
 use crate::math::{Pose, Vec3, pose_from};
-use std::collections::HashSet;
+use std::cell::RefCell;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 /// Reads and validates the task file at `path`.
@@ -24,7 +27,52 @@ pub fn load(path: &Path) -> Result<Task, TaskError> {
 /// Validates task-file text; `path` names it in errors.
 pub fn parse(path: &Path, source: &str) -> Result<Task, TaskError> {
     let file: TaskFile = toml::from_str(source).map_err(|e| syntax_error(path, source, e))?;
-    Checker { path, source }.task(file)
+    let checker = Checker {
+        path,
+        source,
+        warnings: Default::default(),
+        mesh_digests: Default::default(),
+    };
+    let mut task = checker.task(&file)?;
+    task.fingerprint = fingerprint::of(&file, &checker.mesh_digests.borrow());
+    task.warnings = checker.warnings.into_inner();
+    Ok(task)
+}
+
+/// A [`TaskError`] at `key` of the task file at `path`, for problems found after validation (by
+/// sampling). Keys with a known place: `motion.travel`, `motion.direction`, `moving.pose`; others,
+/// and a file that no longer parses, name the file alone.
+pub fn error_at_key(path: &Path, key: &str, message: String) -> TaskError {
+    let whole = TaskError {
+        file: path.to_path_buf(),
+        line: 0,
+        column: 0,
+        key: key.to_string(),
+        message: message.clone(),
+    };
+    let Ok(source) = std::fs::read_to_string(path) else {
+        return whole;
+    };
+    let Ok(f) = toml::from_str::<TaskFile>(&source) else {
+        return whole;
+    };
+    let span = match key {
+        "motion.travel" => Some(f.motion.travel.span()),
+        "motion.direction" => Some(f.motion.direction.span()),
+        "moving.pose" => f
+            .moving
+            .pose
+            .position
+            .as_ref()
+            .or(f.moving.pose.rotation.as_ref())
+            .map(|p| p.span())
+            .or(Some(f.moving.name.span())),
+        _ => None,
+    };
+    match span {
+        Some(s) => TaskError::at(path, &source, Some(s), key, message),
+        None => whole,
+    }
 }
 
 /// A TOML or schema error from the parser, with serde's "field" said as "key".
@@ -83,15 +131,25 @@ fn key_at(source: &str, offset: usize) -> Option<String> {
     (!key.is_empty() && !key.starts_with('[')).then_some(key)
 }
 
-struct Checker<'a> {
-    path: &'a Path,
-    source: &'a str,
+pub(super) struct Checker<'a> {
+    pub(super) path: &'a Path,
+    pub(super) source: &'a str,
+    /// Things the user should know that do not stop the task (a non-convex moving mesh, a
+    /// decomposition's volume error).
+    pub(super) warnings: RefCell<Vec<String>>,
+    /// FNV-1a digests of the mesh files read, by shape key (`moving.shape`, `fixed[0].shape`).
+    pub(super) mesh_digests: RefCell<HashMap<String, u64>>,
 }
 
-type R<T> = Result<T, TaskError>;
+pub(super) type R<T> = Result<T, TaskError>;
 
 impl Checker<'_> {
-    fn err<T>(&self, span: std::ops::Range<usize>, key: &str, message: impl Into<String>) -> R<T> {
+    pub(super) fn err<T>(
+        &self,
+        span: std::ops::Range<usize>,
+        key: &str,
+        message: impl Into<String>,
+    ) -> R<T> {
         Err(TaskError::at(
             self.path,
             self.source,
@@ -102,7 +160,7 @@ impl Checker<'_> {
     }
 
     /// A finite number in `[lo, hi]`, or above `lo` strictly when `open` is set.
-    fn number(&self, v: &S<f64>, key: &str, lo: f64, open: bool, hi: f64) -> R<f64> {
+    pub(super) fn number(&self, v: &S<f64>, key: &str, lo: f64, open: bool, hi: f64) -> R<f64> {
         let x = *v.get_ref();
         if !x.is_finite() {
             return self.err(v.span(), key, format!("must be a finite number, got {x}"));
@@ -142,7 +200,7 @@ impl Checker<'_> {
         Ok(x.normalize())
     }
 
-    fn name(&self, v: &S<String>, key: &str) -> R<String> {
+    pub(super) fn name(&self, v: &S<String>, key: &str) -> R<String> {
         let n = v.get_ref().trim();
         if n.is_empty() || n.contains([':', '/', ' ']) || n.contains('.') {
             return self.err(
@@ -166,46 +224,22 @@ impl Checker<'_> {
         Ok(pose_from(position, rotation))
     }
 
-    fn shape(&self, s: &S<ShapeFile>, key: &str) -> R<(Primitive, Polyhedron)> {
-        let shape = s.get_ref();
-        if let Some(mesh) = &shape.mesh {
-            return self.err(
-                mesh.span(),
-                &format!("{key}.mesh"),
-                "mesh parts are not supported by this version of comply; use `box = [x, y, z]`",
-            );
-        }
-        if let Some(units) = &shape.units {
-            return self.err(
-                units.span(),
-                &format!("{key}.units"),
-                "`units` applies to `mesh` shapes only",
-            );
-        }
-        let Some(b) = &shape.box_ else {
-            return self.err(
-                s.span(),
-                key,
-                "missing key `box` (full side lengths [x, y, z] in m)",
-            );
-        };
-        let mut size = [0.0; 3];
-        for (k, c) in b.get_ref().iter().enumerate() {
-            size[k] = self.number(c, &format!("{key}.box[{k}]"), 0.0, true, f64::INFINITY)?;
-        }
-        match box_polyhedron(size) {
-            Ok(p) => Ok((Primitive::Box(size), p)),
-            Err(e) => self.err(b.span(), &format!("{key}.box"), e.to_string()),
-        }
-    }
-
-    fn task(&self, f: TaskFile) -> R<Task> {
+    fn task(&self, f: &TaskFile) -> R<Task> {
         let name = f.name.get_ref().trim().to_string();
         if name.is_empty() {
             return self.err(f.name.span(), "name", "must not be empty");
         }
         let moving_name = self.name(&f.moving.name, "moving.name")?;
-        let (primitive, shape) = self.shape(&f.moving.shape, "moving.shape")?;
+        let (primitive, shape) = self
+            .shape(
+                &f.moving.shape,
+                "moving.shape",
+                Role::Moving(&moving_name),
+                1,
+            )?
+            .pieces
+            .pop()
+            .expect("a moving shape is one convex piece");
         let moving = MovingPart {
             name: moving_name.clone(),
             primitive,
@@ -231,8 +265,23 @@ impl Checker<'_> {
             let part_pose = self.pose(&part.pose, &format!("{key}.pose"))?;
             match (&part.shape, &part.pieces) {
                 (Some(s), None) => {
-                    let (primitive, local) = self.shape(s, &format!("{key}.shape"))?;
-                    pieces.push(FixedPiece::new(part_name, primitive, &local, part_pose));
+                    let budget = Scene::MAX_PIECES.saturating_sub(pieces.len());
+                    let made =
+                        self.shape(s, &format!("{key}.shape"), Role::Fixed(&part_name), budget)?;
+                    if !made.decomposed {
+                        let (primitive, local) = made.pieces.into_iter().next().expect("one");
+                        pieces.push(FixedPiece::new(part_name, primitive, &local, part_pose));
+                    } else {
+                        // A decomposed mesh: pieces `part.hull0`, `part.hull1`, …
+                        for (j, (primitive, local)) in made.pieces.into_iter().enumerate() {
+                            pieces.push(FixedPiece::new(
+                                format!("{part_name}.hull{j}"),
+                                primitive,
+                                &local,
+                                part_pose,
+                            ));
+                        }
+                    }
                 }
                 (None, Some(list)) => {
                     if list.get_ref().is_empty() {
@@ -255,8 +304,11 @@ impl Checker<'_> {
                                 ),
                             );
                         }
-                        let (primitive, local) =
-                            self.shape(&piece.shape, &format!("{pkey}.shape"))?;
+                        let (primitive, local) = self
+                            .shape(&piece.shape, &format!("{pkey}.shape"), Role::Piece, 1)?
+                            .pieces
+                            .pop()
+                            .expect("a piece's shape is one convex piece");
                         let pose = part_pose * self.pose(&piece.pose, &format!("{pkey}.pose"))?;
                         pieces.push(FixedPiece::new(
                             format!("{part_name}.{piece_name}"),
@@ -339,6 +391,8 @@ impl Checker<'_> {
             contact,
             goal,
             sampling,
+            fingerprint: String::new(),
+            warnings: Vec::new(),
         })
     }
 

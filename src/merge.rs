@@ -1,0 +1,298 @@
+//! `comply merge`: shard reports of one run combined into exactly the report one run gives
+//! (DESIGN §12).
+//!
+//! The reports must come from the same task (name and fingerprint), seed, total sample count and
+//! `keep`, and hold disjoint sample ranges. They may cover the whole run — the result then equals
+//! one run's report except for `backend`, `threads` and `timing` — or only part of it: the result
+//! is then a partial report that lists its shards and ranges, and merging it with the remaining
+//! shards later gives the whole run. Merging is associative and commutative: counts add, and each
+//! state keeps the `keep` smallest representatives of all its shards, which is exactly what one
+//! run keeps.
+
+use crate::report::{FORMAT, Report, StateEntry, Timing};
+use crate::sample::merge_smallest;
+use std::collections::BTreeMap;
+
+/// A report to merge, with the name (path) that errors call it by.
+#[derive(Clone, Debug)]
+pub struct Input {
+    pub name: String,
+    pub report: Report,
+}
+
+/// Why reports cannot be merged: each names the report (and the other report) at fault.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MergeError {
+    #[error("no reports to merge")]
+    Nothing,
+    #[error("`{file}` is not a {FORMAT} report: {why}")]
+    NotAReport { file: String, why: String },
+    #[error(
+        "`{file}` and `{other}` are of different {what} ({a} and {b}): only shards of one run can be merged"
+    )]
+    Different {
+        file: String,
+        other: String,
+        what: &'static str,
+        a: String,
+        b: String,
+    },
+    #[error("`{file}` and `{other}` both hold samples {start}…{last}: a shard was given twice, or shards of different splits overlap", last = end - 1)]
+    Overlap {
+        file: String,
+        other: String,
+        start: u64,
+        end: u64,
+    },
+    #[error("`{file}`: {why}")]
+    Inconsistent { file: String, why: String },
+}
+
+fn inconsistent(file: &str, why: impl Into<String>) -> MergeError {
+    MergeError::Inconsistent {
+        file: file.to_string(),
+        why: why.into(),
+    }
+}
+
+/// Checks that one report is a self-consistent sampling report.
+fn check(input: &Input) -> Result<(), MergeError> {
+    let (f, r) = (input.name.as_str(), &input.report);
+    let not = |why: &str| MergeError::NotAReport {
+        file: f.to_string(),
+        why: why.to_string(),
+    };
+    if r.format != FORMAT {
+        return Err(not(&format!("its format is `{}`", r.format)));
+    }
+    if r.task_fingerprint.is_empty() || r.total_samples == 0 || r.ranges.is_empty() || r.keep == 0 {
+        return Err(not(
+            "it has no `task_fingerprint`, `total_samples`, `ranges` or `keep` (written by an older comply? sample it again)",
+        ));
+    }
+    let mut held = 0u64;
+    let mut last_end = 0u64;
+    for (i, &[a, b]) in r.ranges.iter().enumerate() {
+        if a >= b || b > r.total_samples || (i > 0 && a <= last_end) {
+            return Err(inconsistent(
+                f,
+                format!(
+                    "its ranges {:?} are not ascending, disjoint and within 0…{}",
+                    r.ranges, r.total_samples
+                ),
+            ));
+        }
+        held += b - a;
+        last_end = b;
+    }
+    if held != r.samples {
+        return Err(inconsistent(
+            f,
+            format!(
+                "its ranges hold {held} samples but it says `samples` = {}",
+                r.samples
+            ),
+        ));
+    }
+    let counted: u64 =
+        r.states.iter().map(|s| s.count).sum::<u64>() + r.missed + r.start_overlap + r.overflow;
+    if counted != r.samples {
+        return Err(inconsistent(
+            f,
+            format!(
+                "its states and missed, start-overlap and overflow counts add up to {counted}, not `samples` = {}",
+                r.samples
+            ),
+        ));
+    }
+    for s in &r.states {
+        let reps = &s.representatives;
+        let inside = |i: &u64| r.ranges.iter().any(|&[a, b]| a <= *i && *i < b);
+        if reps.len() as u64 != s.count.min(r.keep as u64)
+            || !reps.windows(2).all(|w| w[0] < w[1])
+            || !reps.iter().all(inside)
+        {
+            return Err(inconsistent(
+                f,
+                format!(
+                    "state {} has representatives that are not its min(count, keep) smallest samples within the report's ranges",
+                    s.id
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Merges shard reports (in any order and grouping: the result is the same).
+pub fn merge(inputs: &[Input]) -> Result<Report, MergeError> {
+    let first = inputs.first().ok_or(MergeError::Nothing)?;
+    for i in inputs {
+        check(i)?;
+    }
+    let r0 = &first.report;
+    for i in &inputs[1..] {
+        let r = &i.report;
+        let differ = |what, a: String, b: String| MergeError::Different {
+            file: i.name.clone(),
+            other: first.name.clone(),
+            what,
+            a: b,
+            b: a,
+        };
+        if r.task != r0.task {
+            return Err(differ("tasks", r0.task.clone(), r.task.clone()));
+        }
+        if r.task_fingerprint != r0.task_fingerprint {
+            return Err(differ(
+                "task fingerprints, so of different task files or meshes",
+                r0.task_fingerprint.clone(),
+                r.task_fingerprint.clone(),
+            ));
+        }
+        if r.seed != r0.seed {
+            return Err(differ("seeds", r0.seed.to_string(), r.seed.to_string()));
+        }
+        if r.total_samples != r0.total_samples {
+            return Err(differ(
+                "total sample counts",
+                r0.total_samples.to_string(),
+                r.total_samples.to_string(),
+            ));
+        }
+        if r.keep != r0.keep {
+            return Err(differ("`keep`", r0.keep.to_string(), r.keep.to_string()));
+        }
+    }
+
+    // Disjoint ranges: sorted by start, each must end before the next begins.
+    let mut ranges: Vec<([u64; 2], usize)> = inputs
+        .iter()
+        .enumerate()
+        .flat_map(|(k, i)| i.report.ranges.iter().map(move |&r| (r, k)))
+        .collect();
+    ranges.sort_unstable();
+    for w in ranges.windows(2) {
+        let ((a, ka), (b, kb)) = (w[0], w[1]);
+        if b[0] < a[1] {
+            return Err(MergeError::Overlap {
+                file: inputs[ka.max(kb)].name.clone(),
+                other: inputs[ka.min(kb)].name.clone(),
+                start: b[0],
+                end: a[1].min(b[1]),
+            });
+        }
+    }
+    let mut coalesced: Vec<[u64; 2]> = Vec::new();
+    for ([a, b], _) in ranges {
+        match coalesced.last_mut() {
+            Some(last) if last[1] == a => last[1] = b,
+            _ => coalesced.push([a, b]),
+        }
+    }
+
+    // States by their contacts (the same labels in the same order: same fingerprint).
+    let keep = r0.keep;
+    let mut states: BTreeMap<String, StateEntry> = BTreeMap::new();
+    for i in inputs {
+        for s in &i.report.states {
+            let key = serde_json::to_string(&s.contacts).expect("labels serialise");
+            match states.get_mut(&key) {
+                None => {
+                    states.insert(
+                        key,
+                        StateEntry {
+                            count: s.count,
+                            contacts: s.contacts.clone(),
+                            form: s.form.clone(),
+                            goal: s.goal,
+                            representatives: s.representatives.clone(),
+                        },
+                    );
+                }
+                Some(e) => {
+                    if e.form != s.form || e.goal != s.goal {
+                        return Err(inconsistent(
+                            &i.name,
+                            format!(
+                                "state {} has the contacts of a state in another report but a different form or goal flag",
+                                s.id
+                            ),
+                        ));
+                    }
+                    e.count += s.count;
+                    e.representatives =
+                        merge_smallest(&e.representatives, &s.representatives, keep);
+                }
+            }
+        }
+    }
+
+    let mut backends: Vec<&str> = inputs.iter().map(|i| i.report.backend.as_str()).collect();
+    backends.sort_unstable();
+    backends.dedup();
+    let threads = inputs
+        .iter()
+        .map(|i| i.report.threads)
+        .reduce(|a, b| if a == b { a } else { None })
+        .flatten();
+    let mut shards: Vec<(u64, u64)> = inputs
+        .iter()
+        .flat_map(|i| i.report.shards.iter())
+        .filter_map(|s| {
+            let (k, n) = s.split_once('/')?;
+            Some((n.parse().ok()?, k.parse().ok()?))
+        })
+        .collect();
+    shards.sort_unstable();
+    shards.dedup();
+    let sum = |f: fn(&Report) -> u64| inputs.iter().map(|i| f(&i.report)).sum::<u64>();
+    let mut out = Report {
+        format: FORMAT.to_string(),
+        task: r0.task.clone(),
+        task_fingerprint: r0.task_fingerprint.clone(),
+        backend: backends.join(" + "),
+        threads,
+        samples: sum(|r| r.samples),
+        total_samples: r0.total_samples,
+        shards: Vec::new(),
+        ranges: Vec::new(),
+        seed: r0.seed,
+        keep,
+        missed: sum(|r| r.missed),
+        start_overlap: sum(|r| r.start_overlap),
+        overflow: sum(|r| r.overflow),
+        states: Vec::new(),
+        timing: Timing {
+            sample_s: inputs.iter().map(|i| i.report.timing.sample_s).sum(),
+            samples_per_s: 0.0,
+        },
+    };
+    out.assemble(
+        shards.iter().map(|(n, k)| format!("{k}/{n}")).collect(),
+        coalesced,
+        states.into_values().collect(),
+    );
+    Ok(out)
+}
+
+/// Whether a report holds every sample of its run.
+pub fn is_complete(r: &Report) -> bool {
+    r.ranges == [[0, r.total_samples]]
+}
+
+/// The sample ranges of `[0, total_samples)` a report lacks.
+pub fn missing_ranges(r: &Report) -> Vec<[u64; 2]> {
+    let mut out = Vec::new();
+    let mut at = 0;
+    for &[a, b] in &r.ranges {
+        if a > at {
+            out.push([at, a]);
+        }
+        at = b;
+    }
+    if at < r.total_samples {
+        out.push([at, r.total_samples]);
+    }
+    out
+}

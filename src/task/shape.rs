@@ -1,0 +1,196 @@
+//! `shape = { box = [x, y, z] }` and `shape = { mesh = "parts/peg.stl", units = "mm" }`: the
+//! convex pieces a shape table makes (DESIGN §3, §10).
+//!
+//! A mesh path is relative to the task file's folder; `units` is `"m"` (the default) or `"mm"`.
+//! The moving part is the mesh's convex hull (with a warning when the mesh is not convex). A
+//! fixed part's mesh that is convex is one piece; one that is not is decomposed with VHACD into
+//! pieces `part.hull0`, `part.hull1`, … with a warning stating the volume error. A piece in
+//! `pieces = [...]` must be convex.
+
+use super::file::{S, ShapeFile};
+use super::fingerprint;
+use super::validate::{Checker, R};
+use crate::geometry::mesh::{self, CONVEX_TOLERANCE, MeshFormat, TriangleMesh};
+use crate::geometry::{ConvexMesh, Polyhedron, Primitive, box_polyhedron};
+
+/// What a shape is for: it decides what a non-convex mesh becomes.
+#[derive(Clone, Copy)]
+pub(super) enum Role<'a> {
+    /// The moving part, by name: a mesh becomes its convex hull.
+    Moving(&'a str),
+    /// A fixed part's `shape`, by part name: a non-convex mesh is decomposed.
+    Fixed(&'a str),
+    /// One of a fixed part's `pieces`: a mesh must be convex.
+    Piece,
+}
+
+/// The convex pieces of a shape, in its local frame.
+pub(super) struct Made {
+    pub pieces: Vec<(Primitive, Polyhedron)>,
+    /// Whether the pieces are a decomposition of one non-convex mesh.
+    pub decomposed: bool,
+}
+
+fn percent(x: f64) -> String {
+    format!("{:.2} %", 100.0 * x)
+}
+
+impl Checker<'_> {
+    /// The pieces of the shape table at `key`; a decomposition makes at most `budget` pieces.
+    pub(super) fn shape(&self, s: &S<ShapeFile>, key: &str, role: Role, budget: usize) -> R<Made> {
+        let shape = s.get_ref();
+        match (&shape.box_, &shape.mesh) {
+            (Some(b), Some(_)) => self.err(
+                b.span(),
+                key,
+                "give either `box` or `mesh`, not both",
+            ),
+            (Some(b), None) => {
+                if let Some(units) = &shape.units {
+                    return self.err(
+                        units.span(),
+                        &format!("{key}.units"),
+                        "`units` applies to `mesh` shapes only (a box's sizes are in m)",
+                    );
+                }
+                let mut size = [0.0; 3];
+                for (k, c) in b.get_ref().iter().enumerate() {
+                    size[k] =
+                        self.number(c, &format!("{key}.box[{k}]"), 0.0, true, f64::INFINITY)?;
+                }
+                match box_polyhedron(size) {
+                    Ok(p) => Ok(Made {
+                        pieces: vec![(Primitive::Box(size), p)],
+                        decomposed: false,
+                    }),
+                    Err(e) => self.err(b.span(), &format!("{key}.box"), e.to_string()),
+                }
+            }
+            (None, Some(m)) => self.mesh(shape, m, key, role, budget),
+            (None, None) => self.err(
+                s.span(),
+                key,
+                "missing key `box` (full side lengths [x, y, z] in m) or `mesh` (an STL or OBJ file)",
+            ),
+        }
+    }
+
+    fn mesh(
+        &self,
+        shape: &ShapeFile,
+        m: &S<String>,
+        key: &str,
+        role: Role,
+        budget: usize,
+    ) -> R<Made> {
+        let mkey = format!("{key}.mesh");
+        let divisor = match shape.units.as_ref().map(|u| (u, u.get_ref().as_str())) {
+            None | Some((_, "m")) => 1.0,
+            Some((_, "mm")) => 1000.0,
+            Some((u, other)) => {
+                return self.err(
+                    u.span(),
+                    &format!("{key}.units"),
+                    format!("must be \"m\" or \"mm\", got \"{other}\""),
+                );
+            }
+        };
+        let written = m.get_ref().trim();
+        let path = self
+            .path
+            .parent()
+            .map_or_else(|| written.into(), |d| d.join(written));
+        let shown = path.display();
+        let Some(format) = MeshFormat::of(&path) else {
+            return self.err(
+                m.span(),
+                &mkey,
+                format!(
+                    "`{written}`: the mesh format is chosen by the extension, `.stl` or `.obj`"
+                ),
+            );
+        };
+        let bytes = match std::fs::read(&path) {
+            Ok(b) => b,
+            Err(e) => return self.err(m.span(), &mkey, format!("cannot read `{shown}`: {e}")),
+        };
+        self.mesh_digests
+            .borrow_mut()
+            .insert(key.to_string(), fingerprint::digest(&bytes));
+        let fail = |e: mesh::MeshError| self.err(m.span(), &mkey, format!("`{shown}`: {e}"));
+        let file_mesh = match mesh::read_mesh(&bytes, format) {
+            Ok(x) => x,
+            Err(e) => return fail(e),
+        };
+        let mesh: TriangleMesh = file_mesh.scaled_down(divisor);
+        let hull = match mesh::convex_hull(&mesh.vertices) {
+            Ok(h) => h,
+            Err(e) => return fail(e),
+        };
+        let (hull_volume, mesh_volume) = (hull.volume(), mesh.volume());
+        let excess = (hull_volume - mesh_volume) / hull_volume;
+        let convex = excess <= CONVEX_TOLERANCE;
+        let pieces = match role {
+            Role::Moving(name) => {
+                if !convex {
+                    self.warnings.borrow_mut().push(format!(
+                        "moving part `{name}`: the mesh `{shown}` is not convex; comply uses its convex hull, {} larger in volume",
+                        percent(excess)
+                    ));
+                }
+                vec![hull]
+            }
+            Role::Piece if !convex => {
+                return self.err(
+                    m.span(),
+                    &mkey,
+                    format!(
+                        "`{shown}` is not convex (its convex hull is {} larger in volume): a piece must be convex; give the whole part as `shape = {{ mesh = ... }}` to have it decomposed",
+                        percent(excess)
+                    ),
+                );
+            }
+            Role::Piece => vec![hull],
+            Role::Fixed(_) if convex => vec![hull],
+            Role::Fixed(name) => {
+                let d = match mesh::decompose(&mesh, budget) {
+                    Ok(d) => d,
+                    Err(e) => return fail(e),
+                };
+                let n = d.pieces.len();
+                self.warnings.borrow_mut().push(format!(
+                    "fixed part `{name}`: the mesh `{shown}` is not convex; decomposed (VHACD) into {n} convex pieces `{name}.hull0` … `{name}.hull{}` with a volume error of {:+.2} % (pieces {:.4e} m³, mesh {:.4e} m³)",
+                    n - 1,
+                    100.0 * d.volume_error(),
+                    d.pieces_volume,
+                    d.mesh_volume
+                ));
+                return self.convex_pieces(d.pieces, m, &mkey, true);
+            }
+        };
+        self.convex_pieces(pieces, m, &mkey, false)
+    }
+
+    /// Pairs each polyhedron with its collision shape, checking that parry takes it.
+    fn convex_pieces(
+        &self,
+        polys: Vec<Polyhedron>,
+        m: &S<String>,
+        mkey: &str,
+        decomposed: bool,
+    ) -> R<Made> {
+        let mut pieces = Vec::with_capacity(polys.len());
+        for p in polys {
+            let primitive = Primitive::Convex(ConvexMesh::of(&p));
+            if primitive.collision_shape().is_none() {
+                return self.err(
+                    m.span(),
+                    mkey,
+                    "parry cannot make a collision shape of this mesh's convex hull (it is nearly flat or degenerate)",
+                );
+            }
+            pieces.push((primitive, p));
+        }
+        Ok(Made { pieces, decomposed })
+    }
+}
