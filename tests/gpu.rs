@@ -2,9 +2,11 @@
 //! Without an adapter these tests print why and pass, unless `COMPLY_REQUIRE_GPU=1`, where a
 //! missing adapter fails them.
 
+mod common;
+
+use common::borderline;
 use comply::contact::{Classifier, ContactLabel, ContactState};
 use comply::gpu::{AdapterChoice, Gpu, GpuOutcome, GpuSampler, acquire, rng_words};
-use comply::math::{Pose, Pt3};
 use comply::random::{unit, unit_open, words};
 use comply::sample::{CpuSampler, SampleOutcome, SampleRange, draw_sample};
 use comply::task::Task;
@@ -58,96 +60,6 @@ fn a_million_draws_from_the_shader_equal_the_rust_draws_bit_for_bit() {
             assert_eq!(d.unit_bits[1], (unit_open(want[1]) as f32).to_bits());
         }
     }
-}
-
-/// A disagreement is borderline when, at the CPU's touch pose, some feature pair sits within
-/// `rel·δ` of a rule's threshold — a gap near ±δ, a point near a grown face boundary, an edge
-/// closest point near its δ-margin (within `rel·δ/sin`, its conditioning), an edge pair near the
-/// parallel threshold — or the two touch distances differ by more than `rel·δ`.
-fn borderline(task: &Task, pose: &Pose, rel: f64) -> bool {
-    let scene = &task.scene;
-    let delta = task.contact.tolerance;
-    let eps = rel * delta;
-    let moving: Vec<Pt3> = scene
-        .moving
-        .shape
-        .vertices
-        .iter()
-        .map(|v| pose * v)
-        .collect();
-    let near = |x: f64, t: f64| (x - t).abs() <= eps;
-    for piece in &scene.pieces {
-        for f in &piece.world.faces {
-            for v in &moving {
-                let gap = f.plane_distance(v);
-                let side = f
-                    .side_normals
-                    .iter()
-                    .zip(&f.side_offsets)
-                    .map(|(m, c)| m.dot(&v.coords) - c)
-                    .fold(f64::MIN, f64::max);
-                if (gap.abs() <= delta + eps && (near(gap.abs(), delta) || near(side, delta)))
-                    || (near(gap.abs(), delta) && side <= delta + eps)
-                {
-                    return true;
-                }
-            }
-        }
-        for u in &piece.world.vertices {
-            let ul = pose.inverse_transform_point(u);
-            for f in &scene.moving.shape.faces {
-                let gap = f.plane_distance(&ul);
-                let side = f
-                    .side_normals
-                    .iter()
-                    .zip(&f.side_offsets)
-                    .map(|(m, c)| m.dot(&ul.coords) - c)
-                    .fold(f64::MIN, f64::max);
-                if (gap.abs() <= delta + eps && near(side, delta))
-                    || (near(gap.abs(), delta) && side <= delta + eps)
-                {
-                    return true;
-                }
-            }
-        }
-        for e in &scene.moving.shape.edges {
-            let (p1, q1) = (moving[e.vertices[0]], moving[e.vertices[1]]);
-            for fe in &piece.world.edges {
-                let (p2, q2) = (
-                    piece.world.vertices[fe.vertices[0]],
-                    piece.world.vertices[fe.vertices[1]],
-                );
-                let (d1, d2) = (q1 - p1, q2 - p2);
-                let cross = d1.cross(&d2).norm() / (d1.norm() * d2.norm());
-                if cross < 1e-4 {
-                    continue;
-                }
-                let r = p1 - p2;
-                let (a, b, ee) = (d1.dot(&d1), d1.dot(&d2), d2.dot(&d2));
-                let (c, f) = (d1.dot(&r), d2.dot(&r));
-                let den = a * ee - b * b;
-                let (s, t) = ((b * f - c * ee) / den, (a * f - b * c) / den);
-                let dist = ((p1 + d1 * s) - (p2 + d2 * t)).norm();
-                let margins = [
-                    s * d1.norm(),
-                    (1.0 - s) * d1.norm(),
-                    t * d2.norm(),
-                    (1.0 - t) * d2.norm(),
-                ];
-                // Where the closest points sit along skew edges is ill-conditioned by 1/sin:
-                // a lateral error ε moves them by ε/sin.
-                let along = eps / cross;
-                let near_margin = |m: f64| (m - delta).abs() <= along;
-                if (dist <= delta + eps && margins.iter().any(|&m| near_margin(m)))
-                    || (near(dist, delta) && margins.iter().all(|&m| m >= delta - along))
-                    || (dist <= delta + eps && (cross - 1e-3).abs() <= rel * 1e-3)
-                {
-                    return true;
-                }
-            }
-        }
-    }
-    false
 }
 
 fn labels(task: &Task, s: &ContactState) -> String {

@@ -120,27 +120,36 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         backends: results,
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        say!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!(
+        say!(
             "bench {}: {} samples, seed {}",
-            report.task, report.samples, report.seed
+            report.task,
+            report.samples,
+            report.seed
         );
-        println!(
+        say!(
             "{:<8} {:>14} {:>9} {:>7}  adapter",
-            "backend", "samples/s", "wall s", "states"
+            "backend",
+            "samples/s",
+            "wall s",
+            "states"
         );
         for r in &report.backends {
-            println!(
+            say!(
                 "{:<8} {:>14.0} {:>9.3} {:>7}  {}",
-                r.backend, r.samples_per_s, r.wall_s, r.states, r.adapter
+                r.backend,
+                r.samples_per_s,
+                r.wall_s,
+                r.states,
+                r.adapter
             );
         }
         if let Some(x) = report.gpu_over_cpu {
-            println!("gpu/cpu = {x:.2}");
+            say!("gpu/cpu = {x:.2}");
         }
         if report.backends.len() > 1 {
-            println!(
+            say!(
                 "histograms {}",
                 if report.histograms_equal {
                     "identical"

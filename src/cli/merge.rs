@@ -60,7 +60,7 @@ pub fn run(args: MergeArgs) -> anyhow::Result<ExitCode> {
     let json = serde_json::to_vec_pretty(&merged).context("serialising the report")?;
     comply::output::write_atomic(&args.out, &json)?;
     let observed = merged.states.iter().filter(|s| s.count > 0).count();
-    println!(
+    say!(
         "{}: merged {} reports: {} of {} samples{}, seed {}, {observed} distinct states; missed {}, start overlap {}, overflow {}",
         merged.task,
         inputs.len(),
@@ -72,6 +72,6 @@ pub fn run(args: MergeArgs) -> anyhow::Result<ExitCode> {
         merged.start_overlap,
         merged.overflow
     );
-    println!("report: {}", args.out.display());
+    say!("report: {}", args.out.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -1,5 +1,14 @@
 //! Flags → validated settings → work. Bad input exits 2, internal failure 1.
 
+/// `println!` that ignores a closed stdout (`comply sample … | head -1`): the summary is a
+/// courtesy, and a closed pipe must neither panic nor stop the run before its outputs are written.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 mod bench;
 mod merge;
 mod progress;

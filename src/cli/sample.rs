@@ -62,7 +62,7 @@ pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.report {
         let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
         comply::output::write_atomic(path, &json)?;
-        println!("report: {}", path.display());
+        say!("report: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -216,7 +216,7 @@ fn print_summary(task: &Task, r: &Report, shard: Shard) {
         ),
         _ => String::new(),
     };
-    println!(
+    say!(
         "{}: {} samples{part}, seed {}, backend {}{}",
         task.name,
         r.samples,
@@ -225,18 +225,23 @@ fn print_summary(task: &Task, r: &Report, shard: Shard) {
         r.threads
             .map_or(String::new(), |t| format!(" ({t} threads)"))
     );
-    println!(
+    say!(
         "{observed} distinct states; missed {}, start overlap {}, overflow {}",
-        r.missed, r.start_overlap, r.overflow
+        r.missed,
+        r.start_overlap,
+        r.overflow
     );
-    println!(
+    say!(
         "{:>4} {:>10} {:>9}  {:<14} contacts",
-        "id", "count", "fraction", "form"
+        "id",
+        "count",
+        "fraction",
+        "form"
     );
     const SHOWN: usize = 20;
     for s in r.states.iter().take(SHOWN) {
         let contacts: Vec<String> = s.contacts.iter().map(|c| c.to_string()).collect();
-        println!(
+        say!(
             "{:>4} {:>10} {:>9.6}  {:<14} {}{}",
             s.id,
             s.count,
@@ -247,19 +252,23 @@ fn print_summary(task: &Task, r: &Report, shard: Shard) {
         );
     }
     if r.states.len() > SHOWN {
-        println!(
+        say!(
             "     … {} more states in the report",
             r.states.len() - SHOWN
         );
         if let Some(g) = r.states.iter().skip(SHOWN).find(|s| s.goal) {
-            println!(
+            say!(
                 "{:>4} {:>10} {:>9.6}  {:<14} (goal)",
-                g.id, g.count, g.fraction, g.form
+                g.id,
+                g.count,
+                g.fraction,
+                g.form
             );
         }
     }
-    println!(
+    say!(
         "sampled in {:.3} s: {:.0} samples/s",
-        r.timing.sample_s, r.timing.samples_per_s
+        r.timing.sample_s,
+        r.timing.samples_per_s
     );
 }

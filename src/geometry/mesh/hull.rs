@@ -42,7 +42,7 @@ pub fn convex_hull(points: &[Pt3]) -> Result<Polyhedron, MeshError> {
             a.dot(&b.cross(&c)) / 6.0
         })
         .sum();
-    if !(hull_volume > 1e-12 * extent.powi(3)) {
+    if hull_volume.is_nan() || hull_volume <= 1e-12 * extent.powi(3) {
         return Err(MeshError::ZeroVolume);
     }
     let tol = FLATNESS * extent;

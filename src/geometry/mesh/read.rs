@@ -96,6 +96,8 @@ pub fn read_stl(bytes: &[u8]) -> Result<TriangleMesh, MeshError> {
 /// Wavefront OBJ: the `v` and `f` lines of every object and group (polygons fanned into
 /// triangles); normals, texture coordinates, materials, points and lines are ignored.
 pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, MeshError> {
+    // Options behind tobj features that another crate might enable keep their defaults.
+    #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,

@@ -1,0 +1,225 @@
+//! Helpers shared by the mesh, shard and property tests.
+#![allow(dead_code)]
+
+use comply::contact::{ContactId, ContactKind, ContactLabel, ContactState};
+use comply::geometry::{Polyhedron, Scene, Side};
+use comply::gpu::{AdapterChoice, Gpu, acquire};
+use comply::math::{Pose, Pt3};
+use comply::task::Task;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+pub const BIN: &str = env!("CARGO_BIN_EXE_comply");
+
+pub fn tasks_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tasks")
+}
+
+/// A shipped task by file stem.
+pub fn task(name: &str) -> Task {
+    comply::task::load(&tasks_dir().join(format!("{name}.toml"))).expect("shipped tasks load")
+}
+
+/// The shared wgpu adapter (lavapipe in CI); `None`, with a message, when there is none, unless
+/// `COMPLY_REQUIRE_GPU=1`.
+pub fn gpu() -> Option<&'static Gpu> {
+    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
+    GPU.get_or_init(|| match acquire(AdapterChoice::Any) {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var("COMPLY_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("COMPLY_REQUIRE_GPU=1 but {e}")
+        }
+        Err(e) => {
+            eprintln!("skipping GPU checks: {e}");
+            None
+        }
+    })
+    .as_ref()
+}
+
+/// Feature indices of one polyhedron mapped to the geometrically same features of another (the
+/// same vertex coordinates, face planes and edge end points, to `tol`).
+pub struct FeatureMap {
+    pub vertices: Vec<usize>,
+    pub edges: Vec<usize>,
+    pub faces: Vec<usize>,
+}
+
+pub fn feature_map(from: &Polyhedron, to: &Polyhedron, tol: f64) -> FeatureMap {
+    assert_eq!(
+        (from.vertices.len(), from.edges.len(), from.faces.len()),
+        (to.vertices.len(), to.edges.len(), to.faces.len()),
+        "the polyhedra have different feature counts"
+    );
+    let vertices: Vec<usize> = from
+        .vertices
+        .iter()
+        .map(|v| {
+            to.vertices
+                .iter()
+                .position(|w| (v - w).norm() <= tol)
+                .expect("every vertex has a twin")
+        })
+        .collect();
+    let edges = from
+        .edges
+        .iter()
+        .map(|e| {
+            let mut m = e.vertices.map(|v| vertices[v]);
+            m.sort_unstable();
+            to.edges
+                .iter()
+                .position(|f| f.vertices == m)
+                .expect("every edge has a twin")
+        })
+        .collect();
+    let faces = from
+        .faces
+        .iter()
+        .map(|f| {
+            to.faces
+                .iter()
+                .position(|g| {
+                    (f.normal - g.normal).norm() <= 1e-9 && (f.offset - g.offset).abs() <= tol
+                })
+                .expect("every face has a twin")
+        })
+        .collect();
+    FeatureMap {
+        vertices,
+        edges,
+        faces,
+    }
+}
+
+/// Maps the contact ids of a scene to those of a geometrically identical one: `moving` maps the
+/// moving part's features, `pieces[i]` those of piece `i` (kept at the same index).
+pub fn map_state(s: &ContactState, moving: &FeatureMap, pieces: &[FeatureMap]) -> ContactState {
+    ContactState::from_ids(s.ids().map(|id| {
+        let p = &pieces[id.piece()];
+        let (f, m) = (id.fixed_feature().index, id.moving_feature().index);
+        let (f, m) = match id.kind() {
+            ContactKind::FixedFaceMovingVertex => (p.faces[f], moving.vertices[m]),
+            ContactKind::MovingFaceFixedVertex => (p.vertices[f], moving.faces[m]),
+            ContactKind::EdgeEdge => (p.edges[f], moving.edges[m]),
+        };
+        ContactId::new(id.kind(), id.piece(), f, m)
+    }))
+    .expect("as many contacts as before")
+}
+
+/// The feature maps of a scene onto a geometrically identical one with the same pieces in the
+/// same order.
+pub fn scene_map(from: &Scene, to: &Scene) -> (FeatureMap, Vec<FeatureMap>) {
+    assert_eq!(from.pieces.len(), to.pieces.len());
+    let moving = feature_map(
+        from.polyhedron(Side::Moving),
+        to.polyhedron(Side::Moving),
+        1e-12,
+    );
+    let pieces = (0..from.pieces.len())
+        .map(|i| feature_map(&from.pieces[i].world, &to.pieces[i].world, 1e-12))
+        .collect();
+    (moving, pieces)
+}
+
+/// A state's contacts as sorted label strings: the identity of a state across scenes whose
+/// piece order or feature numbering differ.
+pub fn label_set(scene: &Scene, s: &ContactState) -> Vec<String> {
+    let mut v: Vec<String> = s
+        .ids()
+        .map(|id| ContactLabel::of(scene, id).to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+/// A disagreement is borderline when, at the CPU's touch pose, some feature pair sits within
+/// `rel·δ` of a rule's threshold — a gap near ±δ, a point near a grown face boundary, an edge
+/// closest point near its δ-margin (within `rel·δ/sin`, its conditioning), an edge pair near the
+/// parallel threshold — or the two touch distances differ by more than `rel·δ`.
+pub fn borderline(task: &Task, pose: &Pose, rel: f64) -> bool {
+    let scene = &task.scene;
+    let delta = task.contact.tolerance;
+    let eps = rel * delta;
+    let moving: Vec<Pt3> = scene
+        .moving
+        .shape
+        .vertices
+        .iter()
+        .map(|v| pose * v)
+        .collect();
+    let near = |x: f64, t: f64| (x - t).abs() <= eps;
+    for piece in &scene.pieces {
+        for f in &piece.world.faces {
+            for v in &moving {
+                let gap = f.plane_distance(v);
+                let side = f
+                    .side_normals
+                    .iter()
+                    .zip(&f.side_offsets)
+                    .map(|(m, c)| m.dot(&v.coords) - c)
+                    .fold(f64::MIN, f64::max);
+                if (gap.abs() <= delta + eps && (near(gap.abs(), delta) || near(side, delta)))
+                    || (near(gap.abs(), delta) && side <= delta + eps)
+                {
+                    return true;
+                }
+            }
+        }
+        for u in &piece.world.vertices {
+            let ul = pose.inverse_transform_point(u);
+            for f in &scene.moving.shape.faces {
+                let gap = f.plane_distance(&ul);
+                let side = f
+                    .side_normals
+                    .iter()
+                    .zip(&f.side_offsets)
+                    .map(|(m, c)| m.dot(&ul.coords) - c)
+                    .fold(f64::MIN, f64::max);
+                if (gap.abs() <= delta + eps && near(side, delta))
+                    || (near(gap.abs(), delta) && side <= delta + eps)
+                {
+                    return true;
+                }
+            }
+        }
+        for e in &scene.moving.shape.edges {
+            let (p1, q1) = (moving[e.vertices[0]], moving[e.vertices[1]]);
+            for fe in &piece.world.edges {
+                let (p2, q2) = (
+                    piece.world.vertices[fe.vertices[0]],
+                    piece.world.vertices[fe.vertices[1]],
+                );
+                let (d1, d2) = (q1 - p1, q2 - p2);
+                let cross = d1.cross(&d2).norm() / (d1.norm() * d2.norm());
+                if cross < 1e-4 {
+                    continue;
+                }
+                let r = p1 - p2;
+                let (a, b, ee) = (d1.dot(&d1), d1.dot(&d2), d2.dot(&d2));
+                let (c, f) = (d1.dot(&r), d2.dot(&r));
+                let den = a * ee - b * b;
+                let (s, t) = ((b * f - c * ee) / den, (a * f - b * c) / den);
+                let dist = ((p1 + d1 * s) - (p2 + d2 * t)).norm();
+                let margins = [
+                    s * d1.norm(),
+                    (1.0 - s) * d1.norm(),
+                    t * d2.norm(),
+                    (1.0 - t) * d2.norm(),
+                ];
+                // Where the closest points sit along skew edges is ill-conditioned by 1/sin:
+                // a lateral error ε moves them by ε/sin.
+                let along = eps / cross;
+                let near_margin = |m: f64| (m - delta).abs() <= along;
+                if (dist <= delta + eps && margins.iter().any(|&m| near_margin(m)))
+                    || (near(dist, delta) && margins.iter().all(|&m| m >= delta - along))
+                    || (dist <= delta + eps && (cross - 1e-3).abs() <= rel * 1e-3)
+                {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}

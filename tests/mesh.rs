@@ -1,0 +1,288 @@
+//! Mesh parts (DESIGN §3): the shipped box meshes become boxes of 8 vertices, 12 edges and 6
+//! faces with stable labels, and the mesh block-tracking task gives the box task's states under
+//! the mesh labels (features mapped geometrically), sample by sample, on the CPU and the GPU.
+//! A non-convex fixed mesh is decomposed with a stated volume error.
+
+mod common;
+
+use common::{borderline, gpu, map_state, scene_map, task, tasks_dir};
+use comply::contact::{Classifier, ContactState};
+use comply::geometry::mesh::{convex_hull, decompose, read_obj, read_stl};
+use comply::geometry::{FeatureKind, Polyhedron};
+use comply::gpu::{GpuOutcome, GpuSampler};
+use comply::math::{Pose, Pt3, Vec3};
+use comply::sample::{CpuSampler, SampleOutcome, SampleRange, draw_sample};
+use comply::task::Task;
+use rayon::prelude::*;
+use std::process::Command;
+
+fn part(file: &str) -> Vec<u8> {
+    std::fs::read(tasks_dir().join("parts").join(file)).expect("shipped part")
+}
+
+fn hull_mm(mesh: comply::geometry::mesh::TriangleMesh) -> Polyhedron {
+    convex_hull(&mesh.scaled_down(1000.0).vertices).unwrap()
+}
+
+#[test]
+fn shipped_box_meshes_are_boxes_with_8_vertices_12_edges_and_6_faces() {
+    // block.stl splits every face into four triangles around a centre point; peg.stl into two.
+    let block = read_stl(&part("block.stl")).unwrap();
+    assert_eq!((block.vertices.len(), block.triangles.len()), (14, 24));
+    for (mesh, size) in [
+        (block, [0.2, 0.2, 0.05]),
+        (read_stl(&part("peg.stl")).unwrap(), [0.03, 0.035, 0.1]),
+    ] {
+        let h = hull_mm(mesh);
+        assert_eq!((h.vertices.len(), h.edges.len(), h.faces.len()), (8, 12, 6));
+        let b = comply::geometry::box_polyhedron(size).unwrap();
+        // Millimetres divided by 1000 are the metre literals: the vertices are bit-identical.
+        common::feature_map(&h, &b, 0.0);
+    }
+}
+
+#[test]
+fn the_peg_reads_the_same_from_binary_stl_ascii_stl_and_obj() {
+    let ascii = hull_mm(read_stl(&part("peg.stl")).unwrap());
+    let obj = hull_mm(read_obj(&part("peg.obj")).unwrap());
+    assert_eq!(ascii, obj);
+    // The same triangles as binary STL.
+    let m = read_stl(&part("peg.stl")).unwrap();
+    let tris: Vec<stl_io::Triangle> = m
+        .triangles
+        .iter()
+        .map(|t| stl_io::Triangle {
+            normal: stl_io::Normal::new([0.0; 3]),
+            vertices: t.map(|i| {
+                let p = m.vertices[i as usize];
+                stl_io::Vertex::new([p.x as f32, p.y as f32, p.z as f32])
+            }),
+        })
+        .collect();
+    let mut binary = Vec::new();
+    stl_io::write_stl(&mut binary, tris.iter()).unwrap();
+    assert_eq!(hull_mm(read_stl(&binary).unwrap()), ascii);
+}
+
+#[test]
+fn mesh_labels_follow_the_documented_order() {
+    let t = task("mesh_block_tracking");
+    let peg = &t.scene.moving.shape;
+    // Vertices by (x, y, z): v0 is the −x−y−z corner, v2 the −x+y−z one.
+    assert_eq!(peg.vertices[0], Pt3::new(-0.015, -0.0175, -0.05));
+    assert_eq!(peg.vertices[2], Pt3::new(-0.015, 0.0175, -0.05));
+    assert_eq!(peg.vertices[7], Pt3::new(0.015, 0.0175, 0.05));
+    // Faces by their sorted vertex numbers: f3 = {1, 3, 5, 7}, the top (+z).
+    let block = &t.scene.pieces[0].world;
+    let f = block.find("f3").unwrap();
+    assert_eq!(f.kind, FeatureKind::Face);
+    assert!((block.faces[f.index].normal - Vec3::z()).norm() < 1e-12);
+    // Edges by their (lower, higher) vertex numbers: e0 joins v0 and v1.
+    assert_eq!(peg.edges[peg.find("e0").unwrap().index].vertices, [0, 1]);
+    let v3 = comply::geometry::Feature {
+        kind: FeatureKind::Vertex,
+        index: 3,
+    };
+    assert_eq!(t.scene.label(comply::geometry::Side::Moving, v3), "peg:v3");
+    assert!(peg.find("v8").is_none() && peg.find("e12").is_none() && peg.find("f6").is_none());
+}
+
+/// What became of a sample, with states as box-task ids.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Outcome {
+    State(ContactState),
+    Overflow,
+    Missed,
+    StartOverlap,
+}
+
+fn cpu_outcomes(t: &Task, range: SampleRange) -> Vec<(Outcome, Option<Pose>)> {
+    let sampler = CpuSampler::new(t);
+    (range.start..range.end)
+        .into_par_iter()
+        .map_init(
+            || sampler.classifier(),
+            |c: &mut Classifier, i| match sampler.outcome(i, c) {
+                SampleOutcome::Touch {
+                    pose,
+                    state: Some(s),
+                } => (Outcome::State(s), Some(pose)),
+                SampleOutcome::Touch { pose, state: None } => (Outcome::Overflow, Some(pose)),
+                SampleOutcome::Missed => (Outcome::Missed, None),
+                SampleOutcome::StartOverlap => (Outcome::StartOverlap, None),
+            },
+        )
+        .collect()
+}
+
+/// Counts the samples where `got` differs from the box task's CPU outcomes, asserting that each
+/// is borderline at the box task's touch pose (within `1e-4·δ` of a rule's threshold, or a touch
+/// distance that differs).
+fn disagreements(
+    boxes: &Task,
+    want: &[(Outcome, Option<Pose>)],
+    got: &[(Outcome, Option<f64>)],
+    range: SampleRange,
+    what: &str,
+) -> usize {
+    let sampler = CpuSampler::new(boxes);
+    let mut n = 0;
+    for (k, ((w, pose), (g, s))) in want.iter().zip(got).enumerate() {
+        if w == g {
+            continue;
+        }
+        n += 1;
+        let index = range.start + k as u64;
+        let draw = draw_sample(boxes, index);
+        let s_box = sampler
+            .touch_pose(&draw)
+            .ok()
+            .map(|p| (p.translation.vector - draw.start.translation.vector).norm());
+        let s_gap = match (s_box, s) {
+            (Some(a), Some(b)) => (a - b).abs(),
+            _ => f64::INFINITY,
+        };
+        let ok = s_gap > 1e-4 * boxes.contact.tolerance
+            || pose.is_some_and(|p| borderline(boxes, &p, 1e-4));
+        println!("{what}: sample {index}: box {w:?}, mesh {g:?}");
+        assert!(ok, "{what}: sample {index} disagrees and is not borderline");
+    }
+    n
+}
+
+#[test]
+fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_cpu() {
+    let (mesh, boxes) = (task("mesh_block_tracking"), task("block_tracking"));
+    let (moving, pieces) = scene_map(&mesh.scene, &boxes.scene);
+    let range = SampleRange::first(100_000);
+    let want = cpu_outcomes(&boxes, range);
+    let got: Vec<(Outcome, Option<f64>)> = cpu_outcomes(&mesh, range)
+        .into_iter()
+        .zip(range.start..range.end)
+        .map(|((o, pose), i)| {
+            let o = match o {
+                Outcome::State(s) => Outcome::State(map_state(&s, &moving, &pieces)),
+                other => other,
+            };
+            let start = draw_sample(&mesh, i).start.translation.vector;
+            (o, pose.map(|p| (p.translation.vector - start).norm()))
+        })
+        .collect();
+    let d = disagreements(&boxes, &want, &got, range, "cpu");
+    println!("cpu: {d} of {} samples differ", range.len());
+    // The sweep differs only in parry's shape (ConvexPolyhedron against Cuboid): every touch
+    // pose agrees to rounding.
+    assert!(d as f64 <= 1e-4 * range.len() as f64, "{d} disagreements");
+    // The goal written in mesh labels is the box task's goal.
+    let goal = mesh.goal.as_ref().unwrap().state;
+    assert_eq!(
+        map_state(&goal, &moving, &pieces),
+        boxes.goal.as_ref().unwrap().state
+    );
+}
+
+#[test]
+fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_gpu() {
+    let Some(g) = gpu() else { return };
+    let (mesh, boxes) = (task("mesh_block_tracking"), task("block_tracking"));
+    let (moving, pieces) = scene_map(&mesh.scene, &boxes.scene);
+    let range = SampleRange::first(100_000);
+    let sampler = GpuSampler::new(&g.device, &g.queue, &mesh).unwrap();
+    let got: Vec<(Outcome, Option<f64>)> = sampler
+        .outcomes(range)
+        .unwrap()
+        .into_iter()
+        .map(|o| match o {
+            GpuOutcome::State { state, s } => (
+                Outcome::State(map_state(&state, &moving, &pieces)),
+                Some(s as f64),
+            ),
+            GpuOutcome::Overflow { s, .. } => (Outcome::Overflow, Some(s as f64)),
+            GpuOutcome::Missed => (Outcome::Missed, None),
+            GpuOutcome::StartOverlap => (Outcome::StartOverlap, None),
+        })
+        .collect();
+    let want = cpu_outcomes(&boxes, range);
+    let d = disagreements(&boxes, &want, &got, range, "gpu");
+    println!("gpu ({}): {d} of {} samples differ", g.label(), range.len());
+    assert!(d as f64 <= 1e-3 * range.len() as f64, "{d} disagreements");
+    // And the aggregated histogram: the same states as the CPU's, counts within the
+    // disagreements.
+    let gh = sampler.run(range, 1 << 22, |_| {}).unwrap();
+    let ch = CpuSampler::new(&mesh).run(range, 1 << 18, |_| {});
+    let mut a: Vec<_> = gh.states.keys().collect();
+    let mut b: Vec<_> = ch.states.keys().collect();
+    a.sort();
+    b.sort();
+    assert_eq!(a, b);
+    for (s, c) in &ch.states {
+        assert!(c.count.abs_diff(gh.states[s].count) as usize <= d.max(1));
+    }
+}
+
+#[test]
+fn a_non_convex_fixed_mesh_is_decomposed_with_a_small_volume_error() {
+    let slot = read_obj(&part("slot.obj")).unwrap().scaled_down(1000.0);
+    assert!((slot.volume() - 84_000e-9).abs() < 1e-15);
+    let d = decompose(&slot, 64).unwrap();
+    assert!(d.pieces.len() >= 3, "{} pieces", d.pieces.len());
+    assert!(
+        d.volume_error().abs() < 0.05,
+        "volume error {}",
+        d.volume_error()
+    );
+    // No piece reaches into the slot (x in (−10, 10) mm above z = 0) by more than a voxel.
+    let voxel = 0.080 / 64.0;
+    for p in &d.pieces {
+        for v in &p.vertices {
+            let inside = v.x.abs() < 0.010 - voxel && v.z > voxel;
+            assert!(!inside, "a piece fills the slot at {v:?}");
+        }
+    }
+    // Deterministic: the same pieces every time.
+    let again = decompose(&slot, 64).unwrap();
+    assert_eq!(again.pieces, d.pieces);
+}
+
+#[test]
+fn a_task_with_a_non_convex_fixed_mesh_warns_with_the_volume_error_and_samples() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("parts")).unwrap();
+    for f in ["slot.obj", "peg.stl"] {
+        std::fs::write(dir.path().join("parts").join(f), part(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(tasks_dir().join("mesh_block_tracking.toml"))
+        .unwrap()
+        .replace(
+            "shape = { mesh = \"parts/block.stl\", units = \"mm\" }\npose = { position = [0.0, 0.0, -0.025] }",
+            "shape = { mesh = \"parts/slot.obj\", units = \"mm\" }\npose = { position = [0.0, 0.0, -0.015] }",
+        )
+        .replace("[goal]\ncontacts = [\"block:f3 / peg:v0\", \"block:f3 / peg:v2\"]", "[goal]\ncontacts = [\"block.hull0:f0 / peg:v0\"]");
+    let path = dir.path().join("slot.toml");
+    std::fs::write(&path, &text).unwrap();
+    let out = Command::new(common::BIN)
+        .args([
+            "sample",
+            path.to_str().unwrap(),
+            "--samples",
+            "2000",
+            "--backend",
+            "cpu",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let warning = stderr
+        .lines()
+        .find(|l| l.starts_with("warning: fixed part `block`"))
+        .unwrap_or_else(|| panic!("no decomposition warning in:\n{stderr}"));
+    assert!(
+        warning.contains("not convex")
+            && warning.contains("VHACD")
+            && warning.contains("volume error of +"),
+        "{warning}"
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("block.hull"), "{stdout}");
+}
