@@ -27,15 +27,12 @@ pub enum MergeError {
     Nothing,
     #[error("`{file}` is not a {FORMAT} report: {why}")]
     NotAReport { file: String, why: String },
-    #[error(
-        "`{file}` and `{other}` are of different {what} ({a} and {b}): only shards of one run can be merged"
-    )]
+    #[error("`{file}` and `{other}` {how}: only shards of one run can be merged")]
     Different {
         file: String,
         other: String,
-        what: &'static str,
-        a: String,
-        b: String,
+        /// How they differ, e.g. "are of different tasks (`a` and `b`)".
+        how: String,
     },
     #[error("`{file}` and `{other}` both hold samples {start}…{last}: a shard was given twice, or shards of different splits overlap", last = end - 1)]
     Overlap {
@@ -133,35 +130,40 @@ pub fn merge(inputs: &[Input]) -> Result<Report, MergeError> {
     let r0 = &first.report;
     for i in &inputs[1..] {
         let r = &i.report;
-        let differ = |what, a: String, b: String| MergeError::Different {
+        let differ = |how: String| MergeError::Different {
             file: i.name.clone(),
             other: first.name.clone(),
-            what,
-            a: b,
-            b: a,
+            how,
         };
         if r.task != r0.task {
-            return Err(differ("tasks", r0.task.clone(), r.task.clone()));
+            return Err(differ(format!(
+                "are of different tasks (`{}` and `{}`)",
+                r.task, r0.task
+            )));
         }
         if r.task_fingerprint != r0.task_fingerprint {
-            return Err(differ(
-                "task fingerprints, so of different task files or meshes",
-                r0.task_fingerprint.clone(),
-                r.task_fingerprint.clone(),
-            ));
+            return Err(differ(format!(
+                "come from different task files or meshes (task fingerprints {} and {})",
+                r.task_fingerprint, r0.task_fingerprint
+            )));
         }
         if r.seed != r0.seed {
-            return Err(differ("seeds", r0.seed.to_string(), r.seed.to_string()));
+            return Err(differ(format!(
+                "were sampled with different seeds ({} and {})",
+                r.seed, r0.seed
+            )));
         }
         if r.total_samples != r0.total_samples {
-            return Err(differ(
-                "total sample counts",
-                r0.total_samples.to_string(),
-                r.total_samples.to_string(),
-            ));
+            return Err(differ(format!(
+                "are shards of runs of different sizes ({} and {} samples)",
+                r.total_samples, r0.total_samples
+            )));
         }
         if r.keep != r0.keep {
-            return Err(differ("`keep`", r0.keep.to_string(), r.keep.to_string()));
+            return Err(differ(format!(
+                "keep different numbers of representatives ({} and {})",
+                r.keep, r0.keep
+            )));
         }
     }
 

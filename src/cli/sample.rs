@@ -30,7 +30,7 @@ pub struct SampleArgs {
     backend: Backend,
     /// Sample only the k-th of K contiguous, equal ranges of the sample indices (k = 0 … K−1),
     /// for `comply merge` to combine.
-    #[arg(long, value_name = "k/K")]
+    #[arg(long, value_name = "k/K", allow_hyphen_values = true)]
     shard: Option<String>,
     /// Write the JSON report here.
     #[arg(long)]

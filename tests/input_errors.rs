@@ -1,0 +1,445 @@
+//! Bad mesh parts, bad `--shard` flags and runs in which no sample touches anything (DESIGN §10,
+//! §12): each runs the real binary on `tasks/mesh_block_tracking.toml` (copied with its parts
+//! into a fresh folder) with one defect, and checks that it exits 2 with one `error: ` line on
+//! stderr naming the file, the line and the key (or the flag), with no panic, nothing on stdout
+//! and no report written.
+
+mod common;
+
+use common::{BIN, tasks_dir};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+const TASK: &str = "mesh_block_tracking.toml";
+
+fn base() -> String {
+    std::fs::read_to_string(tasks_dir().join(TASK)).unwrap()
+}
+
+fn edit(text: &str, from: &str, to: &str) -> String {
+    assert_eq!(text.matches(from).count(), 1, "`{from}` once in the task");
+    text.replacen(from, to, 1)
+}
+
+/// A folder holding the task text as `task.toml` and the shipped parts under `parts/`, plus
+/// `extra` files (name, bytes) under `parts/`.
+fn folder(task: &str, extra: &[(&str, &[u8])]) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let parts = dir.path().join("parts");
+    std::fs::create_dir(&parts).unwrap();
+    for f in ["peg.stl", "block.stl", "peg.obj", "slot.obj"] {
+        std::fs::copy(tasks_dir().join("parts").join(f), parts.join(f)).unwrap();
+    }
+    for (name, bytes) in extra {
+        std::fs::write(parts.join(name), bytes).unwrap();
+    }
+    let path = dir.path().join("task.toml");
+    std::fs::write(&path, task).unwrap();
+    (dir, path)
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the comply binary runs")
+}
+
+fn sample(task: &Path, report: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["sample", task.to_str().unwrap(), "--backend", "cpu"];
+    args.extend(["--report", report.to_str().unwrap()]);
+    args.extend(extra);
+    if !extra.contains(&"--samples") {
+        args.extend(["--samples", "200"]);
+    }
+    run(&args)
+}
+
+/// Exit code 2, no panic, nothing on stdout, exactly one `error: ` line on stderr; returns it.
+fn refused(out: &Output, what: &str) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{what}: panicked:\n{stderr}");
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{what}: exit code; stderr:\n{stderr}"
+    );
+    assert_eq!(String::from_utf8_lossy(&out.stdout), "", "{what}: stdout");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{what}: one line on stderr, got:\n{stderr}");
+    assert!(lines[0].starts_with("error: "), "{what}: {stderr}");
+    lines[0].to_string()
+}
+
+/// The task with `from` replaced by `to` (and `extra` part files) is refused: the message starts
+/// `error: <task>:<line of marker>:` and names each needle; no report is written.
+fn bad(what: &str, from: &str, to: &str, extra: &[(&str, &[u8])], marker: &str, needles: &[&str]) {
+    let text = edit(&base(), from, to);
+    let (dir, path) = folder(&text, extra);
+    let report = dir.path().join("R.json");
+    let message = refused(&sample(&path, &report, &[]), what);
+    let line = text[..text.find(marker).expect("marker in the task")]
+        .matches('\n')
+        .count()
+        + 1;
+    let at = format!("error: {}:{line}:", path.display());
+    assert!(
+        message.starts_with(&at),
+        "{what}: expected `{at}…`, got:\n{message}"
+    );
+    for n in needles {
+        assert!(
+            message.contains(n),
+            "{what}: the message should name {n}:\n{message}"
+        );
+    }
+    assert!(!report.exists(), "{what}: a report was written");
+}
+
+const BLOCK: &str = "shape = { mesh = \"parts/block.stl\", units = \"mm\" }";
+
+fn block(file: &str) -> String {
+    format!("shape = {{ mesh = \"parts/{file}\", units = \"mm\" }}")
+}
+
+/// An ASCII STL of `triangles`.
+fn ascii_stl(triangles: &[[[f64; 3]; 3]]) -> Vec<u8> {
+    let mut s = String::from("solid test\n");
+    for t in triangles {
+        s += "facet normal 0 0 0\nouter loop\n";
+        for v in t {
+            s += &format!("vertex {} {} {}\n", v[0], v[1], v[2]);
+        }
+        s += "endloop\nendfacet\n";
+    }
+    (s + "endsolid test\n").into_bytes()
+}
+
+/// A tetrahedron's four outward triangles.
+fn tetrahedron() -> Vec<[[f64; 3]; 3]> {
+    let p = [
+        [0.0, 0.0, 0.0],
+        [100.0, 0.0, 0.0],
+        [0.0, 100.0, 0.0],
+        [0.0, 0.0, 100.0],
+    ];
+    [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+        .iter()
+        .map(|t| t.map(|i| p[i]))
+        .collect()
+}
+
+#[test]
+fn a_missing_mesh_file() {
+    bad(
+        "missing mesh",
+        BLOCK,
+        &block("no_such_block.stl"),
+        &[],
+        "no_such_block",
+        &["`fixed[0].shape.mesh`", "no_such_block.stl", "cannot read"],
+    );
+}
+
+#[test]
+fn a_zero_volume_mesh() {
+    // A triangle, both sides: closed and oriented but flat.
+    let t = [[0.0, 0.0, 0.0], [100.0, 0.0, 0.0], [0.0, 100.0, 0.0]];
+    let flat = ascii_stl(&[t, [t[0], t[2], t[1]]]);
+    bad(
+        "zero volume",
+        BLOCK,
+        &block("flat.stl"),
+        &[("flat.stl", &flat)],
+        "flat.stl",
+        &["`fixed[0].shape.mesh`", "flat.stl", "encloses no volume"],
+    );
+}
+
+#[test]
+fn a_non_manifold_mesh() {
+    // A tetrahedron with a fin: a third triangle on the edge from (0,0,0) to (100,0,0).
+    let mut tris = tetrahedron();
+    tris.push([[0.0, 0.0, 0.0], [100.0, 0.0, 0.0], [50.0, -50.0, -50.0]]);
+    bad(
+        "non-manifold",
+        BLOCK,
+        &block("fin.stl"),
+        &[("fin.stl", &ascii_stl(&tris))],
+        "fin.stl",
+        &[
+            "fin.stl",
+            "not a manifold",
+            "borders 3 triangles",
+            "(0, 0, 0)",
+        ],
+    );
+}
+
+#[test]
+fn an_open_mesh() {
+    let tris = tetrahedron()[1..].to_vec();
+    bad(
+        "open",
+        BLOCK,
+        &block("open.stl"),
+        &[("open.stl", &ascii_stl(&tris))],
+        "open.stl",
+        &["open.stl", "not closed", "only one triangle"],
+    );
+}
+
+#[test]
+fn a_mesh_with_a_flipped_triangle() {
+    let mut tris = tetrahedron();
+    tris[0].swap(1, 2);
+    bad(
+        "flipped",
+        BLOCK,
+        &block("flipped.stl"),
+        &[("flipped.stl", &ascii_stl(&tris))],
+        "flipped.stl",
+        &["flipped.stl", "not consistently oriented"],
+    );
+}
+
+#[test]
+fn garbage_bytes_as_stl() {
+    // 4 KiB of a fixed pseudo-random sequence: neither ASCII STL nor a binary STL of that size.
+    let mut x = 0x2545_f491_4f6c_dd1du64;
+    let garbage: Vec<u8> = (0..4096)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 24) as u8
+        })
+        .collect();
+    bad(
+        "garbage STL",
+        BLOCK,
+        &block("garbage.stl"),
+        &[("garbage.stl", &garbage)],
+        "garbage.stl",
+        &["garbage.stl", "not a readable STL file"],
+    );
+    // ASCII that starts like STL and then is not.
+    bad(
+        "bad ASCII STL",
+        BLOCK,
+        &block("words.stl"),
+        &[(
+            "words.stl",
+            b"solid x\nfacet normal 0 0 1\n  outer loop\n    vertex 1 2\n",
+        )],
+        "words.stl",
+        &["words.stl", "not a readable STL file"],
+    );
+}
+
+#[test]
+fn a_truncated_binary_stl() {
+    let full = std::fs::read(tasks_dir().join("parts/block.stl")).unwrap();
+    bad(
+        "truncated STL",
+        BLOCK,
+        &block("cut.stl"),
+        &[("cut.stl", &full[..full.len() / 2])],
+        "cut.stl",
+        &["cut.stl", "announces 24 triangles", "truncated"],
+    );
+}
+
+#[test]
+fn a_binary_stl_with_a_nan_coordinate() {
+    let mut b = std::fs::read(tasks_dir().join("parts/block.stl")).unwrap();
+    // Triangle 5, vertex 1, y: byte 84 + 5·50 + 12 + 12 + 4.
+    b[84 + 250 + 28..84 + 250 + 32].copy_from_slice(&f32::NAN.to_le_bytes());
+    bad(
+        "NaN in STL",
+        BLOCK,
+        &block("nan.stl"),
+        &[("nan.stl", &b)],
+        "nan.stl",
+        &["nan.stl", "not a finite number"],
+    );
+}
+
+#[test]
+fn an_empty_obj() {
+    bad(
+        "empty OBJ",
+        BLOCK,
+        &block("empty.obj"),
+        &[("empty.obj", b"# exported with nothing in it\n")],
+        "empty.obj",
+        &["`fixed[0].shape.mesh`", "empty.obj", "holds no triangles"],
+    );
+    bad(
+        "OBJ of points only",
+        BLOCK,
+        &block("points.obj"),
+        &[("points.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\np 1 2 3\n")],
+        "points.obj",
+        &["points.obj", "holds no triangles"],
+    );
+}
+
+#[test]
+fn an_obj_face_naming_no_vertex() {
+    bad(
+        "OBJ index",
+        BLOCK,
+        &block("index.obj"),
+        &[("index.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n")],
+        "index.obj",
+        &["index.obj", "not a readable OBJ file"],
+    );
+}
+
+#[test]
+fn a_mesh_format_comply_does_not_read() {
+    bad(
+        "PLY",
+        BLOCK,
+        &block("block.ply"),
+        &[("block.ply", b"ply\n")],
+        "block.ply",
+        &["`fixed[0].shape.mesh`", ".stl", ".obj"],
+    );
+}
+
+#[test]
+fn units_other_than_m_and_mm() {
+    bad(
+        "inches",
+        BLOCK,
+        "shape = { mesh = \"parts/block.stl\", units = \"in\" }",
+        &[],
+        "units = \"in\"",
+        &["`fixed[0].shape.units`", "\"m\" or \"mm\"", "\"in\""],
+    );
+}
+
+#[test]
+fn a_shape_with_both_box_and_mesh() {
+    bad(
+        "box and mesh",
+        BLOCK,
+        "shape = { box = [0.2, 0.2, 0.05], mesh = \"parts/block.stl\" }",
+        &[],
+        "box = [0.2",
+        &["`fixed[0].shape`", "either `box` or `mesh`"],
+    );
+}
+
+#[test]
+fn a_non_convex_mesh_as_a_piece() {
+    bad(
+        "non-convex piece",
+        &format!("{BLOCK}\n"),
+        "pieces = [ { name = \"slot\", shape = { mesh = \"parts/slot.obj\", units = \"mm\" } } ]\n",
+        &[],
+        "pieces",
+        &[
+            "`fixed[0].pieces[0].shape.mesh`",
+            "not convex",
+            "larger in volume",
+            "decomposed",
+        ],
+    );
+}
+
+#[test]
+fn a_mesh_label_naming_no_feature() {
+    bad(
+        "no such face",
+        "\"block:f3 / peg:v0\"",
+        "\"block:f9 / peg:v0\"",
+        &[],
+        "block:f9",
+        &[
+            "`goal.contacts[0]`",
+            "`block:f9`",
+            "names no feature",
+            "`block:f0`",
+        ],
+    );
+}
+
+#[test]
+fn every_sample_missed_names_the_travel() {
+    // The peg starts 5.2 mm above the block; 1 mm of travel reaches nothing.
+    bad(
+        "all missed",
+        "travel = 0.02",
+        "travel = 0.001",
+        &[],
+        "travel = 0.001",
+        &[
+            "`motion.travel`",
+            "every one of the 200 samples missed",
+            "0.001 m",
+        ],
+    );
+}
+
+#[test]
+fn every_sample_overlapping_at_the_start_names_the_pose() {
+    bad(
+        "all overlap",
+        "position = [0.0, 0.0, 0.0552]",
+        "position = [0.0, 0.0, 0.02]",
+        &[],
+        "position = [0.0, 0.0, 0.02]",
+        &[
+            "`moving.pose`",
+            "every one of the 200 samples overlaps a fixed part",
+        ],
+    );
+}
+
+#[test]
+fn a_shard_in_which_every_sample_missed_warns_and_writes_its_report() {
+    let text = edit(&base(), "travel = 0.02", "travel = 0.001");
+    let (dir, path) = folder(&text, &[]);
+    let report = dir.path().join("R.json");
+    let out = sample(&path, &report, &["--shard", "1/2"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.starts_with("warning: shard 1/2: every one of the 100 samples missed"),
+        "{stderr}"
+    );
+    assert!(report.exists());
+}
+
+#[test]
+fn bad_shard_flags() {
+    let (dir, path) = folder(&base(), &[]);
+    let report = dir.path().join("R.json");
+    for (shard, needles) in [
+        (
+            "3/3",
+            &["--shard `3/3`", "below the shard count K = 3", "k = 0 … 2"][..],
+        ),
+        ("1/0", &["--shard `1/0`", "at least 1"][..]),
+        ("two/4", &["--shard `two/4`", "not of the form k/K"][..]),
+        ("-1/4", &["--shard `-1/4`", "not of the form k/K"][..]),
+        ("1", &["--shard `1`", "not of the form k/K"][..]),
+        (
+            "3/500",
+            &["--shard `3/500`", "500 shards of 200 samples"][..],
+        ),
+    ] {
+        let message = refused(&sample(&path, &report, &["--shard", shard]), shard);
+        for n in needles {
+            assert!(
+                message.contains(n),
+                "--shard {shard}: should name {n}:\n{message}"
+            );
+        }
+        assert!(!report.exists());
+    }
+}
