@@ -1,0 +1,13 @@
+//! Any bytes as a Wavefront OBJ file: a mesh or a `MeshError`, never a panic.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+#[path = "mesh_common.rs"]
+mod mesh_common;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(mesh) = comply::geometry::mesh::read_obj(data) {
+        mesh_common::exercise(mesh);
+    }
+});
