@@ -286,3 +286,28 @@ fn a_task_with_a_non_convex_fixed_mesh_warns_with_the_volume_error_and_samples()
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("block.hull"), "{stdout}");
 }
+
+#[test]
+fn a_mesh_of_metres_that_looks_like_millimetres_gets_a_hint() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("parts")).unwrap();
+    for f in ["block.stl", "peg.stl"] {
+        std::fs::write(dir.path().join("parts").join(f), part(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(tasks_dir().join("mesh_block_tracking.toml"))
+        .unwrap()
+        .replace(
+            "shape = { mesh = \"parts/block.stl\", units = \"mm\" }",
+            "shape = { mesh = \"parts/block.stl\" }",
+        );
+    let path = dir.path().join("task.toml");
+    let t = comply::task::parse(&path, &text).unwrap();
+    assert_eq!(t.warnings.len(), 1, "{:?}", t.warnings);
+    let w = &t.warnings[0];
+    assert!(
+        w.contains("block.stl") && w.contains("200 m across") && w.contains("units = \"mm\""),
+        "{w}"
+    );
+    // The shipped task, in millimetres, has no warning.
+    assert!(task("mesh_block_tracking").warnings.is_empty());
+}

@@ -31,6 +31,9 @@ pub(super) struct Made {
     pub decomposed: bool,
 }
 
+/// A mesh larger than this (m) without `units` is probably in millimetres: a warning says so.
+const LARGE: f64 = 5.0;
+
 fn percent(x: f64) -> String {
     format!("{:.2} %", 100.0 * x)
 }
@@ -123,6 +126,12 @@ impl Checker<'_> {
             Err(e) => return fail(e),
         };
         let mesh: TriangleMesh = file_mesh.scaled_down(divisor);
+        let size = mesh.extent();
+        if shape.units.is_none() && size > LARGE {
+            self.warnings.borrow_mut().push(format!(
+                "the mesh `{shown}` at `{mkey}` is {size} m across in metres, the default unit; if the file is in millimetres, add `units = \"mm\"`"
+            ));
+        }
         let hull = match mesh::convex_hull(&mesh.vertices) {
             Ok(h) => h,
             Err(e) => return fail(e),
@@ -158,9 +167,13 @@ impl Checker<'_> {
                     Err(e) => return fail(e),
                 };
                 let n = d.pieces.len();
+                let names = if n == 1 {
+                    format!("1 convex piece `{name}.hull0`")
+                } else {
+                    format!("{n} convex pieces `{name}.hull0` … `{name}.hull{}`", n - 1)
+                };
                 self.warnings.borrow_mut().push(format!(
-                    "fixed part `{name}`: the mesh `{shown}` is not convex; decomposed (VHACD) into {n} convex pieces `{name}.hull0` … `{name}.hull{}` with a volume error of {:+.2} % (pieces {:.4e} m³, mesh {:.4e} m³)",
-                    n - 1,
+                    "fixed part `{name}`: the mesh `{shown}` is not convex; decomposed (VHACD) into {names} with a volume error of {:+.2} % (pieces {:.4e} m³, mesh {:.4e} m³)",
                     100.0 * d.volume_error(),
                     d.pieces_volume,
                     d.mesh_volume

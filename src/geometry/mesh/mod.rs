@@ -14,6 +14,10 @@ pub use read::{MeshFormat, read_mesh, read_obj, read_stl};
 use crate::math::{Pt3, Vec3};
 use std::collections::HashMap;
 
+/// The largest coordinate a mesh may have, in its file's units: far beyond any part, and far
+/// from where volumes (coordinates cubed) overflow.
+pub const MAX_COORDINATE: f64 = 1e9;
+
 /// Why a mesh cannot be used. Coordinates in messages are in the file's own units.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MeshError {
@@ -23,6 +27,8 @@ pub enum MeshError {
     Empty,
     #[error("vertex {0} has a coordinate that is not a finite number")]
     NonFinite(usize),
+    #[error("vertex {0} has a coordinate beyond ±{max:e} (in the file's units)", max = MAX_COORDINATE)]
+    TooFar(usize),
     #[error("it is not closed: the edge from {} to {} borders only one triangle", point(.0), point(.1))]
     NotClosed([f64; 3], [f64; 3]),
     #[error("it is not a manifold: the edge from {} to {} borders {} triangles", point(.0), point(.1), .2)]
@@ -57,6 +63,12 @@ impl TriangleMesh {
     pub fn new(points: Vec<[f64; 3]>, triangles: Vec<[usize; 3]>) -> Result<Self, MeshError> {
         if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
             return Err(MeshError::NonFinite(i));
+        }
+        if let Some(i) = points
+            .iter()
+            .position(|p| p.iter().any(|c| c.abs() > MAX_COORDINATE))
+        {
+            return Err(MeshError::TooFar(i));
         }
         // Weld by exact value (`+ 0.0` turns −0 into +0), keeping the order of first use.
         let mut index: HashMap<[u64; 3], u32> = HashMap::new();
@@ -234,6 +246,9 @@ mod tests {
         let tri = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]];
         let flat = TriangleMesh::new(tri, vec![[0, 1, 2], [0, 2, 1]]);
         assert_eq!(flat, Err(MeshError::ZeroVolume));
+        let mut far = p.clone();
+        far[5][2] = -2e9;
+        assert_eq!(TriangleMesh::new(far, t.clone()), Err(MeshError::TooFar(5)));
         let mut nan = p;
         nan[3][1] = f64::NAN;
         assert_eq!(TriangleMesh::new(nan, t), Err(MeshError::NonFinite(3)));
