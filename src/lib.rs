@@ -9,6 +9,7 @@ pub mod geometry;
 pub mod gpu;
 pub mod map;
 pub mod math;
+pub mod merge;
 pub mod output;
 pub mod random;
 pub mod report;

@@ -1,8 +1,18 @@
 //! Flags → validated settings → work. Bad input exits 2, internal failure 1.
 
+/// `println!` that ignores a closed stdout (`comply sample … | head -1`): the summary is a
+/// courtesy, and a closed pipe must neither panic nor stop the run before its outputs are written.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 mod bench;
 mod build;
 mod inspect;
+mod merge;
 mod plot;
 mod policy;
 mod progress;
@@ -38,6 +48,8 @@ enum Command {
     Inspect(inspect::InspectArgs),
     /// Run the task in closed loop under a map (or the nominal baseline) and report success.
     Simulate(simulate::SimulateArgs),
+    /// Combine shard reports (`sample --shard k/K`) of one run into the report of that run.
+    Merge(merge::MergeArgs),
 }
 
 /// Where sampling runs.
@@ -65,16 +77,27 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Query(args) => query::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Merge(args) => merge::run(args),
     }
 }
 
-/// 2 for bad input (task files, flags, unwritable outputs, unreadable or damaged maps), 1 for
-/// anything else.
+/// Loads and validates a task file, printing its warnings (one `warning: ` line each) on stderr.
+pub fn load_task(path: &std::path::Path) -> anyhow::Result<comply::task::Task> {
+    let task = comply::task::load(path)?;
+    for w in &task.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(task)
+}
+
+/// 2 for bad input (task files, flags, unwritable outputs, unreadable or damaged maps, shard
+/// reports that do not merge), 1 for anything else.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     let user = e.chain().any(|c| {
         c.is::<comply::task::TaskError>()
             || c.is::<comply::output::OutputError>()
             || c.is::<comply::map::MapFileError>()
+            || c.is::<comply::merge::MergeError>()
             || c.is::<BadInput>()
     });
     if user { 2 } else { 1 }
