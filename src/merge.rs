@@ -264,20 +264,11 @@ pub fn merge(inputs: &[Input]) -> Result<Report, MergeError> {
         missed: sum(|r| r.missed),
         start_overlap: sum(|r| r.start_overlap),
         overflow: sum(|r| r.overflow),
-        states: Vec::new(),
         timing: Timing {
             sample_s: inputs.iter().map(|i| i.report.timing.sample_s).sum(),
-            samples_per_s: 0.0,
-            solve_s: None,
-            force_s: None,
-            transition_s: None,
-            map_s: None,
+            ..Default::default()
         },
-        goal: None,
-        unrecoverable: None,
-        map: None,
-        overlap: None,
-        solver: None,
+        ..Default::default()
     };
     out.assemble(
         shards.iter().map(|(n, k)| format!("{k}/{n}")).collect(),

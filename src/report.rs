@@ -11,7 +11,7 @@ pub use build::{MapSummary, WrenchStats};
 
 pub const FORMAT: &str = "comply-report/1";
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Report {
     pub format: String,
     pub task: String,
@@ -64,7 +64,7 @@ pub struct Report {
     pub solver: Option<crate::solve::SolveCounts>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StateReport {
     pub id: usize,
     pub count: u64,
@@ -121,7 +121,7 @@ fn double_option<'de, T: Deserialize<'de>, D: Deserializer<'de>>(
     Option::<T>::deserialize(d).map(Some)
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
     /// Wall time of sampling (s); for merged shards, the sum of theirs.
     pub sample_s: f64,
@@ -228,20 +228,11 @@ impl Report {
             missed: histogram.missed,
             start_overlap: histogram.start_overlap,
             overflow: histogram.overflow,
-            states: Vec::new(),
             timing: Timing {
                 sample_s,
-                samples_per_s: 0.0,
-                solve_s: None,
-                force_s: None,
-                transition_s: None,
-                map_s: None,
+                ..Default::default()
             },
-            goal: None,
-            unrecoverable: None,
-            map: None,
-            overlap: None,
-            solver: None,
+            ..Default::default()
         };
         let shards = if shard.is_whole() {
             Vec::new()
@@ -290,13 +281,7 @@ impl Report {
                 form: e.form,
                 goal: e.goal,
                 representatives: e.representatives,
-                wrench: None,
-                next: None,
-                margin: None,
-                velocity: None,
-                command: None,
-                residual: None,
-                solve_s: None,
+                ..Default::default()
             })
             .collect();
         self.timing.samples_per_s = if self.timing.sample_s > 0.0 {
