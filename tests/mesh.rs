@@ -311,3 +311,78 @@ fn a_mesh_of_metres_that_looks_like_millimetres_gets_a_hint() {
     // The shipped task, in millimetres, has no warning.
     assert!(task("mesh_block_tracking").warnings.is_empty());
 }
+
+/// A peg over `slot.obj`, decomposed into convex pieces, with the peg's shape from `shape`.
+fn slot_task(dir: &std::path::Path, shape: &str, z: f64) -> Task {
+    std::fs::create_dir_all(dir.join("parts")).unwrap();
+    for f in ["slot.obj", "peg.obj"] {
+        std::fs::write(dir.join("parts").join(f), part(f)).unwrap();
+    }
+    let text = format!(
+        r#"name = "peg-over-slot"
+[moving]
+name = "peg"
+shape = {shape}
+pose = {{ position = [0.0, 0.0, {z}], rotation = [0.0, 0.0, 0.3] }}
+[[fixed]]
+name = "slot"
+shape = {{ mesh = "parts/slot.obj", units = "mm" }}
+[motion]
+direction = [0.0, 0.0, -1.0]
+travel = 0.04
+[uncertainty]
+position = 0.003
+orientation = 0.08
+velocity = 0.05
+force = 0.5
+[contact]
+tolerance = 0.0005
+applied_force = 10.0
+length_scale = 0.05
+"#
+    );
+    comply::task::parse(&dir.join("slot.toml"), &text).unwrap()
+}
+
+#[test]
+fn a_decomposed_fixed_mesh_and_a_mesh_peg_sample_alike_on_both_backends() {
+    let Some(g) = gpu() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    // The peg as an OBJ hull (generic GPU loops on both sides), wider than the slot: it lands on
+    // the shoulders, the slot's edges and the pieces' shared faces. Then an 18 mm box peg,
+    // turned, that drops into the 20 mm slot and touches its walls and floor.
+    let pegs = [
+        ("{ mesh = \"parts/peg.obj\", units = \"mm\" }", 0.070),
+        ("{ box = [0.018, 0.018, 0.05] }", 0.042),
+    ];
+    for (shape, z) in pegs {
+        let t = slot_task(dir.path(), shape, z);
+        assert!(t.scene.pieces.len() >= 3);
+        assert_eq!(t.warnings.len(), 1, "{:?}", t.warnings);
+        let range = SampleRange::first(30_000);
+        let got: Vec<(Outcome, Option<f64>)> = GpuSampler::new(&g.device, &g.queue, &t)
+            .unwrap()
+            .outcomes(range)
+            .unwrap()
+            .into_iter()
+            .map(|o| match o {
+                GpuOutcome::State { state, s } => (Outcome::State(state), Some(s as f64)),
+                GpuOutcome::Overflow { s, .. } => (Outcome::Overflow, Some(s as f64)),
+                GpuOutcome::Missed => (Outcome::Missed, None),
+                GpuOutcome::StartOverlap => (Outcome::StartOverlap, None),
+            })
+            .collect();
+        let want = cpu_outcomes(&t, range);
+        let touched = want.iter().filter(|(_, p)| p.is_some()).count();
+        assert!(
+            touched > range.len() as usize / 2,
+            "{shape}: {touched} touches"
+        );
+        let d = disagreements(&t, &want, &got, range, shape);
+        println!("slot, peg {shape}: {d} of {} samples differ", range.len());
+        assert!(
+            d as f64 <= 1e-3 * range.len() as f64,
+            "{shape}: {d} disagreements"
+        );
+    }
+}
