@@ -7,11 +7,12 @@ use comply::task::Task;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::path::Path;
 
-const TASKS: [&str; 4] = [
+const TASKS: [&str; 5] = [
     "block_tracking",
     "cube_on_plane",
     "box_in_corner",
     "peg_in_hole",
+    "mesh_block_tracking",
 ];
 
 fn task(name: &str) -> Task {
@@ -49,8 +50,8 @@ fn gpu_sampling(c: &mut Criterion) {
     group.throughput(Throughput::Elements(N));
     for name in TASKS {
         let task = task(name);
-        let sampler =
-            GpuSampler::new(&gpu.device, &gpu.queue, &task).expect("box tasks run on the GPU");
+        let sampler = GpuSampler::new(&gpu.device, &gpu.queue, &task)
+            .expect("the shipped tasks run on the GPU");
         sampler.warm_up().expect("the pipeline compiles");
         group.bench_function(name, |b| {
             b.iter(|| {
