@@ -386,3 +386,100 @@ fn a_decomposed_fixed_mesh_and_a_mesh_peg_sample_alike_on_both_backends() {
         );
     }
 }
+
+/// A 64-sided prism (a tessellated cylinder, 18 mm across, 50 mm long) as OBJ, in mm.
+fn cylinder_obj() -> Vec<u8> {
+    let n = 64;
+    let mut s = String::new();
+    for z in [-25.0, 25.0] {
+        for i in 0..n {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            s += &format!("v {} {} {z}\n", 9.0 * a.cos(), 9.0 * a.sin());
+        }
+    }
+    for i in 0..n {
+        let j = (i + 1) % n;
+        s += &format!("f {} {} {} {}\n", i + 1, j + 1, n + j + 1, n + i + 1);
+    }
+    s += &format!(
+        "f {}\n",
+        (1..=n)
+            .rev()
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    s += &format!(
+        "f {}\n",
+        (n + 1..=2 * n)
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    s.into_bytes()
+}
+
+#[test]
+fn a_scene_too_heavy_for_lavapipe_is_refused_there_and_agrees_elsewhere() {
+    // llvmpipe ends every shader after 65 535 loop iterations in all; a tessellated cylinder over
+    // four decomposed pieces needs more per sample, and was silently mis-swept before this check
+    // (the fourth piece's sweep cut short: 1 in 3 samples wrong).
+    let Some(g) = gpu() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("parts")).unwrap();
+    std::fs::write(dir.path().join("parts/cylinder.obj"), cylinder_obj()).unwrap();
+    let t = slot_task(
+        dir.path(),
+        "{ mesh = \"parts/cylinder.obj\", units = \"mm\" }",
+        0.042,
+    );
+    let m = &t.scene.moving.shape;
+    assert_eq!(
+        (m.vertices.len(), m.edges.len(), m.faces.len()),
+        (128, 192, 66)
+    );
+    let bound = comply::gpu::GpuScene::new(&t).unwrap().loop_bound;
+    assert!(bound > comply::gpu::LLVMPIPE_LOOP_LIMIT, "{bound}");
+    match GpuSampler::new(&g.device, &g.queue, &t) {
+        Err(comply::gpu::GpuError::Unsupported(why)) => {
+            assert!(
+                g.info.name.contains("llvmpipe"),
+                "refused on {}: {why}",
+                g.label()
+            );
+            assert!(
+                why.contains("65535") && why.contains("--backend cpu"),
+                "{why}"
+            );
+        }
+        Err(e) => panic!("{e}"),
+        Ok(sampler) => {
+            assert!(!g.info.name.contains("llvmpipe"));
+            let range = SampleRange::first(20_000);
+            let got: Vec<(Outcome, Option<f64>)> = sampler
+                .outcomes(range)
+                .unwrap()
+                .into_iter()
+                .map(|o| match o {
+                    GpuOutcome::State { state, s } => (Outcome::State(state), Some(s as f64)),
+                    GpuOutcome::Overflow { s, .. } => (Outcome::Overflow, Some(s as f64)),
+                    GpuOutcome::Missed => (Outcome::Missed, None),
+                    GpuOutcome::StartOverlap => (Outcome::StartOverlap, None),
+                })
+                .collect();
+            let want = cpu_outcomes(&t, range);
+            let d = disagreements(&t, &want, &got, range, "cylinder");
+            assert!(d as f64 <= 1e-3 * range.len() as f64, "{d} disagreements");
+        }
+    }
+    // The shipped tasks stay far below the limit.
+    for name in [
+        "block_tracking",
+        "peg_in_hole",
+        "box_in_corner",
+        "mesh_block_tracking",
+    ] {
+        let b = comply::gpu::GpuScene::new(&task(name)).unwrap().loop_bound;
+        assert!(b < comply::gpu::LLVMPIPE_LOOP_LIMIT / 8, "{name}: {b}");
+    }
+}

@@ -99,6 +99,11 @@ pub struct RngParams {
 /// loop over them per axis and per face.
 pub const MAX_MOVING_VERTICES: usize = 4096;
 
+/// Mesa's llvmpipe (lavapipe, and GL on llvmpipe) ends every shader loop once an invocation has
+/// run this many loop iterations in all, counted over all its loops together (gallivm's
+/// `LP_MAX_TGSI_LOOP_ITERATIONS`): a guard against hangs that silently truncates longer work.
+pub const LLVMPIPE_LOOP_LIMIT: u64 = 65_535;
+
 /// A task's geometry packed for the shaders: the moving part in its local frame, the fixed
 /// pieces in world coordinates.
 #[derive(Clone, Debug, Default)]
@@ -108,6 +113,28 @@ pub struct GpuScene {
     pub edges: Vec<GpuEdge>,
     pub pieces: Vec<GpuPiece>,
     pub moving: GpuPoly,
+    /// The most loop iterations one sample can run in the sweep and classification shaders
+    /// (every piece within reach, every gap within δ): see [`LLVMPIPE_LOOP_LIMIT`].
+    pub loop_bound: u64,
+}
+
+/// The worst-case loop iterations of one sample against one piece, loop by loop as in
+/// shaders/sweep.wgsl and shaders/classify.wgsl: `V`, `E`, `F`, `D` count vertices, edges,
+/// faces and edge directions; projecting a box takes no loop. A face's sides sum to `2E` over
+/// a polyhedron.
+fn piece_loop_bound(m: &GpuPoly, moving_box: bool, p: &GpuPoly, piece_box: bool) -> u64 {
+    let (mv, me, mf, md) = [m.vertex_count, m.edge_count, m.face_count, m.dir_count]
+        .map(u64::from)
+        .into();
+    let (pv, pe, pf, pd) = [p.vertex_count, p.edge_count, p.face_count, p.dir_count]
+        .map(u64::from)
+        .into();
+    let project_m = if moving_box { 0 } else { mv };
+    let project_p = if piece_box { 0 } else { pv };
+    let sweep =
+        mf * (1 + project_p) + pf * (1 + project_m) + md * (1 + pd * (1 + project_m + project_p));
+    let classify = pf + mv * (pf + 2 * pe) + pv * (1 + mf + 2 * me) + pe * (1 + me);
+    sweep + classify + 2
 }
 
 fn v4(v: &Vec3, w: f64) -> [f32; 4] {
@@ -125,6 +152,10 @@ impl GpuScene {
         }
         let mut s = GpuScene::default();
         s.moving = s.push(&scene.moving.shape);
+        let moving_box = scene.moving.primitive.is_box();
+        // Drawing, sorting and aggregating a sample: the contact ids (16) twice, their sort
+        // (16·15/2), a few table probes and the `keep` representatives.
+        s.loop_bound = 1024 + task.sampling.keep as u64;
         for piece in &scene.pieces {
             let poly = s.push(&piece.world);
             // Boxes are projected in closed form; any other convex shape by its vertices.
@@ -135,6 +166,8 @@ impl GpuScene {
                 }
                 Primitive::Convex(_) => [[0.0; 4]; 3],
             };
+            s.loop_bound +=
+                piece_loop_bound(&s.moving, moving_box, &poly, piece.primitive.is_box());
             s.pieces.push(GpuPiece {
                 aabb_min: v4(&piece.aabb.min.coords, 0.0),
                 aabb_max: v4(&piece.aabb.max.coords, 0.0),

@@ -14,6 +14,8 @@ mod table;
 
 pub use device::{AdapterChoice, Gpu, acquire};
 pub use error::GpuError;
-pub use layout::{GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, RngParams};
+pub use layout::{
+    GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, LLVMPIPE_LOOP_LIMIT, RngParams,
+};
 pub use sampler::{GpuOutcome, GpuSampler, MAX_GPU_KEEP, RngDraw, rng_words};
 pub use table::TABLE_CAPACITY;

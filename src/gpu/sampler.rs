@@ -1,7 +1,7 @@
 //! Host side of the sampling shaders: buffers, pipelines, batched dispatch.
 
 use super::error::GpuError;
-use super::layout::{GpuParams, GpuScene, RngParams};
+use super::layout::{GpuParams, GpuScene, LLVMPIPE_LOOP_LIMIT, RngParams};
 use super::shaders;
 use super::table::{TABLE_CAPACITY, read_table, table_words};
 use crate::contact::{ContactId, ContactState, MAX_CONTACTS};
@@ -145,6 +145,13 @@ impl<'a> GpuSampler<'a> {
             )));
         }
         let scene = GpuScene::new(task)?;
+        let adapter = device.adapter_info();
+        if adapter.name.contains("llvmpipe") && scene.loop_bound > LLVMPIPE_LOOP_LIMIT {
+            return Err(GpuError::Unsupported(format!(
+                "a sample of this scene may run up to {} shader loop iterations (its meshes have many features), and {} ends every shader after {LLVMPIPE_LOOP_LIMIT}, which would truncate the sweep silently; use a hardware GPU or --backend cpu",
+                scene.loop_bound, adapter.name
+            )));
+        }
         let pose = &task.scene.moving.pose;
         let q = pose.rotation.quaternion();
         let u = &task.uncertainty;
