@@ -239,6 +239,12 @@ fn a_non_convex_fixed_mesh_is_decomposed_with_a_small_volume_error() {
             assert!(!inside, "a piece fills the slot at {v:?}");
         }
     }
+    // The floor pieces reach up into the slot by about two voxels (1.25 mm each): stated.
+    assert!(
+        d.overshoot > 0.0 && d.overshoot < 3.0 * voxel,
+        "overshoot {}",
+        d.overshoot
+    );
     // Deterministic: the same pieces every time.
     let again = decompose(&slot, 64).unwrap();
     assert_eq!(again.pieces, d.pieces);

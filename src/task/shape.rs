@@ -173,10 +173,11 @@ impl Checker<'_> {
                     format!("{n} convex pieces `{name}.hull0` … `{name}.hull{}`", n - 1)
                 };
                 self.warnings.borrow_mut().push(format!(
-                    "fixed part `{name}`: the mesh `{shown}` is not convex; decomposed (VHACD) into {names} with a volume error of {:+.2} % (pieces {:.4e} m³, mesh {:.4e} m³)",
+                    "fixed part `{name}`: the mesh `{shown}` is not convex; decomposed (VHACD) into {names} with a volume error of {:+.2} % (pieces {:.4e} m³, mesh {:.4e} m³), reaching up to {:.2} mm outside it",
                     100.0 * d.volume_error(),
                     d.pieces_volume,
-                    d.mesh_volume
+                    d.mesh_volume,
+                    1000.0 * d.overshoot
                 ));
                 return self.convex_pieces(d.pieces, m, &mkey, true);
             }

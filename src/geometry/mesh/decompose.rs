@@ -4,12 +4,36 @@
 use super::{MeshError, TriangleMesh, convex_hull};
 use crate::geometry::Polyhedron;
 use parry3d_f64::math::Vector as PVec;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use parry3d_f64::transformation::vhacd::{VHACD, VHACDParameters};
 
 /// Voxels along the mesh's longest side (parry's default).
 const RESOLUTION: u32 = 64;
 /// The largest concavity a piece may keep, as a fraction of the mesh's size (parry's default).
 const CONCAVITY: f64 = 0.01;
+
+/// Points per side of the grid laid over each face triangle to measure the overshoot.
+const SURFACE_SAMPLES: usize = 16;
+
+/// Points on a polyhedron's surface: a triangular grid of `n` steps over each face's fan
+/// triangles, corners included.
+fn surface_points(p: &Polyhedron, n: usize) -> Vec<crate::math::Pt3> {
+    let mut out = Vec::new();
+    for f in &p.faces {
+        let a = p.vertices[f.vertices[0]];
+        for k in 1..f.vertices.len() - 1 {
+            let (b, c) = (p.vertices[f.vertices[k]], p.vertices[f.vertices[k + 1]]);
+            for i in 0..=n {
+                for j in 0..=n - i {
+                    let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+                    out.push(a + (b - a) * u + (c - a) * v);
+                }
+            }
+        }
+    }
+    out
+}
 
 /// Convex pieces approximating a mesh.
 #[derive(Clone, Debug)]
@@ -20,6 +44,10 @@ pub struct Decomposition {
     pub mesh_volume: f64,
     /// The sum of the pieces' volumes (overlaps counted twice).
     pub pieces_volume: f64,
+    /// How far the pieces reach outside the mesh (m), measured at points sampled over their faces
+    /// (a lower bound, within about 1/16 of a face's size): where VHACD's voxels let a piece
+    /// overfill a concavity, as a chamfer in an inside corner.
+    pub overshoot: f64,
 }
 
 impl Decomposition {
@@ -82,9 +110,25 @@ pub fn decompose(mesh: &TriangleMesh, max_pieces: usize) -> Result<Decomposition
             .then(a.volume().total_cmp(&b.volume()))
     });
     let pieces_volume = pieces.iter().map(Polyhedron::volume).sum();
+    let solid = TriMesh::with_flags(points, mesh.triangles.clone(), TriMeshFlags::ORIENTED)
+        .map_err(|e| MeshError::Decomposition(format!("parry cannot take the mesh: {e:?}")))?;
+    let outside = |x: PVec| {
+        let proj = solid.project_local_point(x, false);
+        if proj.is_inside {
+            0.0
+        } else {
+            (x - proj.point).length()
+        }
+    };
+    let overshoot = pieces
+        .iter()
+        .flat_map(|p| surface_points(p, SURFACE_SAMPLES))
+        .map(|v| outside(PVec::new(v.x, v.y, v.z)))
+        .fold(0.0, f64::max);
     Ok(Decomposition {
         pieces,
         mesh_volume: mesh.volume(),
         pieces_volume,
+        overshoot,
     })
 }
