@@ -93,9 +93,48 @@ pub fn read_stl(bytes: &[u8]) -> Result<TriangleMesh, MeshError> {
     TriangleMesh::new(points, triangles)
 }
 
+/// The statements of an OBJ file that make its geometry — `v`, `f`, `o`, `g` — with each face
+/// vertex's texture-coordinate and normal references cut (`7/3/2` → `7`), and `\`-continued
+/// lines joined. Everything else is left out, so tobj never parses what comply does not use
+/// (its texture-coordinate indexing overflows on absurd indices).
+fn obj_geometry(bytes: &[u8]) -> Vec<u8> {
+    let mut joined: Vec<u8> = Vec::with_capacity(bytes.len());
+    let mut lines = bytes.split(|&b| b == b'\n').peekable();
+    let mut out = Vec::with_capacity(bytes.len());
+    while let Some(line) = lines.next() {
+        let line = line.strip_suffix(b"\r").unwrap_or(line);
+        if let Some(head) = line.strip_suffix(b"\\") {
+            joined.extend_from_slice(head);
+            joined.push(b' ');
+            if lines.peek().is_some() {
+                continue;
+            }
+        } else {
+            joined.extend_from_slice(line);
+        }
+        let text = joined.trim_ascii_start();
+        let mut words = text.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
+        match words.next() {
+            Some(b"v") | Some(b"o") | Some(b"g") => out.extend_from_slice(text),
+            Some(b"f") => {
+                out.push(b'f');
+                for w in words {
+                    out.push(b' ');
+                    out.extend_from_slice(w.split(|&b| b == b'/').next().unwrap_or(w));
+                }
+            }
+            _ => {}
+        }
+        out.push(b'\n');
+        joined.clear();
+    }
+    out
+}
+
 /// Wavefront OBJ: the `v` and `f` lines of every object and group (polygons fanned into
 /// triangles); normals, texture coordinates, materials, points and lines are ignored.
 pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, MeshError> {
+    let bytes = &obj_geometry(bytes)[..];
     // Options behind tobj features that another crate might enable keep their defaults.
     #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
@@ -193,6 +232,15 @@ mod tests {
         let b = read_obj(obj.as_bytes()).unwrap();
         assert_eq!(a.vertices, b.vertices);
         assert!((a.volume() - 1.0).abs() < 1e-12 && (b.volume() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn obj_texture_and_normal_references_are_cut_before_tobj_sees_them() {
+        let obj = b"mtllib x.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 \\\n 1\nvt 0 0\nvn 0 0 1\n\
+            usemtl m\nf 1/1/1 3/99999999999999999999/1 2//1\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+        let m = read_obj(obj).unwrap();
+        assert_eq!((m.vertices.len(), m.triangles.len()), (4, 4));
+        assert!((m.volume() - 1.0 / 6.0).abs() < 1e-12);
     }
 
     #[test]
