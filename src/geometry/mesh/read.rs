@@ -113,7 +113,9 @@ fn obj_geometry(bytes: &[u8]) -> Vec<u8> {
             joined.extend_from_slice(line);
         }
         let text = joined.trim_ascii_start();
-        let mut words = text.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
+        let mut words = text
+            .split(|b| b.is_ascii_whitespace())
+            .filter(|w| !w.is_empty());
         match words.next() {
             Some(b"v") | Some(b"o") | Some(b"g") => out.extend_from_slice(text),
             Some(b"f") => {
