@@ -12,7 +12,7 @@ use comply::report::{Report, ordered_states};
 use comply::solve::{
     DEFAULT_MARGIN, DotNode, ForceMethod, SolveSettings, StateInput, synthesise, to_dot,
 };
-use comply::task::{self, Task};
+use comply::task::Task;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -64,7 +64,7 @@ fn default_out(task: &Path) -> PathBuf {
 }
 
 pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
-    let mut task = task::load(&args.task)?;
+    let mut task = super::load_task(&args.task)?;
     if let Some(n) = args.samples {
         task.sampling.samples = n;
     }

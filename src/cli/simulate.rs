@@ -4,7 +4,7 @@
 use super::BadInput;
 use anyhow::Context;
 use comply::sim::{Nominal, Policy, SimReport, TrialResult, run_campaign, run_trial};
-use comply::task::{self, Task};
+use comply::task::Task;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -36,7 +36,7 @@ pub struct SimulateArgs {
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
-    let task = task::load(&args.task)?;
+    let task = super::load_task(&args.task)?;
     if task.goal.is_none() {
         return Err(BadInput(format!(
             "{}: `simulate` needs a [goal] table",
