@@ -5,7 +5,6 @@ mod cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    restore_sigpipe();
     quiet_vulkan_loader();
     match cli::run() {
         Ok(code) => code,
@@ -13,16 +12,6 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::from(cli::exit_code(&e))
         }
-    }
-}
-
-/// `comply sample … | head` should end quietly when `head` closes the pipe, as command-line
-/// tools do, rather than panic in `println!`: take SIGPIPE's default action back from Rust.
-fn restore_sigpipe() {
-    #[cfg(unix)]
-    // SAFETY: setting a signal disposition at the start of `main`, before any thread exists.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

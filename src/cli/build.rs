@@ -149,7 +149,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
 
     write_map(&out, &map)?;
     print_summary(&task, &report);
-    println!(
+    say!(
         "map: {} ({} bytes)",
         out.display(),
         std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0)
@@ -157,7 +157,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.report {
         let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
         comply::output::write_atomic(path, &json)?;
-        println!("report: {}", path.display());
+        say!("report: {}", path.display());
     }
     if let Some(path) = &args.dot {
         let nodes: Vec<DotNode> = report
@@ -172,14 +172,14 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             .collect();
         let text = to_dot(&synthesis.graph, &synthesis.routes, &nodes, &task.name);
         comply::output::write_atomic(path, text.as_bytes())?;
-        println!("graph: {}", path.display());
+        say!("graph: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
 fn print_summary(task: &Task, r: &Report) {
     let observed = r.states.iter().filter(|s| s.count > 0).count();
-    println!(
+    say!(
         "{}: {} samples, seed {}, backend {}{}",
         task.name,
         r.samples,
@@ -188,18 +188,25 @@ fn print_summary(task: &Task, r: &Report) {
         r.threads
             .map_or(String::new(), |t| format!(" ({t} threads)"))
     );
-    println!(
+    say!(
         "{observed} distinct states; missed {}, start overlap {}, overflow {}",
-        r.missed, r.start_overlap, r.overflow
+        r.missed,
+        r.start_overlap,
+        r.overflow
     );
-    println!(
+    say!(
         "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7}  contacts",
-        "id", "count", "form", "command", "next", "margin"
+        "id",
+        "count",
+        "form",
+        "command",
+        "next",
+        "margin"
     );
     const SHOWN: usize = 24;
     let line = |s: &comply::report::StateReport| {
         let contacts: Vec<String> = s.contacts.iter().map(|c| c.to_string()).collect();
-        println!(
+        say!(
             "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7}  {}{}",
             s.id,
             s.count,
@@ -215,7 +222,7 @@ fn print_summary(task: &Task, r: &Report) {
         line(s);
     }
     if r.states.len() > SHOWN {
-        println!(
+        say!(
             "     … {} more states in the report",
             r.states.len() - SHOWN
         );
@@ -225,7 +232,7 @@ fn print_summary(task: &Task, r: &Report) {
     }
     if let Some(u) = r.unrecoverable.as_ref().filter(|u| !u.is_empty()) {
         let shown: Vec<String> = u.iter().take(20).map(|i| i.to_string()).collect();
-        println!(
+        say!(
             "{} unrecoverable (no feasible path to the goal): {}{}",
             u.len(),
             shown.join(", "),
@@ -238,7 +245,7 @@ fn print_summary(task: &Task, r: &Report) {
     }
     let n = r.states.len().max(1) as f64;
     if let (Some(solver), Some(solve_s)) = (&r.solver, r.timing.solve_s) {
-        println!(
+        say!(
             "solved {} states in {:.3} s ({:.2} ms per state): {} force QPs ({} NNLS, {} clarabel, {} failed), {} SOCPs ({} proven infeasible without clarabel, {} failed), {} feasible transitions",
             r.states.len(),
             solve_s,
@@ -254,7 +261,7 @@ fn print_summary(task: &Task, r: &Report) {
         );
     }
     if let Some(m) = &r.map {
-        println!(
+        say!(
             "map: {} entries (cells of {} scaled N) from {} representative wrenches; {} ambiguous ({} joint, {} majority) in {:.3} s",
             m.entries,
             m.cell,
@@ -265,8 +272,9 @@ fn print_summary(task: &Task, r: &Report) {
             r.timing.map_s.unwrap_or(0.0)
         );
     }
-    println!(
+    say!(
         "sampled in {:.3} s: {:.0} samples/s",
-        r.timing.sample_s, r.timing.samples_per_s
+        r.timing.sample_s,
+        r.timing.samples_per_s
     );
 }

@@ -149,33 +149,44 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
                 })
                 .collect(),
         };
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        say!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(ExitCode::SUCCESS);
     }
     let m = &body.meta;
-    println!(
+    say!(
         "{}: compliance map of task `{}` (format version {FORMAT_VERSION}, {})",
         args.map.display(),
         m.task,
         m.built_by
     );
-    println!(
+    say!(
         "{} samples, seed {}, {} representatives kept per state; L = {} m, sensor radius {} scaled N",
-        m.samples, m.seed, m.keep, m.length_scale, m.sensor_radius
+        m.samples,
+        m.seed,
+        m.keep,
+        m.length_scale,
+        m.sensor_radius
     );
-    println!(
+    say!(
         "{} entries (cells of {} scaled N) from {} representative wrenches; {} ambiguous",
         map.entries(),
         body.cell,
         body.points.len(),
         map.ambiguous_entries()
     );
-    println!(
+    say!(
         "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7} {:>7} {:>8}  contacts",
-        "id", "count", "form", "command", "next", "margin", "reach", "entries"
+        "id",
+        "count",
+        "form",
+        "command",
+        "next",
+        "margin",
+        "reach",
+        "entries"
     );
     for s in &body.states {
-        println!(
+        say!(
             "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7} {:>7.4} {:>8}  {}{}",
             s.id,
             s.count,
@@ -190,7 +201,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
         );
     }
     for (r, n) in body.resolutions.iter().zip(&resolved) {
-        println!(
+        say!(
             "overlap of states {:?}: {} cells, resolved by {}{}",
             r.states,
             n,

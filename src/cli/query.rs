@@ -99,18 +99,18 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
     let map = read_map(&args.map)?;
     let hit = map.query(&wrench);
     if args.json {
-        println!("{}", serde_json::to_string(&to_json(&map, hit.as_ref()))?);
+        say!("{}", serde_json::to_string(&to_json(&map, hit.as_ref()))?);
         return Ok(ExitCode::SUCCESS);
     }
     let Some(h) = hit else {
-        println!(
+        say!(
             "no entry: no state's sensed-wrench region reaches this wrench's cell or its 3⁶ − 1 neighbours (cells of {} scaled N)",
             map.body().cell
         );
         return Ok(ExitCode::SUCCESS);
     };
     let s = map.state(h.state);
-    println!(
+    say!(
         "state {} {}{}: {}",
         s.id,
         s.form,
@@ -118,11 +118,16 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
         s.contacts.join(", ")
     );
     match h.velocity {
-        Some(v) => println!(
+        Some(v) => say!(
             "velocity [v; ω] = [{:.6}, {:.6}, {:.6}, {:.6}, {:.6}, {:.6}] (m/s, rad/s; ‖S v‖ = 1)",
-            v[0], v[1], v[2], v[3], v[4], v[5]
+            v[0],
+            v[1],
+            v[2],
+            v[3],
+            v[4],
+            v[5]
         ),
-        None => println!("velocity: none — the state is unrecoverable"),
+        None => say!("velocity: none — the state is unrecoverable"),
     }
     let command = match (h.resolution, s.command.next()) {
         (Some(ResolutionMethod::Joint), _) => {
@@ -134,8 +139,8 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
         (None, Some(n)) => format!("transition to state {n}"),
         (None, None) => s.command.kind().to_string(),
     };
-    println!("command: {command}");
-    println!(
+    say!("command: {command}");
+    say!(
         "distance {:.4} scaled N to the nearest representative ({}; reach {:.4})",
         h.distance,
         if h.inside {
@@ -145,7 +150,7 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
         },
         s.reach
     );
-    println!(
+    say!(
         "ambiguous: {}",
         if h.ambiguous {
             "yes — states with different commands explain this wrench"

@@ -69,23 +69,23 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         let trial = run_trial(&task, policy.as_ref(), seed, 0, true);
         if let Some(path) = &args.trace {
             comply::output::write_atomic(path, trace_csv(&task, &trial).as_bytes())?;
-            println!("trace: {}", path.display());
+            say!("trace: {}", path.display());
         }
         if let Some(path) = &args.plot {
             super::plot::wrench_plot(path, &trial, &task.name)?;
-            println!("plot: {}", path.display());
+            say!("plot: {}", path.display());
         }
     }
     if let Some(path) = &args.report {
         let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
         comply::output::write_atomic(path, &json)?;
-        println!("report: {}", path.display());
+        say!("report: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
 fn print_summary(r: &SimReport, wall: f64) {
-    println!(
+    say!(
         "{}: {} trials with map {}, seed {}: {} succeeded ({:.1} %)",
         r.task,
         r.trials,
@@ -101,10 +101,10 @@ fn print_summary(r: &SimReport, wall: f64) {
         .map(|(k, n)| format!("{k} {n}"))
         .collect();
     if !failed.is_empty() {
-        println!("failures: {}", failed.join(", "));
+        say!("failures: {}", failed.join(", "));
     }
     let q = |x: Option<f64>| x.map_or("–".to_string(), |t| format!("{t:.2} s"));
-    println!(
+    say!(
         "time to goal: median {}, p95 {}; peak force {:.1} N; {:.1} s wall",
         q(r.time_to_goal_s.median),
         q(r.time_to_goal_s.p95),
