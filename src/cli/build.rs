@@ -178,22 +178,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn print_summary(task: &Task, r: &Report) {
-    let observed = r.states.iter().filter(|s| s.count > 0).count();
-    say!(
-        "{}: {} samples, seed {}, backend {}{}",
-        task.name,
-        r.samples,
-        r.seed,
-        r.backend,
-        r.threads
-            .map_or(String::new(), |t| format!(" ({t} threads)"))
-    );
-    say!(
-        "{observed} distinct states; missed {}, start overlap {}, overflow {}",
-        r.missed,
-        r.start_overlap,
-        r.overflow
-    );
+    super::sample::print_header(task, r, comply::sample::Shard::WHOLE);
     say!(
         "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7}  contacts",
         "id",

@@ -207,30 +207,7 @@ fn sample_cpu(
 }
 
 fn print_summary(task: &Task, r: &Report, shard: Shard) {
-    let observed = r.states.iter().filter(|s| s.count > 0).count();
-    let part = match r.ranges[..] {
-        [[a, b]] if !shard.is_whole() => format!(
-            " (shard {shard}: samples {a}…{} of {})",
-            b - 1,
-            r.total_samples
-        ),
-        _ => String::new(),
-    };
-    say!(
-        "{}: {} samples{part}, seed {}, backend {}{}",
-        task.name,
-        r.samples,
-        r.seed,
-        r.backend,
-        r.threads
-            .map_or(String::new(), |t| format!(" ({t} threads)"))
-    );
-    say!(
-        "{observed} distinct states; missed {}, start overlap {}, overflow {}",
-        r.missed,
-        r.start_overlap,
-        r.overflow
-    );
+    print_header(task, r, shard);
     say!(
         "{:>4} {:>10} {:>9}  {:<14} contacts",
         "id",
@@ -270,5 +247,34 @@ fn print_summary(task: &Task, r: &Report, shard: Shard) {
         "sampled in {:.3} s: {:.0} samples/s",
         r.timing.sample_s,
         r.timing.samples_per_s
+    );
+}
+
+/// The first two summary lines of a sampling run — task, samples (and shard), seed, backend;
+/// distinct states and the samples that made none — shared by `sample` and `build`.
+pub fn print_header(task: &Task, r: &Report, shard: Shard) {
+    let observed = r.states.iter().filter(|s| s.count > 0).count();
+    let part = match r.ranges[..] {
+        [[a, b]] if !shard.is_whole() => format!(
+            " (shard {shard}: samples {a}…{} of {})",
+            b - 1,
+            r.total_samples
+        ),
+        _ => String::new(),
+    };
+    say!(
+        "{}: {} samples{part}, seed {}, backend {}{}",
+        task.name,
+        r.samples,
+        r.seed,
+        r.backend,
+        r.threads
+            .map_or(String::new(), |t| format!(" ({t} threads)"))
+    );
+    say!(
+        "{observed} distinct states; missed {}, start overlap {}, overflow {}",
+        r.missed,
+        r.start_overlap,
+        r.overflow
     );
 }
