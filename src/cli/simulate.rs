@@ -24,10 +24,13 @@ pub struct SimulateArgs {
     /// Seed of the trials' starts and sensor noise [default: the task's `sampling.seed` + 1].
     #[arg(long)]
     seed: Option<u32>,
-    /// Write trial 0's time series (CSV).
+    /// The trial `--trace` and `--plot` show (the report's `failed_trials` lists failed ones).
+    #[arg(long, default_value_t = 0)]
+    trial: u64,
+    /// Write the chosen trial's time series (CSV).
     #[arg(long)]
     trace: Option<PathBuf>,
-    /// Draw trial 0's wrench against time (`.svg` or `.png`).
+    /// Draw the chosen trial's wrench against time (`.svg` or `.png`).
     #[arg(long)]
     plot: Option<PathBuf>,
     /// Write the campaign's JSON report (`comply-sim/1`).
@@ -66,7 +69,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let wall = started.elapsed().as_secs_f64();
     print_summary(&report, wall);
     if args.trace.is_some() || args.plot.is_some() {
-        let trial = run_trial(&task, policy.as_ref(), seed, 0, true);
+        let trial = run_trial(&task, policy.as_ref(), seed, args.trial, true);
         if let Some(path) = &args.trace {
             comply::output::write_atomic(path, trace_csv(&task, &trial).as_bytes())?;
             say!("trace: {}", path.display());
@@ -102,6 +105,15 @@ fn print_summary(r: &SimReport, wall: f64) {
         .collect();
     if !failed.is_empty() {
         say!("failures: {}", failed.join(", "));
+        let first: Vec<String> = r
+            .failed_trials
+            .iter()
+            .map(|(k, t)| format!("{k} {}", t[0]))
+            .collect();
+        say!(
+            "first failed trials: {} (`--trial K --trace T.csv` replays one)",
+            first.join(", ")
+        );
     }
     let q = |x: Option<f64>| x.map_or("–".to_string(), |t| format!("{t:.2} s"));
     say!(

@@ -155,6 +155,10 @@ pub struct Hit {
     /// Scaled distance (N) from the sensed wrench to the nearest representative contact wrench of
     /// `state`.
     pub distance: f64,
+    /// That nearest representative contact wrench `[f; m]` (N, N·m, world axes about the
+    /// reference point; a point of `state`'s cloud): the wrench the map expects to sense here at
+    /// the applied force, without noise.
+    pub signature: Wrench,
     /// Whether that point is within its state's reach: the wrench is explained by the state.
     /// When false, the answer is the nearest point in the neighbourhood: an extrapolation.
     pub inside: bool,
@@ -251,11 +255,12 @@ impl ComplianceMap {
         &self.body.cell_points[c.start as usize..(c.start + c.len) as usize]
     }
 
-    fn hit_of_state(&self, state: u32, distance: f64, inside: bool) -> Hit {
+    fn hit_of_state(&self, state: u32, distance: f64, point: u32, inside: bool) -> Hit {
         Hit {
             state,
             velocity: self.body.states[state as usize].command.velocity(),
             distance,
+            signature: self.scale.unscale_wrench(&self.points[point as usize].w),
             inside,
             ambiguous: false,
             resolution: None,
@@ -274,7 +279,7 @@ impl ComplianceMap {
         let key = self.grid.key(q);
         if let Some(&ci) = self.index.get(&key) {
             // The cell lists every point whose reach touches it: all that can explain q.
-            let mut best = (f64::INFINITY, u32::MAX, u32::MAX);
+            let mut best = (f64::INFINITY, u32::MAX, u32::MAX, u32::MAX);
             let mut other_class = false;
             for &p in self.candidates(ci) {
                 let pt = &self.points[p as usize];
@@ -286,7 +291,7 @@ impl ComplianceMap {
                     other_class = true;
                 }
                 if d < best.0 {
-                    best = (d, pt.state, pt.class);
+                    best = (d, pt.state, pt.class, p);
                 }
             }
             if best.1 != u32::MAX {
@@ -300,12 +305,13 @@ impl ComplianceMap {
                         },
                         velocity: r.velocity.map(Twist::from),
                         distance: best.0,
+                        signature: self.scale.unscale_wrench(&self.points[best.3 as usize].w),
                         inside: true,
                         ambiguous: true,
                         resolution: Some(r.method),
                     });
                 }
-                return Some(self.hit_of_state(best.1, best.0, true));
+                return Some(self.hit_of_state(best.1, best.0, best.3, true));
             }
         }
         // Nothing within reach: the nearest of the points whose reach touches the 3⁶
@@ -316,7 +322,7 @@ impl ComplianceMap {
         let c = self.grid.cell;
         let block_lo: [f64; 6] = std::array::from_fn(|k| (key[k] - 1) as f64 * c);
         let block_hi: [f64; 6] = std::array::from_fn(|k| (key[k] + 2) as f64 * c);
-        let mut best = (f64::INFINITY, u32::MAX);
+        let mut best = (f64::INFINITY, u32::MAX, u32::MAX);
         for n in 0..64u32 {
             if (0..6).any(|k| n >> k & 1 == 1 && hi[k] == lo[k]) {
                 continue;
@@ -339,11 +345,11 @@ impl ComplianceMap {
                 }
                 let d = (pt.w - q).norm();
                 if d < best.0 {
-                    best = (d, pt.state);
+                    best = (d, pt.state, p);
                 }
             }
         }
-        (best.1 != u32::MAX).then(|| self.hit_of_state(best.1, best.0, false))
+        (best.1 != u32::MAX).then(|| self.hit_of_state(best.1, best.0, best.2, false))
     }
 }
 

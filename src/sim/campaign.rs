@@ -8,6 +8,9 @@ use std::collections::BTreeMap;
 
 pub const FORMAT: &str = "comply-sim/1";
 
+/// How many failed trials the report lists per reason.
+pub const LISTED_FAILURES: usize = 10;
+
 /// `time_to_goal_s`: over the trials that reached the goal state.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Quantiles {
@@ -29,6 +32,9 @@ pub struct SimReport {
     /// Failures by reason: `timeout`, `over_force`, `lost_contact`, `unrecoverable`,
     /// `unknown_wrench`, `physics`; every reason listed, zero or not.
     pub failures: BTreeMap<String, u64>,
+    /// The first few failed trials (their indices, for `simulate --trial K --trace T.csv`) by
+    /// reason; only reasons that occurred.
+    pub failed_trials: BTreeMap<String, Vec<u64>>,
     pub time_to_goal_s: Quantiles,
     /// The largest sensed force over all trials (N).
     pub peak_force: f64,
@@ -69,10 +75,17 @@ pub fn run_campaign(
     let mut times: Vec<f64> = results.iter().filter_map(|r| r.time_to_goal).collect();
     times.sort_by(f64::total_cmp);
     let mut successes = 0;
-    for r in &results {
+    let mut failed_trials: BTreeMap<String, Vec<u64>> = BTreeMap::new();
+    for (i, r) in results.iter().enumerate() {
         match r.outcome {
             Ok(()) => successes += 1,
-            Err(f) => *failures.entry(f.key().to_string()).or_default() += 1,
+            Err(f) => {
+                *failures.entry(f.key().to_string()).or_default() += 1;
+                let listed = failed_trials.entry(f.key().to_string()).or_default();
+                if listed.len() < LISTED_FAILURES {
+                    listed.push(i as u64);
+                }
+            }
         }
     }
     SimReport {
@@ -88,6 +101,7 @@ pub fn run_campaign(
             0.0
         },
         failures,
+        failed_trials,
         time_to_goal_s: Quantiles {
             median: quantile(&times, 0.5),
             p95: quantile(&times, 0.95),

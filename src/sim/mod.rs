@@ -5,6 +5,6 @@ mod campaign;
 mod physics;
 mod trial;
 
-pub use campaign::{FORMAT, Quantiles, SimReport, run_campaign};
+pub use campaign::{FORMAT, LISTED_FAILURES, Quantiles, SimReport, run_campaign};
 pub use physics::{Settled, SimError, Stiffness, displaced, displacement, settle};
-pub use trial::{Answer, Failure, Nominal, Policy, TraceRow, TrialResult, run_trial};
+pub use trial::{Answer, Failure, Motion, Nominal, Policy, TraceRow, TrialResult, run_trial};

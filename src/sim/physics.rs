@@ -5,8 +5,8 @@
 //! more than δ/10. The contact forces are the multipliers, and the contact wrench on the part
 //! is `Σ λᵢ hᵢ = KΔ` (DESIGN §2 signs: `h` is the unit contact force on the moving part).
 
-use crate::contact::{Classifier, Contact};
-use crate::geometry::Scene;
+use crate::contact::{Classifier, Contact, ContactKind};
+use crate::geometry::{Face, Scene, Side};
 use crate::math::{Pose, Pt3, Twist, Vec3, Wrench};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
@@ -75,17 +75,20 @@ pub fn settle(
     let mut lin = displacement(commanded, guess);
     for iteration in 1..=MAX_LINEARISATIONS {
         let at = displaced(commanded, &lin);
-        let contacts: Vec<Contact> = classifier.classify(&at).to_vec();
+        let contacts = separating(scene, &at, classifier.classify(&at), delta);
         let reference = Pt3::from(at.translation.vector);
         let h: Vec<Vector6<f64>> = contacts.iter().map(|c| c.h(&reference)).collect();
         let (d, forces) = solve_qp(stiffness, &contacts, &h, &lin)?;
         let pose = displaced(commanded, &d);
-        let after: Vec<Contact> = classifier.classify(&pose).to_vec();
+        let after = separating(scene, &pose, classifier.classify(&pose), delta);
         let penetration = after.iter().map(|c| -c.gap).fold(0.0, f64::max);
         let moved = (d - lin).norm();
         lin = d;
-        // Settled when nothing penetrates and the linearisation point no longer moves.
-        if penetration < delta / 10.0 && moved < delta / 100.0 {
+        // Settled when nothing penetrates and the linearisation point no longer moves; at a
+        // vertex sliding over an edge the linearisation can alternate between the edge's two
+        // faces without either penetrating, and the last iterate is then as good as any.
+        let last = iteration == MAX_LINEARISATIONS;
+        if penetration < delta / 10.0 && (moved < delta / 100.0 || last) {
             let reference = Pt3::from(pose.translation.vector);
             // Forces belong to the contacts of the last linearisation; report them at the
             // settled pose, where the same features touch (within reach).
@@ -116,6 +119,37 @@ pub fn settle(
         }
     }
     unreachable!("the loop returns on its last iteration")
+}
+
+/// The contacts whose face separates the two parts at `pose`: a vertex–face contact is kept only
+/// when its face is, within `delta / 10`, the face of its piece (or of the moving part) the
+/// vertex is farthest outside of. Within the simulator's reach a vertex just above a block's top
+/// face near its edge is also within reach of the side face's plane, on the inner side; that
+/// plane does not separate the vertex from the block, and constraining it would push the vertex
+/// out sideways through the top face.
+fn separating(scene: &Scene, pose: &Pose, contacts: &[Contact], delta: f64) -> Vec<Contact> {
+    let slack = delta / 10.0;
+    let farthest = |faces: &[Face], x: &Pt3| {
+        faces
+            .iter()
+            .map(|f| f.plane_distance(x))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    contacts
+        .iter()
+        .filter(|c| match c.id.kind() {
+            ContactKind::FixedFaceMovingVertex => {
+                let piece = scene.polyhedron(Side::Fixed(c.id.piece()));
+                c.gap >= farthest(&piece.faces, &c.point) - slack
+            }
+            ContactKind::MovingFaceFixedVertex => {
+                let local = pose.inverse_transform_point(&c.point);
+                c.gap >= farthest(&scene.moving.shape.faces, &local) - slack
+            }
+            ContactKind::EdgeEdge => true,
+        })
+        .copied()
+        .collect()
 }
 
 /// `min ½ ΔᵀKΔ` s.t. `gᵢ + hᵢᵀ(Δ − Δ_lin) ≥ 0`; returns Δ and the multipliers.

@@ -4,7 +4,7 @@
 //! along the nominal approach; the commanded pose advances by the twist and the part settles.
 
 use super::physics::{Settled, Stiffness, settle};
-use crate::contact::{Classifier, ContactKind, ContactState};
+use crate::contact::{Classifier, Contact, ContactKind, ContactState};
 use crate::geometry::Side;
 use crate::math::{Pose, Twist, Vec3, Wrench};
 use crate::random::{ball6, words};
@@ -15,16 +15,71 @@ use nalgebra::{Translation3, UnitQuaternion, Vector6};
 /// What a policy answers for a sensed wrench in contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Answer {
-    /// Move along `[v; ω]` with `‖S v‖ = 1` (S = diag(1, 1, 1, L, L, L)); zero holds still.
-    Move(Twist),
+    Move(Motion),
     /// The wrench belongs to a state with no feasible path to the goal.
     Unrecoverable,
+}
+
+/// A commanded motion in contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion {
+    /// `[v; ω]` with `‖S v‖ = 1` (S = diag(1, 1, 1, L, L, L)); zero holds still.
+    pub twist: Twist,
+    /// The contact wrench `[f; m]` the policy expects in this state at the applied force (a map's
+    /// nearest signature); the controller servoes the sensed wrench toward it, scaled to `f_ref`.
+    /// `None`: only the push-back along the approach is regulated.
+    pub expect: Option<Wrench>,
+}
+
+impl Motion {
+    pub fn twist(twist: Twist) -> Self {
+        Motion {
+            twist,
+            expect: None,
+        }
+    }
 }
 
 /// The controller's look-up: sensed wrench `[f; m]` (N, N·m, about the reference point, world
 /// axes) to an answer; `None` for a wrench it does not know.
 pub trait Policy: Sync {
     fn answer(&self, sensed: &Wrench) -> Option<Answer>;
+}
+
+/// Wrench regulation: a twist correction `−G (w_target − w_sensed)` with `G = k_f` (m/s per N) on
+/// the force and `k_f k_t / k_r,i` (rad/s per N·m) on each moment axis, `k_t` the mean
+/// translational stiffness, so that every axis converges at the rate the force does
+/// (`k_f k_t` per second). Signs (DESIGN §2): pressing into a contact (moving the commanded
+/// pose against the contact force on the part) raises that force.
+#[derive(Clone, Copy, Debug)]
+struct Servo {
+    gain: Vector6<f64>,
+}
+
+impl Servo {
+    fn new(k_f: f64, stiffness: &[f64; 6]) -> Self {
+        let kt = (stiffness[0] + stiffness[1] + stiffness[2]) / 3.0;
+        let gain = Vector6::from_fn(|i, _| {
+            if i < 3 {
+                k_f
+            } else if stiffness[i] > 0.0 {
+                k_f * kt / stiffness[i]
+            } else {
+                0.0
+            }
+        });
+        Servo { gain }
+    }
+
+    fn toward(&self, target: &Wrench, sensed: &Wrench) -> Twist {
+        -(target - sensed).component_mul(&self.gain)
+    }
+}
+
+/// `w` scaled so that its push-back along `−d₀` is `f_ref`; `None` when it has none to scale.
+fn at_push_back(w: &Wrench, d0: &Vec3, f_ref: f64) -> Option<Wrench> {
+    let f_n = -d0.dot(&w.fixed_rows::<3>(0));
+    (f_n > 1e-9).then(|| w * (f_ref / f_n))
 }
 
 /// The baseline without a map: the nominal motion — `goal.track` once in contact when there is
@@ -48,7 +103,7 @@ impl Nominal {
 
 impl Policy for Nominal {
     fn answer(&self, _: &Wrench) -> Option<Answer> {
-        Some(Answer::Move(self.twist))
+        Some(Answer::Move(Motion::twist(self.twist)))
     }
 }
 
@@ -108,6 +163,23 @@ pub struct TrialResult {
 /// of `f_ref`; below it the controller only presses (force regulation).
 const RAMP: f64 = 0.8;
 
+/// A contact carries load when its force exceeds this fraction of `f_ref`: far below what the
+/// sensor can resolve, far above the QP's inactive multipliers.
+const LOADED: f64 = 1e-3;
+
+/// Whether the settled part holds `goal`: every goal contact touches (within δ) and no other
+/// contact carries load. In a frictionless quasi-static contact a feature within δ that carries
+/// no force is not in contact as far as forces (and the sensor) go: the peg of the block-tracking
+/// task resting on its edge `-x-z`, its far vertices 0.1 mm above the block, is in the line
+/// contact the goal names, although those vertices are within δ of the block.
+fn holds(goal: &ContactState, touching: &[Contact], settled: &Settled, loaded: f64) -> bool {
+    goal.ids().all(|g| touching.iter().any(|c| c.id == g))
+        && settled
+            .contacts
+            .iter()
+            .all(|(c, f)| *f <= loaded || goal.ids().any(|g| g == c.id))
+}
+
 /// Draw numbers of the sensor noise at step k: `SENSOR_DRAWS + 2k` and the next.
 const SENSOR_DRAWS: u32 = 16;
 
@@ -147,8 +219,11 @@ pub fn run_trial(
         peak_force: 0.0,
         trace: Vec::new(),
     };
+    let loaded = LOADED * sim.f_ref;
     let steps = (sim.time_limit / sim.period).ceil() as u32;
     let mut tracking = false;
+    let mut last: Option<Motion> = None;
+    let servo = Servo::new(sim.k_f, &sim.stiffness);
     for step in 0..=steps {
         let t = step as f64 * sim.period;
         let e = ball6(
@@ -160,9 +235,10 @@ pub fn run_trial(
         let sensed = settled.wrench + noise;
         let force = sensed.fixed_rows::<3>(0).norm();
         result.peak_force = result.peak_force.max(force);
-        let state = ContactState::from_ids(classifier.classify(&settled.pose).iter().map(|c| c.id))
-            .unwrap_or(ContactState::EMPTY);
-        let in_goal = goal_state == Some(state);
+        let touching = classifier.classify(&settled.pose);
+        let state =
+            ContactState::from_ids(touching.iter().map(|c| c.id)).unwrap_or(ContactState::EMPTY);
+        let in_goal = goal_state.is_some_and(|g| holds(&g, touching, &settled, loaded));
         if in_goal && result.time_to_goal.is_none() {
             result.time_to_goal = Some(t);
         }
@@ -212,12 +288,22 @@ pub fn run_trial(
             }
             Vector6::new(approach.x, approach.y, approach.z, 0.0, 0.0, 0.0) * sim.speed
         } else {
-            // The map's signatures are the contact wrenches at the applied force: until the
-            // regulation has brought the push-back near f_ref, only press.
+            // Until the regulation has brought the push-back near f_ref, only press.
             let answer = if f_n < RAMP * sim.f_ref {
-                Some(Answer::Move(Vector6::zeros()))
+                Some(Answer::Move(Motion::twist(Vector6::zeros())))
             } else {
-                policy.answer(&sensed)
+                let asked = policy.answer(&sensed);
+                // Sliding off the goal face passes through contacts no approach ever makes (the
+                // goal's edge over the block's edge): once the goal has been held, a wrench the
+                // map does not know keeps the last command.
+                let asked = match asked {
+                    None if tracking => last.map(Answer::Move),
+                    other => other,
+                };
+                if let Some(Answer::Move(m)) = asked {
+                    last = Some(m);
+                }
+                asked
             };
             match answer {
                 None => {
@@ -228,12 +314,20 @@ pub fn run_trial(
                     finish(Err(Failure::Unrecoverable), Vector6::zeros(), &mut result);
                     return result;
                 }
-                Some(Answer::Move(twist)) => {
-                    let mut v = twist * sim.speed;
-                    v[0] += regulation.x;
-                    v[1] += regulation.y;
-                    v[2] += regulation.z;
-                    v
+                Some(Answer::Move(m)) => {
+                    let target = m.expect.and_then(|w| at_push_back(&w, &d0, sim.f_ref));
+                    m.twist * sim.speed
+                        + match target {
+                            Some(w) => servo.toward(&w, &sensed),
+                            None => Vector6::new(
+                                regulation.x,
+                                regulation.y,
+                                regulation.z,
+                                0.0,
+                                0.0,
+                                0.0,
+                            ),
+                        }
                 }
             }
         };
@@ -253,7 +347,10 @@ pub fn run_trial(
             reach,
         ) {
             Ok(s) => s,
-            Err(_) => {
+            Err(e) => {
+                if std::env::var_os("COMPLY_DEBUG_SIM").is_some() {
+                    eprintln!("trial {trial} t {t}: {e}");
+                }
                 result.outcome = Err(Failure::Physics);
                 return result;
             }
