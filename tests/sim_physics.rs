@@ -1,6 +1,7 @@
 //! The quasi-static contact physics against known answers: a box pressed onto a plane, a box
 //! pushed into a corner, and a free part that does not move.
 
+use comply::contact::ContactKind;
 use comply::math::{Pose, Vec3, pose_from};
 use comply::sim::{Stiffness, settle};
 use comply::task::{Task, parse};
@@ -144,4 +145,74 @@ pose = { position = [0.0, 0.0, -0.01] }"#,
     assert_eq!(s.pose, commanded);
     assert!(s.contacts.is_empty());
     assert_eq!(s.wrench, Vector6::zeros());
+}
+
+/// A 0.2 m block whose top face is z = 0 and whose +x face is x = 0.1.
+const BLOCK: &str = r#"[[fixed]]
+name = "block"
+shape = { box = [0.2, 0.2, 0.05] }
+pose = { position = [0.0, 0.0, -0.025] }"#;
+
+#[test]
+fn a_vertex_above_the_top_face_near_its_edge_is_not_pushed_out_sideways() {
+    // A 50 mm box pressed onto the block with its +x face 0.3 mm short of the block's +x edge:
+    // its +x bottom vertices lie over the top face, within reach of the side face's plane on
+    // the inside. Only the top face separates them from the block.
+    let t = task(BLOCK, 0.05);
+    let x = 0.1 - 0.025 - 0.0003;
+    let commanded = pose_from(Vec3::new(x, 0.0, 0.025 - 0.001), Vec3::zeros());
+    // Linearised, as the simulator does, at the previous period's pose: resting on the block.
+    let resting = pose_from(Vec3::new(x, 0.0, 0.025), Vec3::zeros());
+    let s = settle(
+        &t.scene,
+        &commanded,
+        &resting,
+        &stiffness(),
+        DELTA,
+        4.0 * DELTA,
+    )
+    .unwrap();
+    let p = s.pose.translation.vector;
+    assert!((p.x - x).abs() < 1e-9, "moved sideways to x = {}", p.x);
+    assert!((p.z - 0.025).abs() < DELTA / 10.0, "z = {}", p.z);
+    assert!((s.wrench[2] - 2.0).abs() < 1e-3, "fz = {}", s.wrench[2]);
+}
+
+#[test]
+fn a_vertex_that_slid_past_the_edge_is_not_held_up() {
+    // The same box with its +x bottom vertices 3 mm past the block's edge: they touch nothing,
+    // so the push is carried by the −x vertices and the block's edge under the bottom face
+    // (edge–edge contacts with the box's bottom edges), and the box stays level.
+    let t = task(BLOCK, 0.05);
+    let x = 0.1 - 0.025 + 0.003;
+    let commanded = pose_from(Vec3::new(x, 0.0, 0.025 - 0.001), Vec3::zeros());
+    let resting = pose_from(Vec3::new(x, 0.0, 0.025), Vec3::zeros());
+    let s = settle(
+        &t.scene,
+        &commanded,
+        &resting,
+        &stiffness(),
+        DELTA,
+        4.0 * DELTA,
+    )
+    .unwrap();
+    let beyond: Vec<_> = s
+        .contacts
+        .iter()
+        .filter(|(c, _)| c.point.x > 0.1 && c.normal.z > 0.5)
+        .collect();
+    assert!(
+        beyond.is_empty(),
+        "points past the edge pushed up by the top face: {beyond:?}"
+    );
+    assert!(s.penetration < DELTA / 10.0);
+    let on_edge: f64 = s
+        .contacts
+        .iter()
+        .filter(|(c, _)| c.id.kind() == ContactKind::EdgeEdge)
+        .map(|(_, f)| f)
+        .sum();
+    assert!(on_edge > 0.5, "the block's edge carries {on_edge} N");
+    assert!((s.wrench[2] - 2.0).abs() < 1e-3, "fz = {}", s.wrench[2]);
+    assert!(s.displacement.fixed_rows::<3>(3).norm() < 1e-3);
 }

@@ -116,8 +116,11 @@ fn print_summary(r: &SimReport, wall: f64) {
         );
     }
     let q = |x: Option<f64>| x.map_or("–".to_string(), |t| format!("{t:.2} s"));
+    let held = r
+        .goal_held_fraction
+        .map_or("–".to_string(), |f| format!("{:.1} %", 100.0 * f));
     say!(
-        "time to goal: median {}, p95 {}; peak force {:.1} N; {:.1} s wall",
+        "time to goal: median {}, p95 {}; goal held {held} of the tracking over the goal face; peak force {:.1} N; {:.1} s wall",
         q(r.time_to_goal_s.median),
         q(r.time_to_goal_s.p95),
         r.peak_force,

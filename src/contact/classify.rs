@@ -35,6 +35,8 @@ impl Contact {
 pub struct Classifier<'s> {
     scene: &'s Scene,
     delta: f64,
+    /// How far (m) outside its polygon a vertex's projection may fall and still touch a face.
+    grow: f64,
     moving_world: Vec<Pt3>,
     /// Moving vertices near the current piece.
     near: Vec<usize>,
@@ -44,11 +46,20 @@ pub struct Classifier<'s> {
 }
 
 impl<'s> Classifier<'s> {
-    /// `delta`: the contact tolerance δ (m).
+    /// `delta`: the contact tolerance δ (m), for gaps and for how far outside a face's polygon a
+    /// vertex still touches it (DESIGN §4).
     pub fn new(scene: &'s Scene, delta: f64) -> Self {
+        Self::within(scene, delta, delta)
+    }
+
+    /// Contacts with gaps up to `reach` (m) whose vertex lies over its face grown by only `grow`
+    /// (m, at most `reach`): the simulator's candidates, which must not support a vertex that
+    /// has slid off a face's edge.
+    pub fn within(scene: &'s Scene, reach: f64, grow: f64) -> Self {
         Classifier {
             scene,
-            delta,
+            delta: reach,
+            grow: grow.min(reach),
             moving_world: Vec::with_capacity(scene.moving.shape.vertices.len()),
             near: Vec::new(),
             near_edges: Vec::new(),
@@ -60,7 +71,7 @@ impl<'s> Classifier<'s> {
     /// pieces, then fixed-face/moving-vertex, moving-face/fixed-vertex and edge/edge pairs.
     /// More than [`super::MAX_CONTACTS`] entries is an overflow for the caller to count.
     pub fn classify(&mut self, pose: &Pose) -> &[Contact] {
-        let delta = self.delta;
+        let (delta, grow) = (self.delta, self.grow);
         let moving = &self.scene.moving.shape;
         self.contacts.clear();
         self.moving_world.clear();
@@ -92,7 +103,7 @@ impl<'s> Classifier<'s> {
                 for &vi in &self.near {
                     let v = &self.moving_world[vi];
                     let gap = face.plane_distance(v);
-                    if gap.abs() <= delta && face.covers(v, delta) {
+                    if gap.abs() <= delta && face.covers(v, grow) {
                         self.contacts.push(Contact {
                             id: ContactId::new(ContactKind::FixedFaceMovingVertex, pi, fi, vi),
                             point: *v,
@@ -109,7 +120,7 @@ impl<'s> Classifier<'s> {
                 let ul = pose.inverse_transform_point(u);
                 for (gi, face) in moving.faces.iter().enumerate() {
                     let gap = face.plane_distance(&ul);
-                    if gap.abs() <= delta && face.covers(&ul, delta) {
+                    if gap.abs() <= delta && face.covers(&ul, grow) {
                         self.contacts.push(Contact {
                             id: ContactId::new(ContactKind::MovingFaceFixedVertex, pi, ui, gi),
                             point: *u,

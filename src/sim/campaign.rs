@@ -29,7 +29,7 @@ pub struct SimReport {
     pub trials: u64,
     pub successes: u64,
     pub success_rate: f64,
-    /// Failures by reason: `timeout`, `over_force`, `lost_contact`, `unrecoverable`,
+    /// Failures by reason: `timeout`, `over_force`, `lost_contact`, `left_goal`, `unrecoverable`,
     /// `unknown_wrench`, `physics`; every reason listed, zero or not.
     pub failures: BTreeMap<String, u64>,
     /// The first few failed trials (their indices, for `simulate --trial K --trace T.csv`) by
@@ -38,6 +38,9 @@ pub struct SimReport {
     pub time_to_goal_s: Quantiles,
     /// The largest sensed force over all trials (N).
     pub peak_force: f64,
+    /// Of all control periods spent tracking with the whole part over the goal face, the
+    /// fraction that held the goal state (null when no trial tracked).
+    pub goal_held_fraction: Option<f64>,
 }
 
 fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
@@ -65,6 +68,7 @@ pub fn run_campaign(
         Failure::Timeout,
         Failure::OverForce,
         Failure::LostContact,
+        Failure::LeftGoal,
         Failure::Unrecoverable,
         Failure::UnknownWrench,
         Failure::Physics,
@@ -107,5 +111,10 @@ pub fn run_campaign(
             p95: quantile(&times, 0.95),
         },
         peak_force: results.iter().map(|r| r.peak_force).fold(0.0, f64::max),
+        goal_held_fraction: {
+            let tracking: u64 = results.iter().map(|r| r.tracking_periods).sum();
+            let held: u64 = results.iter().map(|r| r.goal_periods).sum();
+            (tracking > 0).then(|| held as f64 / tracking as f64)
+        },
     }
 }

@@ -71,7 +71,7 @@ pub fn settle(
     delta: f64,
     reach: f64,
 ) -> Result<Settled, SimError> {
-    let mut classifier = Classifier::new(scene, reach);
+    let mut classifier = Classifier::within(scene, reach, delta / 10.0);
     let mut lin = displacement(commanded, guess);
     for iteration in 1..=MAX_LINEARISATIONS {
         let at = displaced(commanded, &lin);

@@ -112,8 +112,11 @@ impl Policy for Nominal {
 pub enum Failure {
     Timeout,
     OverForce,
-    /// Contact lost while tracking the goal, before sliding past the goal face's edge.
+    /// Contact lost while tracking the goal before sliding past the goal face's edge.
     LostContact,
+    /// The part slid off the goal face's edge not holding the goal, or first held the goal only
+    /// once past the face's edge.
+    LeftGoal,
     Unrecoverable,
     UnknownWrench,
     /// The contact QP failed or the pose did not settle.
@@ -126,6 +129,7 @@ impl Failure {
             Failure::Timeout => "timeout",
             Failure::OverForce => "over_force",
             Failure::LostContact => "lost_contact",
+            Failure::LeftGoal => "left_goal",
             Failure::Unrecoverable => "unrecoverable",
             Failure::UnknownWrench => "unknown_wrench",
             Failure::Physics => "physics",
@@ -157,6 +161,10 @@ pub struct TrialResult {
     /// The largest sensed force magnitude (N).
     pub peak_force: f64,
     pub trace: Vec<TraceRow>,
+    /// Control periods spent tracking with the whole part over the goal face, and how many of
+    /// them held the goal state.
+    pub tracking_periods: u64,
+    pub goal_periods: u64,
 }
 
 /// In contact, the map is consulted once the push-back along the approach reaches this fraction
@@ -165,7 +173,7 @@ const RAMP: f64 = 0.8;
 
 /// A contact carries load when its force exceeds this fraction of `f_ref`: far below what the
 /// sensor can resolve, far above the QP's inactive multipliers.
-const LOADED: f64 = 1e-3;
+const LOADED: f64 = 1e-2;
 
 /// Whether the settled part holds `goal`: every goal contact touches (within δ) and no other
 /// contact carries load. In a frictionless quasi-static contact a feature within δ that carries
@@ -218,12 +226,27 @@ pub fn run_trial(
         time_to_goal: None,
         peak_force: 0.0,
         trace: Vec::new(),
+        tracking_periods: 0,
+        goal_periods: 0,
     };
     let loaded = LOADED * sim.f_ref;
     let steps = (sim.time_limit / sim.period).ceil() as u32;
     let mut tracking = false;
+    let mut was_tracking = false;
+    let mut never_tracked = false;
+    let mut held_at_edge = false;
     let mut last: Option<Motion> = None;
     let servo = Servo::new(sim.k_f, &sim.stiffness);
+    // Without a signature to expect, the regulation's target is the applied force of DESIGN §6:
+    // a push of f_ref along d₀ with no moment, the contact wrench balancing it `[−f_ref d₀; 0]`.
+    let push = Vector6::new(
+        -sim.f_ref * d0.x,
+        -sim.f_ref * d0.y,
+        -sim.f_ref * d0.z,
+        0.0,
+        0.0,
+        0.0,
+    );
     for step in 0..=steps {
         let t = step as f64 * sim.period;
         let e = ball6(
@@ -267,16 +290,37 @@ pub fn run_trial(
             sensed[5] / l,
         );
         let free = scaled.norm() <= task.uncertainty.force.max(1e-12);
-        // Force regulation along the approach: f_n is the push-back along −d₀.
+        // f_n: the push-back along −d₀, which the regulation brings to f_ref.
         let f_n = -d0.dot(&sensed.fixed_rows::<3>(0));
-        let regulation = d0 * (sim.k_f * (sim.f_ref - f_n));
-        // Tracking starts once the goal state is held with contact force.
-        tracking |= in_goal && !free;
+        // Tracking starts once the goal state is held at the regulated force (a first touch of
+        // the goal's features, before the force has built up, does not count).
+        tracking |= in_goal && !free && f_n >= RAMP * sim.f_ref;
+        // Tracking is along the goal face: it must begin while the whole part is over the face,
+        // and the part must hold the goal the last period all the goal's vertices are over it
+        // (past that it may tip as it slides off). In between the controller may lose and regain
+        // the goal; the periods it holds it are counted.
+        let over_face = wholly_over_goal_faces(task, &settled.pose);
+        if tracking && !was_tracking && !over_face {
+            never_tracked = true;
+        }
+        was_tracking = tracking;
+        if tracking && over_face {
+            result.tracking_periods += 1;
+            result.goal_periods += u64::from(in_goal);
+        }
+        let (over, vertices) = goal_vertices_over(task, &settled.pose);
+        if tracking && over == vertices {
+            held_at_edge = in_goal;
+        }
         let mut v = if free {
             if tracking {
-                let past = past_goal_edge(task, &settled.pose);
+                // A goal of edge contacts only has no face to slide off: losing contact after
+                // holding it ends the task.
+                let slid_off = vertices == 0 || (over == 0 && held_at_edge);
                 finish(
-                    if past {
+                    if never_tracked || (vertices > 0 && over == 0 && !held_at_edge) {
+                        Err(Failure::LeftGoal)
+                    } else if slid_off {
                         Ok(())
                     } else {
                         Err(Failure::LostContact)
@@ -288,8 +332,12 @@ pub fn run_trial(
             }
             Vector6::new(approach.x, approach.y, approach.z, 0.0, 0.0, 0.0) * sim.speed
         } else {
-            // Until the regulation has brought the push-back near f_ref, only press.
-            let answer = if f_n < RAMP * sim.f_ref {
+            let low = f_n < RAMP * sim.f_ref;
+            let answer = if low && tracking {
+                // Sliding off the goal's face: keep tracking until contact is lost.
+                last.map(Answer::Move)
+            } else if low {
+                // Until the regulation has brought the push-back near f_ref, only press.
                 Some(Answer::Move(Motion::twist(Vector6::zeros())))
             } else {
                 let asked = policy.answer(&sensed);
@@ -315,19 +363,18 @@ pub fn run_trial(
                     return result;
                 }
                 Some(Answer::Move(m)) => {
-                    let target = m.expect.and_then(|w| at_push_back(&w, &d0, sim.f_ref));
-                    m.twist * sim.speed
-                        + match target {
-                            Some(w) => servo.toward(&w, &sensed),
-                            None => Vector6::new(
-                                regulation.x,
-                                regulation.y,
-                                regulation.z,
-                                0.0,
-                                0.0,
-                                0.0,
-                            ),
-                        }
+                    let target = m
+                        .expect
+                        .and_then(|w| at_push_back(&w, &d0, sim.f_ref))
+                        .unwrap_or(push);
+                    let mut c = servo.toward(&target, &sensed);
+                    if m.expect.is_some() {
+                        // The moments are left to the map's twist: in line contact the sensed
+                        // moment peaks at the flat pose and falls as the part tilts, so a servo
+                        // on it either holds the part flat at the edge of the goal or tips it.
+                        c.fixed_rows_mut::<3>(3).fill(0.0);
+                    }
+                    m.twist * sim.speed + c
                 }
             }
         };
@@ -347,10 +394,7 @@ pub fn run_trial(
             reach,
         ) {
             Ok(s) => s,
-            Err(e) => {
-                if std::env::var_os("COMPLY_DEBUG_SIM").is_some() {
-                    eprintln!("trial {trial} t {t}: {e}");
-                }
+            Err(_) => {
                 result.outcome = Err(Failure::Physics);
                 return result;
             }
@@ -380,22 +424,43 @@ fn advance(pose: &Pose, v: &Twist, dt: f64) -> Pose {
     )
 }
 
-/// Whether every moving vertex of the goal's face–vertex contacts has left its goal face's
-/// polygon: the part slid off the face's edge rather than lifting off it.
-fn past_goal_edge(task: &Task, pose: &Pose) -> bool {
-    let Some(goal) = &task.goal else { return false };
+/// How many of the goal's face–vertex contacts have their moving vertex over the goal face's
+/// polygon, and how many such contacts the goal has.
+fn goal_vertices_over(task: &Task, pose: &Pose) -> (usize, usize) {
+    let Some(goal) = &task.goal else {
+        return (0, 0);
+    };
     let scene = &task.scene;
+    let mut over = 0;
+    let mut total = 0;
     for id in goal.ids() {
         if id.kind() != ContactKind::FixedFaceMovingVertex {
             continue;
         }
+        total += 1;
         let face = &scene.polyhedron(Side::Fixed(id.piece())).faces[id.fixed_feature().index];
         let v = pose * scene.moving.shape.vertices[id.moving_feature().index];
         if face.covers(&v, 0.0) {
-            return false;
+            over += 1;
         }
     }
-    // Every face–vertex contact of the goal has slid off (a goal of edge contacts only has no
-    // face to slide off: losing contact after holding it ends the task).
-    true
+    (over, total)
+}
+
+/// Whether every vertex of the moving part projects into the polygon of every face the goal's
+/// face–vertex contacts name (true for a goal of edge contacts only).
+fn wholly_over_goal_faces(task: &Task, pose: &Pose) -> bool {
+    let Some(goal) = &task.goal else { return true };
+    let scene = &task.scene;
+    goal.ids()
+        .filter(|id| id.kind() == ContactKind::FixedFaceMovingVertex)
+        .all(|id| {
+            let face = &scene.polyhedron(Side::Fixed(id.piece())).faces[id.fixed_feature().index];
+            scene
+                .moving
+                .shape
+                .vertices
+                .iter()
+                .all(|v| face.covers(&(pose * v), 0.0))
+        })
 }
