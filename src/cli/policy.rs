@@ -50,6 +50,8 @@ impl Policy for MapPolicy {
             Some(twist) => Answer::Move(Motion {
                 twist,
                 expect: Some(hit.signature),
+                state: Some(hit.state),
+                next: self.map.state(hit.state).command.next().map(|n| n as u32),
             }),
             None => Answer::Unrecoverable,
         })

@@ -29,6 +29,10 @@ pub struct Motion {
     /// nearest signature); the controller servoes the sensed wrench toward it, scaled to `f_ref`.
     /// `None`: only the push-back along the approach is regulated.
     pub expect: Option<Wrench>,
+    /// The state the policy recognised, and for a transition the state it leads to (ids of the
+    /// policy's own numbering).
+    pub state: Option<u32>,
+    pub next: Option<u32>,
 }
 
 impl Motion {
@@ -36,6 +40,8 @@ impl Motion {
         Motion {
             twist,
             expect: None,
+            state: None,
+            next: None,
         }
     }
 }
@@ -236,6 +242,10 @@ pub fn run_trial(
     let mut never_tracked = false;
     let mut held_at_edge = false;
     let mut last: Option<Motion> = None;
+    let mut dwell: Option<(Motion, f64)> = None;
+    let mut arrived: Option<u32> = None;
+    // Long enough for a point at L from the reference point to move 2δ under a unit twist.
+    let dwell_time = 2.0 * delta / sim.speed;
     let servo = Servo::new(sim.k_f, &sim.stiffness);
     // Without a signature to expect, the regulation's target is the applied force of DESIGN §6:
     // a push of f_ref along d₀ with no moment, the contact wrench balancing it `[−f_ref d₀; 0]`.
@@ -349,9 +359,27 @@ pub fn run_trial(
                     other => other,
                 };
                 if let Some(Answer::Move(m)) = asked {
+                    // A transition is recognised as done when the wrench says the part is in
+                    // the next state, which is at the boundary of the contacts it loses: keep
+                    // its twist a little longer, until the part has cleared them by about δ.
+                    // Once per state arrived at: the wrench of a part at that boundary can flicker
+                    // between the two states' regions.
+                    if let Some(p) = last
+                        && p.next.is_some()
+                        && p.next == m.state
+                        && arrived != m.state
+                    {
+                        dwell = Some((p, t + dwell_time));
+                        arrived = m.state;
+                    }
                     last = Some(m);
                 }
-                asked
+                match (asked, dwell) {
+                    (Some(Answer::Move(m)), Some((p, until))) if t < until => {
+                        Some(Answer::Move(Motion { twist: p.twist, ..m }))
+                    }
+                    _ => asked,
+                }
             };
             match answer {
                 None => {
