@@ -306,8 +306,8 @@ pub fn run_trial(
         // the goal's features, before the force has built up, does not count).
         tracking |= in_goal && !free && f_n >= RAMP * sim.f_ref;
         // Tracking is along the goal face: it must begin while the whole part is over the face,
-        // and the part must hold the goal the last period all the goal's vertices are over it
-        // (past that it may tip as it slides off). In between the controller may lose and regain
+        // and the part must hold the goal the last period all the goal's vertices are over it,
+        // at least δ from its edges (past that it may tip as it slides off). In between the controller may lose and regain
         // the goal; the periods it holds it are counted.
         let over_face = wholly_over_goal_faces(task, &settled.pose);
         if tracking && !was_tracking && !over_face {
@@ -318,8 +318,10 @@ pub fn run_trial(
             result.tracking_periods += 1;
             result.goal_periods += u64::from(in_goal);
         }
-        let (over, vertices) = goal_vertices_over(task, &settled.pose);
-        if tracking && over == vertices {
+        let (over, vertices) = goal_vertices_over(task, &settled.pose, 0.0);
+        // Within δ of the face's edge a goal vertex also touches the side below it.
+        let (inside, _) = goal_vertices_over(task, &settled.pose, -delta);
+        if tracking && inside == vertices {
             held_at_edge = in_goal;
         }
         let mut v = if free {
@@ -453,8 +455,8 @@ fn advance(pose: &Pose, v: &Twist, dt: f64) -> Pose {
 }
 
 /// How many of the goal's face–vertex contacts have their moving vertex over the goal face's
-/// polygon, and how many such contacts the goal has.
-fn goal_vertices_over(task: &Task, pose: &Pose) -> (usize, usize) {
+/// polygon grown by `grow` (m; negative shrinks it), and how many such contacts the goal has.
+fn goal_vertices_over(task: &Task, pose: &Pose, grow: f64) -> (usize, usize) {
     let Some(goal) = &task.goal else {
         return (0, 0);
     };
@@ -468,7 +470,7 @@ fn goal_vertices_over(task: &Task, pose: &Pose) -> (usize, usize) {
         total += 1;
         let face = &scene.polyhedron(Side::Fixed(id.piece())).faces[id.fixed_feature().index];
         let v = pose * scene.moving.shape.vertices[id.moving_feature().index];
-        if face.covers(&v, 0.0) {
+        if face.covers(&v, grow) {
             over += 1;
         }
     }
