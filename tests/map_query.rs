@@ -178,6 +178,12 @@ fn a_query_finds_its_state_reports_the_distance_and_says_when_it_extrapolates() 
     assert!((h.distance - 0.8).abs() < 1e-12);
     // Free space: nothing near.
     assert!(q([0.0; 6]).is_none());
+    // A wrench beyond every cell (a faulty sensor's 1e300 N, or ∞): no entry, and no overflow
+    // of its cell key ± the search radius (found by the `cmap_loader` fuzz target).
+    for far in [1e300, -1e300, f64::INFINITY, f64::MAX] {
+        assert!(q([far; 6]).is_none(), "{far}");
+        assert!(q([0.1, 0.2, 9.0, far, 2.0, 0.0]).is_none(), "{far}");
+    }
     // World units in, scaled inside: m/L with L = 0.05.
     let world = Vector6::new(0.1, 0.2, 9.0, 1.0 * 0.05, 2.0 * 0.05, 0.0);
     assert_eq!(map.query(&world).unwrap().state, 0);

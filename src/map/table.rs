@@ -310,12 +310,16 @@ impl ComplianceMap {
         }
         // Nothing within reach: the nearest of the points whose reach touches the 3⁶
         // neighbourhood (the points its cells list), found through the coarse cells.
+        // Saturating: a wrench far beyond every cell (1e300 N from a faulty sensor) has a key
+        // at the end of the i32 range, where `key ± radius` would overflow.
         let side = 2 * self.radius + 1;
-        let lo: [i32; 6] = std::array::from_fn(|k| (key[k] - self.radius).div_euclid(side));
-        let hi: [i32; 6] = std::array::from_fn(|k| (key[k] + self.radius).div_euclid(side));
+        let lo: [i32; 6] =
+            std::array::from_fn(|k| key[k].saturating_sub(self.radius).div_euclid(side));
+        let hi: [i32; 6] =
+            std::array::from_fn(|k| key[k].saturating_add(self.radius).div_euclid(side));
         let c = self.grid.cell;
-        let block_lo: [f64; 6] = std::array::from_fn(|k| (key[k] - 1) as f64 * c);
-        let block_hi: [f64; 6] = std::array::from_fn(|k| (key[k] + 2) as f64 * c);
+        let block_lo: [f64; 6] = std::array::from_fn(|k| (key[k] as f64 - 1.0) * c);
+        let block_hi: [f64; 6] = std::array::from_fn(|k| (key[k] as f64 + 2.0) * c);
         let mut best = (f64::INFINITY, u32::MAX);
         for n in 0..64u32 {
             if (0..6).any(|k| n >> k & 1 == 1 && hi[k] == lo[k]) {
