@@ -7,7 +7,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 mod build;
 
-pub use build::{MapSummary, WrenchStats};
+pub use build::{MapSummary, RepresentativeWrench, WrenchStats};
 
 pub const FORMAT: &str = "comply-report/1";
 
@@ -80,6 +80,10 @@ pub struct StateReport {
     /// representatives.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wrench: Option<WrenchStats>,
+    /// `comply build`: each representative's contact wrench (the points of the state's region in
+    /// the map), by ascending sample index; representatives whose force QP failed are left out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub representative_wrenches: Option<Vec<RepresentativeWrench>>,
     /// `comply build`: the next state's id; null in the goal and in unrecoverable states.
     #[serde(
         default,

@@ -15,6 +15,15 @@ pub struct WrenchStats {
     pub max: [f64; 6],
 }
 
+/// One representative's contact wrench, as the map holds it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RepresentativeWrench {
+    /// The representative's sample index.
+    pub index: u64,
+    /// Its contact wrench `w_c = W x*` (`[f; m]`, N and N·m, noise-free).
+    pub wrench: [f64; 6],
+}
+
 /// The map in numbers.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MapSummary {
@@ -32,6 +41,10 @@ pub struct MapSummary {
     pub cell: f64,
     /// Sensor radius `uncertainty.force` (scaled N).
     pub sensor_radius: f64,
+    /// The length scale `L` (m) of the scaled wrench space `[f; m/L]` the map's cells and
+    /// sensor radius live in; absent in reports of older builds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_scale: Option<f64>,
 }
 
 impl Report {
@@ -65,6 +78,16 @@ impl Report {
                     min: min.into(),
                     max: max.into(),
                 });
+                r.representative_wrenches = Some(
+                    s.signatures
+                        .iter()
+                        .zip(&w)
+                        .map(|(g, w)| RepresentativeWrench {
+                            index: g.index,
+                            wrench: (*w).into(),
+                        })
+                        .collect(),
+                );
                 r.residual = Some(
                     s.signatures
                         .iter()
@@ -106,6 +129,7 @@ impl Report {
             majority: by(ResolutionMethod::Majority),
             cell: body.cell,
             sensor_radius: body.meta.sensor_radius,
+            length_scale: Some(body.meta.length_scale),
         });
         self.overlap = Some(overlap);
         self.solver = Some(synthesis.counts);
