@@ -1,17 +1,48 @@
-//! Pictures with plotters: a trial's sensed wrench against time (the paper's Figure 5), as SVG
-//! or PNG by the file's extension. Text uses the embedded DejaVu Sans, so no system fonts are
-//! needed.
+//! Pictures with plotters, as SVG or PNG by the file's extension: the shared set-up (fonts,
+//! backends, atomic writes) and a trial's sensed wrench against time (the paper's Figure 5).
+//! Text uses the embedded DejaVu Sans, so no system fonts are needed.
 
 use super::BadInput;
 use comply::sim::TrialResult;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
+/// What drawing returns: plotters' errors, boxed.
+pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
+
+/// A picture that can be drawn on any plotters backend.
+pub trait Figure {
+    /// Width and height (px).
+    fn size(&self) -> (u32, u32);
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static;
+}
+
+/// The picture formats, by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Svg,
+    Png,
+}
+
+impl Format {
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Png => "png",
+        }
+    }
+}
+
 /// Pictures are SVG or PNG.
-pub fn check_extension(path: &Path) -> Result<(), BadInput> {
+pub fn check_extension(path: &Path) -> Result<Format, BadInput> {
     match path.extension().and_then(|e| e.to_str()) {
-        Some("svg" | "png") => Ok(()),
+        Some("svg") => Ok(Format::Svg),
+        Some("png") => Ok(Format::Png),
         _ => Err(BadInput(format!(
             "`{}`: a plot is written as .svg or .png",
             path.display()
@@ -28,90 +59,110 @@ fn fonts() {
     });
 }
 
-/// fx, fy, fz (N) and mx, my, mz (N·m) of the trial against time, one panel each.
-pub fn wrench_plot(path: &Path, trial: &TrialResult, title: &str) -> anyhow::Result<()> {
-    check_extension(path)?;
+/// The file's bytes: `figure` drawn in memory, as SVG text or a PNG image.
+pub fn render(format: Format, figure: &impl Figure) -> anyhow::Result<Vec<u8>> {
     fonts();
-    // Draw into a temporary file beside the target, then rename: never half a picture.
-    let tmp = path.with_extension(format!(
-        "tmp.{}",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("svg")
-    ));
-    let size = (1200, 900);
-    let drawn = if path.extension().and_then(|e| e.to_str()) == Some("png") {
-        draw(
-            BitMapBackend::new(&tmp, size).into_drawing_area(),
-            trial,
-            title,
-        )
-    } else {
-        draw(
-            SVGBackend::new(&tmp, size).into_drawing_area(),
-            trial,
-            title,
-        )
-    };
-    if let Err(e) = drawn {
-        let _ = std::fs::remove_file(&tmp);
-        anyhow::bail!("drawing {}: {e}", path.display());
+    let (w, h) = figure.size();
+    let fail = |e: Box<dyn std::error::Error>| anyhow::anyhow!("drawing the plot: {e}");
+    match format {
+        Format::Svg => {
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
+                figure.draw(&root).map_err(fail)?;
+                root.present().map_err(|e| fail(e.into()))?;
+            }
+            Ok(text.into_bytes())
+        }
+        Format::Png => {
+            use image::ImageEncoder as _;
+            let mut pixels = vec![0u8; w as usize * h as usize * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+                figure.draw(&root).map_err(fail)?;
+                root.present().map_err(|e| fail(e.into()))?;
+            }
+            let mut png = Vec::new();
+            image::codecs::png::PngEncoder::new(&mut png).write_image(
+                &pixels,
+                w,
+                h,
+                image::ColorType::Rgb8,
+            )?;
+            Ok(png)
+        }
     }
-    std::fs::rename(&tmp, path).map_err(|e| comply::output::OutputError {
-        path: path.to_path_buf(),
-        error: e,
-    })?;
+}
+
+/// Draws `figure` to `path` (SVG or PNG by its extension), atomically: never half a picture.
+pub fn write(path: &Path, figure: &impl Figure) -> anyhow::Result<()> {
+    let bytes = render(check_extension(path)?, figure)?;
+    comply::output::write_atomic(path, &bytes)?;
     Ok(())
 }
 
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
-    trial: &TrialResult,
-    title: &str,
-) -> Result<(), Box<dyn std::error::Error>>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE)?;
-    let root = root.titled(
-        &format!("{title}: sensed wrench, trial 0"),
-        ("sans-serif", 24),
-    )?;
-    let panels = root.split_evenly((3, 2));
-    let names = [
-        "fx (N)",
-        "mx (N·m)",
-        "fy (N)",
-        "my (N·m)",
-        "fz (N)",
-        "mz (N·m)",
-    ];
-    // Panels run row by row: forces on the left, moments on the right.
-    let components = [0, 3, 1, 4, 2, 5];
-    let t_end = trial.trace.last().map_or(1.0, |r| r.t).max(1e-3);
-    for ((panel, name), k) in panels.iter().zip(names).zip(components) {
-        let values: Vec<(f64, f64)> = trial.trace.iter().map(|r| (r.t, r.sensed[k])).collect();
-        let (lo, hi) = values
-            .iter()
-            .fold((0.0f64, 0.0f64), |(lo, hi), &(_, v)| (lo.min(v), hi.max(v)));
-        let pad = ((hi - lo) * 0.1).max(1e-3);
-        let mut chart = ChartBuilder::on(panel)
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(60)
-            .caption(name, ("sans-serif", 18))
-            .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))?;
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .label_style(("sans-serif", 13))
-            .draw()?;
-        chart.draw_series(LineSeries::new(values, &BLUE))?;
-        if let Some(tg) = trial.time_to_goal {
-            chart.draw_series(LineSeries::new(
-                [(tg, lo - pad), (tg, hi + pad)],
-                RED.mix(0.5),
-            ))?;
-        }
+/// fx, fy, fz (N) and mx, my, mz (N·m) of the trial against time, one panel each.
+pub fn wrench_plot(path: &Path, trial: &TrialResult, title: &str) -> anyhow::Result<()> {
+    write(path, &WrenchFigure { trial, title })
+}
+
+struct WrenchFigure<'a> {
+    trial: &'a TrialResult,
+    title: &'a str,
+}
+
+impl Figure for WrenchFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1200, 900)
     }
-    root.present()?;
-    Ok(())
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let trial = self.trial;
+        root.fill(&WHITE)?;
+        let root = root.titled(
+            &format!("{}: sensed wrench, trial 0", self.title),
+            ("sans-serif", 24),
+        )?;
+        let panels = root.split_evenly((3, 2));
+        let names = [
+            "fx (N)",
+            "mx (N·m)",
+            "fy (N)",
+            "my (N·m)",
+            "fz (N)",
+            "mz (N·m)",
+        ];
+        // Panels run row by row: forces on the left, moments on the right.
+        let components = [0, 3, 1, 4, 2, 5];
+        let t_end = trial.trace.last().map_or(1.0, |r| r.t).max(1e-3);
+        for ((panel, name), k) in panels.iter().zip(names).zip(components) {
+            let values: Vec<(f64, f64)> = trial.trace.iter().map(|r| (r.t, r.sensed[k])).collect();
+            let (lo, hi) = values
+                .iter()
+                .fold((0.0f64, 0.0f64), |(lo, hi), &(_, v)| (lo.min(v), hi.max(v)));
+            let pad = ((hi - lo) * 0.1).max(1e-3);
+            let mut chart = ChartBuilder::on(panel)
+                .margin(12)
+                .x_label_area_size(36)
+                .y_label_area_size(60)
+                .caption(name, ("sans-serif", 18))
+                .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))?;
+            chart
+                .configure_mesh()
+                .x_desc("t (s)")
+                .label_style(("sans-serif", 13))
+                .draw()?;
+            chart.draw_series(LineSeries::new(values, &BLUE))?;
+            if let Some(tg) = trial.time_to_goal {
+                chart.draw_series(LineSeries::new(
+                    [(tg, lo - pad), (tg, hi + pad)],
+                    RED.mix(0.5),
+                ))?;
+            }
+        }
+        Ok(())
+    }
 }
