@@ -17,6 +17,7 @@ mod plot;
 mod policy;
 mod progress;
 mod query;
+mod report_plot;
 mod sample;
 mod simulate;
 
@@ -50,6 +51,9 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Combine shard reports (`sample --shard k/K`) of one run into the report of that run.
     Merge(merge::MergeArgs),
+    /// Draw a report: force signatures, samples per state, distinct states against samples, and
+    /// the transition graph (with Graphviz).
+    Plot(report_plot::PlotArgs),
 }
 
 /// Where sampling runs.
@@ -78,6 +82,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Inspect(args) => inspect::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Merge(args) => merge::run(args),
+        Command::Plot(args) => report_plot::run(args),
     }
 }
 
@@ -88,6 +93,34 @@ pub fn load_task(path: &std::path::Path) -> anyhow::Result<comply::task::Task> {
         eprintln!("warning: {w}");
     }
     Ok(task)
+}
+
+/// The report at `path`, refused unless it is `comply-report/1` JSON.
+pub fn read_report(path: &std::path::Path) -> Result<comply::report::Report, BadInput> {
+    use comply::report::FORMAT;
+    let name = path.display();
+    let bytes = std::fs::read(path)
+        .map_err(|e| BadInput(format!("cannot read the report `{name}`: {e}")))?;
+    let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
+        BadInput(format!(
+            "`{name}` is not a {FORMAT} report: it is not JSON ({e})"
+        ))
+    })?;
+    match value.get("format").and_then(|f| f.as_str()) {
+        Some(FORMAT) => {}
+        Some(other) => {
+            return Err(BadInput(format!(
+                "`{name}` is a `{other}` file, not a {FORMAT} report (written by `comply sample --report` or `comply build --report`)"
+            )));
+        }
+        None => {
+            return Err(BadInput(format!(
+                "`{name}` is not a {FORMAT} report: it has no `format` key"
+            )));
+        }
+    }
+    serde_json::from_value(value)
+        .map_err(|e| BadInput(format!("`{name}` is a damaged {FORMAT} report: {e}")))
 }
 
 /// 2 for bad input (task files, flags, unwritable outputs, unreadable or damaged maps, shard
