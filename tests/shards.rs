@@ -1,7 +1,10 @@
 //! `comply sample --shard k/K` and `comply merge` (DESIGN §12): shards merged in any order equal
 //! one run byte for byte except `timing`; partial merges are reports too and merge on; and
 //! reports of different runs, overlapping shards, corrupt reports and an unwritable output are
-//! refused with one sentence naming the file, exit code 2, and nothing written.
+//! refused with one sentence naming the file, exit code 2, and nothing written. `build --shard`
+//! writes a shard's report and no map; `build --from-report` of merged shards gives the map of
+//! one run byte for byte, and refuses a report of another task, a partial one, and flags the
+//! report fixes.
 
 mod common;
 
@@ -349,5 +352,204 @@ fn a_whole_merged_run_in_which_no_sample_touched_is_refused() {
             "no sample touched anything",
             "100 samples missed",
         ],
+    );
+}
+
+/// `comply build` on the CPU with `extra` flags.
+fn build(task: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["build", task, "--backend", "cpu"];
+    args.extend(extra);
+    run(&args)
+}
+
+#[test]
+fn a_map_built_from_merged_shards_is_the_map_of_one_run_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let p = |n: &str| d.join(n).display().to_string();
+    let t = task("block_tracking");
+    // One run.
+    ok(
+        &build(
+            &t,
+            &[
+                "--samples",
+                "10000",
+                "--out",
+                &p("one.cmap"),
+                "--report",
+                &p("one.json"),
+            ],
+        ),
+        "one build",
+    );
+    // Three shards, two through `build --shard`, one through `sample --shard`: the same reports.
+    for k in 0..2 {
+        let o = build(
+            &t,
+            &[
+                "--samples",
+                "10000",
+                "--shard",
+                &format!("{k}/3"),
+                "--report",
+                &p(&format!("b{k}.json")),
+            ],
+        );
+        ok(&o, "build --shard");
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            stdout.contains("no map from a shard") && stdout.contains("--from-report"),
+            "{stdout}"
+        );
+        let s = sample(
+            d,
+            &format!("s{k}.json"),
+            &t,
+            10_000,
+            Some(&format!("{k}/3")),
+        );
+        assert_eq!(
+            without_timing(&d.join(format!("b{k}.json"))),
+            without_timing(&s)
+        );
+    }
+    let s2 = sample(d, "s2.json", &t, 10_000, Some("2/3"));
+    let merged = d.join("merged.json");
+    ok(
+        &merge(&merged, &[&s2, &d.join("b0.json"), &d.join("b1.json")]),
+        "merge",
+    );
+    let o = build(
+        &t,
+        &[
+            "--from-report",
+            &p("merged.json"),
+            "--out",
+            &p("two.cmap"),
+            "--report",
+            &p("two.json"),
+        ],
+    );
+    ok(&o, "build --from-report");
+    assert!(
+        std::fs::read(p("one.cmap")).unwrap() == std::fs::read(p("two.cmap")).unwrap(),
+        "the maps differ"
+    );
+    // And the reports, but for wall times.
+    let strip = |path: &str| {
+        let mut v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("timing");
+        for s in v["states"].as_array_mut().unwrap() {
+            s.as_object_mut().unwrap().remove("solve_s");
+        }
+        v
+    };
+    assert_eq!(strip(&p("one.json")), strip(&p("two.json")));
+    assert!(
+        std::fs::read_dir(d).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with('.'))
+    );
+}
+
+#[test]
+fn build_refuses_shards_with_maps_and_reports_that_are_not_one_whole_run_of_its_task() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let p = |n: &str| d.join(n).display().to_string();
+    let t = task("block_tracking");
+    let map = d.join("m.cmap");
+    let m = map.to_str().unwrap();
+    // A shard's map would hold part of the run.
+    refused(
+        &build(&t, &["--samples", "1000", "--shard", "1/4"]),
+        &map,
+        &["--shard 1/4", "--report", "comply merge", "--from-report"],
+    );
+    refused(
+        &build(
+            &t,
+            &[
+                "--samples",
+                "1000",
+                "--shard",
+                "1/4",
+                "--report",
+                &p("r.json"),
+                "--out",
+                m,
+            ],
+        ),
+        &d.join("r.json"),
+        &["--shard 1/4", "--out and --dot"],
+    );
+    refused(
+        &build(&t, &["--shard", "4/4", "--report", &p("r.json")]),
+        &d.join("r.json"),
+        &["--shard", "4/4"],
+    );
+    // Reports: of another task, of half the run, of one task but with flags the report fixes.
+    let other = sample(d, "cube.json", &task("cube_on_plane"), 1_000, None);
+    refused(
+        &build(&t, &["--from-report", other.to_str().unwrap(), "--out", m]),
+        &map,
+        &[
+            "cube.json",
+            "is not a run of",
+            "block_tracking.toml",
+            "fingerprint",
+        ],
+    );
+    let half = sample(d, "half.json", &t, 1_000, Some("0/2"));
+    refused(
+        &build(&t, &["--from-report", half.to_str().unwrap(), "--out", m]),
+        &map,
+        &[
+            "half.json",
+            "holds 500 of the run's 1000 samples",
+            "missing 500…999",
+            "comply merge",
+        ],
+    );
+    let whole = sample(d, "whole.json", &t, 1_000, None);
+    for flag in [["--samples", "10"], ["--seed", "3"], ["--shard", "0/2"]] {
+        refused(
+            &build(
+                &t,
+                &[
+                    "--from-report",
+                    whole.to_str().unwrap(),
+                    "--out",
+                    m,
+                    flag[0],
+                    flag[1],
+                ],
+            ),
+            &map,
+            &[flag[0], "--from-report"],
+        );
+    }
+    let bad = d.join("bad.json");
+    std::fs::write(&bad, "{\"format\": \"comply-sim/1\"}").unwrap();
+    refused(
+        &build(&t, &["--from-report", bad.to_str().unwrap(), "--out", m]),
+        &map,
+        &["bad.json", "comply-sim/1"],
+    );
+    // A report whose counts do not add up is refused as merge refuses it.
+    let text =
+        std::fs::read_to_string(&whole)
+            .unwrap()
+            .replacen("\"missed\": 0", "\"missed\": 7", 1);
+    let broken = d.join("broken.json");
+    std::fs::write(&broken, text).unwrap();
+    refused(
+        &build(&t, &["--from-report", broken.to_str().unwrap(), "--out", m]),
+        &map,
+        &["broken.json", "add up"],
     );
 }

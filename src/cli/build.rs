@@ -1,14 +1,20 @@
 //! `comply build TASK [--samples N] [--seed S] [--backend auto|gpu|cpu] [--out M.cmap]
-//! [--report R.json] [--dot G.dot] [--cell C] [--margin T] [--force-solver nnls|clarabel]`
+//! [--report R.json] [--dot G.dot] [--cell C] [--margin T] [--force-solver nnls|clarabel]`,
+//! `comply build TASK --from-report R.json [--out …]` and
+//! `comply build TASK --shard k/K --report R.json`
 //!
-//! Sampling (through `sample_histogram`, on the chosen backend), the solve stage (force QPs,
-//! transition SOCPs, the transition graph), the map, and the outputs.
+//! Sampling (through `sample_histogram`, on the chosen backend) or the states of a complete
+//! report (merged shards), the solve stage (force QPs, transition SOCPs, the transition graph),
+//! the map, and the outputs. A shard only samples: its map would be a map of part of the run.
 
-use super::sample::sample_histogram;
+use super::sample::{check_touched, parse_shard, sample_and_report, sample_histogram};
 use super::{Backend, BadInput};
 use anyhow::Context;
+use comply::contact::{ContactState, parse_contact_label};
 use comply::map::{MapMeta, MapSettings, build_map, state_clouds, write_map};
+use comply::merge::{Input, is_complete, merge, missing_ranges};
 use comply::report::{Report, ordered_states};
+use comply::sample::Shard;
 use comply::solve::{
     DEFAULT_MARGIN, DotNode, ForceMethod, SolveSettings, StateInput, synthesise, to_dot,
 };
@@ -38,6 +44,16 @@ pub struct BuildArgs {
     seed: Option<u32>,
     #[arg(long, value_enum, default_value_t = Backend::Auto)]
     backend: Backend,
+    /// Sample only the k-th of K contiguous, equal ranges of the sample indices (k = 0 … K−1)
+    /// and write that shard's report (`--report`, required) but no map; `comply merge` combines
+    /// the shards and `--from-report` builds the map.
+    #[arg(long, value_name = "k/K", allow_hyphen_values = true)]
+    shard: Option<String>,
+    /// Build from the states of this complete report (`comply sample --report`, or shards
+    /// combined by `comply merge`) instead of sampling: its representatives are regenerated from
+    /// their indices, so the map is the one a single run gives.
+    #[arg(long, value_name = "R.json")]
+    from_report: Option<PathBuf>,
     /// Write the map here [default: the task file's name with `.cmap`, in the current folder].
     #[arg(long)]
     out: Option<PathBuf>,
@@ -65,6 +81,19 @@ fn default_out(task: &Path) -> PathBuf {
 
 pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
     let mut task = super::load_task(&args.task)?;
+    if args.from_report.is_some() {
+        let given = [
+            ("--samples", args.samples.is_some()),
+            ("--seed", args.seed.is_some()),
+            ("--shard", args.shard.is_some()),
+        ];
+        if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
+            return Err(BadInput(format!(
+                "{flag} cannot be given with --from-report: the report's run fixes the samples and the seed"
+            ))
+            .into());
+        }
+    }
     if let Some(n) = args.samples {
         task.sampling.samples = n;
     }
@@ -78,6 +107,9 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
         ))
         .into());
     };
+    if let Some(text) = &args.shard {
+        return shard_only(&args, &task, parse_shard(text)?);
+    }
     let cell = args.cell.unwrap_or(task.uncertainty.force);
     if !(cell > 0.0 && cell.is_finite()) {
         return Err(BadInput(match args.cell {
@@ -104,17 +136,24 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
         comply::output::check_writable(path)?;
     }
 
-    let (mut report, histogram) = sample_histogram(&task, args.backend)?;
-    let inputs: Vec<StateInput> = ordered_states(&task, &histogram)
-        .into_iter()
-        .enumerate()
-        .map(|(id, (state, count, representatives))| StateInput {
-            id,
-            state,
-            count,
-            representatives,
-        })
-        .collect();
+    let (mut report, inputs) = match &args.from_report {
+        Some(path) => from_report(&args.task, &mut task, path)?,
+        None => {
+            let (report, histogram) = sample_histogram(&task, args.backend)?;
+            check_touched(&args.task, &task, &report, Shard::WHOLE)?;
+            let inputs: Vec<StateInput> = ordered_states(&task, &histogram)
+                .into_iter()
+                .enumerate()
+                .map(|(id, (state, count, representatives))| StateInput {
+                    id,
+                    state,
+                    count,
+                    representatives,
+                })
+                .collect();
+            (report, inputs)
+        }
+    };
     let settings = SolveSettings {
         margin: args.margin,
         force: match args.force_solver {
@@ -132,7 +171,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
         ..MapSettings::new(cell, args.margin)
     };
     let (map, overlap) = build_map(
-        MapMeta::of(&task, histogram.samples),
+        MapMeta::of(&task, report.samples),
         state_clouds(&task, &synthesis),
         &map_settings,
     )
@@ -175,6 +214,101 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
         say!("graph: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `build --shard k/K --report R.json`: the shard's sampling report, as `sample --shard` writes
+/// it, and no map — the map needs every shard's states.
+fn shard_only(args: &BuildArgs, task: &Task, shard: Shard) -> anyhow::Result<ExitCode> {
+    let refuse = |why: &str| -> anyhow::Result<ExitCode> {
+        Err(BadInput(format!(
+            "--shard {shard}: {why}: a shard holds part of the run, so `build --shard` writes only its report; `comply merge` the shards' reports, then `comply build {} --from-report merged.json`",
+            args.task.display()
+        ))
+        .into())
+    };
+    let Some(report) = &args.report else {
+        return refuse("give --report for the shard's report");
+    };
+    if args.out.is_some() || args.dot.is_some() {
+        return refuse("--out and --dot need the whole run");
+    }
+    if args.cell.is_some() {
+        return refuse("--cell needs the whole run");
+    }
+    sample_and_report(&args.task, task, args.backend, shard, Some(report))?;
+    say!(
+        "no map from a shard: `comply merge` every shard's report, then `comply build {} --from-report merged.json`",
+        args.task.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The sampling report at `path` and its states, for a build without sampling: it must be a
+/// whole run (every shard merged) of this task — the same fingerprint — and its contacts must
+/// name the task's features. Sets the task's samples and seed to the run's.
+fn from_report(
+    task_path: &Path,
+    task: &mut Task,
+    path: &Path,
+) -> anyhow::Result<(Report, Vec<StateInput>)> {
+    let name = path.display().to_string();
+    let given = super::read_report(path)?;
+    if given.task_fingerprint != task.fingerprint {
+        return Err(BadInput(format!(
+            "`{name}` is not a run of `{}`: it was sampled from another task file or other meshes (task fingerprint {}, the task's is {}); sample this task, or give its own report",
+            task_path.display(),
+            if given.task_fingerprint.is_empty() { "none" } else { &given.task_fingerprint },
+            task.fingerprint
+        ))
+        .into());
+    }
+    // Merging the one report checks it as merge checks shards, and keeps only its sampling keys.
+    let report = merge(&[Input {
+        name: name.clone(),
+        report: given,
+    }])?;
+    if !is_complete(&report) {
+        let missing: Vec<String> = missing_ranges(&report)
+            .iter()
+            .map(|[a, b]| format!("{a}…{}", b - 1))
+            .collect();
+        return Err(BadInput(format!(
+            "`{name}` holds {} of the run's {} samples (missing {}): `comply merge` every shard's report first",
+            report.samples,
+            report.total_samples,
+            missing.join(", ")
+        ))
+        .into());
+    }
+    task.sampling.samples = report.total_samples;
+    task.sampling.seed = report.seed;
+    check_touched(task_path, task, &report, Shard::WHOLE)?;
+    let mut inputs = Vec::with_capacity(report.states.len());
+    for s in &report.states {
+        let mut ids = Vec::with_capacity(s.contacts.len());
+        for c in &s.contacts {
+            let text = c.to_string();
+            ids.push(parse_contact_label(&task.scene, &text).map_err(|e| {
+                BadInput(format!(
+                    "`{name}`: state {}'s contact `{text}` is not one of the task's: {e}",
+                    s.id
+                ))
+            })?);
+        }
+        let state = ContactState::from_ids(ids).ok_or_else(|| {
+            BadInput(format!(
+                "`{name}`: state {} lists more contacts than a state holds",
+                s.id
+            ))
+        })?;
+        inputs.push(StateInput {
+            id: s.id,
+            state,
+            count: s.count,
+            representatives: s.representatives.clone(),
+        });
+    }
+    Ok((report, inputs))
 }
 
 fn print_summary(task: &Task, r: &Report) {

@@ -47,24 +47,48 @@ pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
     }
     let shard = match &args.shard {
         None => Shard::WHOLE,
-        Some(text) => Shard::parse(text).map_err(|e| BadInput(format!("--shard {e}")))?,
+        Some(text) => parse_shard(text)?,
     };
+    sample_and_report(
+        &args.task,
+        &task,
+        args.backend,
+        shard,
+        args.report.as_deref(),
+    )?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--shard k/K`, refused as bad input when malformed.
+pub fn parse_shard(text: &str) -> Result<Shard, BadInput> {
+    Shard::parse(text).map_err(|e| BadInput(format!("--shard {e}")))
+}
+
+/// What `comply sample` does once the task is loaded: sample shard `shard` of the task's
+/// `sampling.samples`, print the summary and write the report to `report` (checked writable
+/// first). `comply build --shard` runs it too.
+pub fn sample_and_report(
+    path: &Path,
+    task: &Task,
+    backend: Backend,
+    shard: Shard,
+    report: Option<&Path>,
+) -> anyhow::Result<()> {
     let range = shard
         .range(task.sampling.samples)
         .map_err(|e| BadInput(format!("--shard {e}")))?;
-    if let Some(path) = &args.report {
-        comply::output::check_writable(path)?;
+    if let Some(out) = report {
+        comply::output::check_writable(out)?;
     }
-
-    let (report, _) = sample_range(&task, args.backend, shard, range)?;
-    check_touched(&args.task, &task, &report, shard)?;
-    print_summary(&task, &report, shard);
-    if let Some(path) = &args.report {
-        let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
-        comply::output::write_atomic(path, &json)?;
-        say!("report: {}", path.display());
+    let (r, _) = sample_range(task, backend, shard, range)?;
+    check_touched(path, task, &r, shard)?;
+    print_summary(task, &r, shard);
+    if let Some(out) = report {
+        let json = serde_json::to_vec_pretty(&r).context("serialising the report")?;
+        comply::output::write_atomic(out, &json)?;
+        say!("report: {}", out.display());
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
 /// A run in which no sample touched anything is refused: every sample missed (the travel is too
@@ -72,7 +96,7 @@ pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
 /// part). Such a report holds no state to build a map from, and the cause is in the task file, so
 /// it is bad input naming the key to fix. A shard is only part of a run, so there it is a warning
 /// and the report is written; `comply merge` refuses the whole run the same way.
-fn check_touched(path: &Path, task: &Task, r: &Report, shard: Shard) -> anyhow::Result<()> {
+pub fn check_touched(path: &Path, task: &Task, r: &Report, shard: Shard) -> anyhow::Result<()> {
     let Some((key, why)) = no_touch(task, r) else {
         return Ok(());
     };
@@ -117,7 +141,6 @@ pub fn no_touch(task: &Task, r: &Report) -> Option<(&'static str, String)> {
 
 /// Samples the task's `sampling.samples` on the chosen backend, with a progress bar; the report
 /// holds the keys up to `form`. The entry point `comply build` samples through.
-#[allow(dead_code)]
 pub fn sample_histogram(
     task: &Task,
     backend: Backend,
