@@ -2,7 +2,9 @@
 //! §12): each runs the real binary on `tasks/mesh_block_tracking.toml` (copied with its parts
 //! into a fresh folder) with one defect, and checks that it exits 2 with one `error: ` line on
 //! stderr naming the file, the line and the key (or the flag), with no panic, nothing on stdout
-//! and no report written.
+//! and no report written. Then `comply build` on a goal that no sampled state can reach
+//! (refused the same way, naming `goal.contacts`, with no map, report or graph written) and on a
+//! task where only some states cannot (a warning).
 
 mod common;
 
@@ -442,4 +444,99 @@ fn bad_shard_flags() {
         }
         assert!(!report.exists());
     }
+}
+
+/// `comply build` on the CPU with 2000 samples, writing a map, a report and a graph in `dir`.
+fn build(task: &Path, dir: &Path) -> (Output, [PathBuf; 3]) {
+    let outs = ["m.cmap", "r.json", "g.dot"].map(|n| dir.join(n));
+    let [m, r, g] = outs.each_ref().map(|p| p.to_str().unwrap());
+    let args = [
+        "build",
+        task.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--samples",
+        "2000",
+        "--out",
+        m,
+        "--report",
+        r,
+        "--dot",
+        g,
+    ];
+    (run(&args), outs)
+}
+
+#[test]
+fn a_goal_no_state_can_reach_names_goal_contacts_and_writes_nothing() {
+    // The cube's vertex -x-y-z on the plane's top face and on its bottom face: labels of real
+    // features, each pair a valid `SV` contact, but the two ask opposite things of one vertex
+    // (h₂ = −h₁), so no twist acquires both, or keeps one and acquires the other. No sampled
+    // state has a transition into the goal, and no sample reaches it.
+    let cube = std::fs::read_to_string(tasks_dir().join("cube_on_plane.toml")).unwrap();
+    let from = cube[cube.find("contacts = [").unwrap()..]
+        .split_inclusive(']')
+        .next()
+        .unwrap()
+        .to_string();
+    let to = r#"contacts = ["plane:+z / cube:-x-y-z", "plane:-z / cube:-x-y-z"]"#;
+    let text = edit(&cube, &from, to);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("task.toml");
+    std::fs::write(&path, &text).unwrap();
+    let (out, written) = build(&path, dir.path());
+    let message = refused(&out, "unreachable goal");
+    let line = text[..text.find(to).unwrap()].matches('\n').count() + 1;
+    let at = format!("error: {}:{line}:", path.display());
+    assert!(message.starts_with(&at), "expected `{at}…`:\n{message}");
+    for n in [
+        "`goal.contacts`",
+        "no sample reached the goal",
+        "none of the 13 sampled states has a feasible motion toward it",
+    ] {
+        assert!(message.contains(n), "should say {n}:\n{message}");
+    }
+    for p in &written {
+        assert!(!p.exists(), "{} was written", p.display());
+    }
+
+    // The same task with its own goal builds without a word on stderr: the refusal is the goal's.
+    std::fs::write(&path, &cube).unwrap();
+    let (out, written) = build(&path, dir.path());
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(String::from_utf8_lossy(&out.stderr), "");
+    assert!(written.iter().all(|p| p.exists()));
+}
+
+#[test]
+fn states_that_cannot_reach_a_reachable_goal_are_a_warning() {
+    // box_in_corner: the box touches the corner's walls and floor in hundreds of ways, and some
+    // of them have no feasible path into the corner.
+    let dir = tempfile::tempdir().unwrap();
+    let (out, written) = build(&tasks_dir().join("box_in_corner.toml"), dir.path());
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("warning: "))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{stderr}");
+    assert!(
+        warnings[0].contains("have no feasible path to the goal (`goal.contacts`)"),
+        "{stderr}"
+    );
+    let r: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&written[1]).unwrap()).unwrap();
+    let lost = r["unrecoverable"].as_array().unwrap().len();
+    assert!(lost > 0);
+    assert!(
+        warnings[0].starts_with(&format!("warning: {lost} of the ")),
+        "{lost} unrecoverable: {stderr}"
+    );
+    assert!(written.iter().all(|p| p.exists()));
 }

@@ -16,7 +16,8 @@ use comply::merge::{Input, is_complete, merge, missing_ranges};
 use comply::report::{Report, ordered_states};
 use comply::sample::Shard;
 use comply::solve::{
-    DEFAULT_MARGIN, DotNode, ForceMethod, SolveSettings, StateInput, synthesise, to_dot,
+    Command, DEFAULT_MARGIN, DotNode, ForceMethod, SolveSettings, StateInput, Synthesis,
+    synthesise, to_dot,
 };
 use comply::task::Task;
 use std::path::{Path, PathBuf};
@@ -163,6 +164,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
         ..SolveSettings::default()
     };
     let synthesis = synthesise(&task, &goal, inputs, &settings);
+    check_reachable(&args.task, &synthesis)?;
 
     let started = Instant::now();
     let map_settings = MapSettings {
@@ -309,6 +311,43 @@ fn from_report(
         });
     }
     Ok((report, inputs))
+}
+
+/// A goal that no sample reached and no sampled state can reach is the task's to fix: the map
+/// would steer nowhere. States that cannot reach a reachable goal are a warning.
+fn check_reachable(task_path: &Path, synthesis: &Synthesis) -> anyhow::Result<()> {
+    let goal = &synthesis.states[synthesis.goal()];
+    let sampled: Vec<_> = synthesis
+        .states
+        .iter()
+        .filter(|s| s.count > 0 && !s.goal)
+        .collect();
+    let lost: Vec<_> = sampled
+        .iter()
+        .filter(|s| s.command == Command::Unrecoverable)
+        .collect();
+    if lost.is_empty() {
+        return Ok(());
+    }
+    if goal.count == 0 && lost.len() == sampled.len() {
+        return Err(comply::task::error_at_key(
+            task_path,
+            "goal.contacts",
+            format!(
+                "no sample reached the goal and none of the {} sampled states has a feasible motion toward it, so the map would steer nowhere; name a goal state the approach can reach (`comply sample` lists the states it reaches)",
+                sampled.len()
+            ),
+        )
+        .into());
+    }
+    let samples: u64 = lost.iter().map(|s| s.count).sum();
+    let touched: u64 = sampled.iter().map(|s| s.count).sum::<u64>() + goal.count;
+    eprintln!(
+        "warning: {} of the {} sampled states ({samples} of {touched} touching samples) have no feasible path to the goal (`goal.contacts`): the map answers `unrecoverable` there (their ids are the report's `unrecoverable`)",
+        lost.len(),
+        sampled.len() + usize::from(goal.count > 0),
+    );
+    Ok(())
 }
 
 fn print_summary(task: &Task, r: &Report) {

@@ -42,8 +42,8 @@ pub fn parse(path: &Path, source: &str) -> Result<Task, TaskError> {
 }
 
 /// A [`TaskError`] at `key` of the task file at `path`, for problems found after validation (by
-/// sampling). Keys with a known place: `motion.travel`, `motion.direction`, `moving.pose`; others,
-/// and a file that no longer parses, name the file alone.
+/// sampling or solving). Keys with a known place: `motion.travel`, `motion.direction`,
+/// `moving.pose`, `goal.contacts`; others, and a file that no longer parses, name the file alone.
 pub fn error_at_key(path: &Path, key: &str, message: String) -> TaskError {
     let whole = TaskError {
         file: path.to_path_buf(),
@@ -69,6 +69,7 @@ pub fn error_at_key(path: &Path, key: &str, message: String) -> TaskError {
             .or(f.moving.pose.rotation.as_ref())
             .map(|p| p.span())
             .or(Some(f.moving.name.span())),
+        "goal.contacts" => f.goal.as_ref().map(|g| g.contacts.span()),
         _ => None,
     };
     match span {
