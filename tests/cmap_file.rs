@@ -1,6 +1,8 @@
 //! The `.cmap` file (DESIGN §8): exact round trips, and a clear error — never a panic or a
 //! partial map — for a wrong magic, a future version, a corrupted byte, truncation, trailing
-//! bytes, and a body whose checksum is right but whose contents are not.
+//! bytes, and a body whose checksum is right but whose contents are not; and the `cmap_loader`
+//! fuzz target's corpus, with thousands of truncations and bit flips of it, loaded and queried
+//! without a panic (what the fuzzer checks, on stable and in every test run).
 
 mod common;
 
@@ -136,4 +138,101 @@ fn a_sealed_but_inconsistent_body_is_malformed_not_a_panic() {
     }
     reseal(&mut bytes);
     assert!(matches!(decode(&bytes), Err(MapProblem::Malformed(_))));
+}
+
+fn corpus() -> Vec<(String, Vec<u8>)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/cmap_loader");
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
+        .expect("the cmap_loader corpus")
+        .map(|e| {
+            let path = e.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&path).unwrap())
+        })
+        .filter(|(name, _)| !name.starts_with('.'))
+        .collect();
+    files.sort();
+    files
+}
+
+/// What the fuzz target does with one input: decode, and when that works, index and query.
+fn load_and_query(bytes: &[u8]) -> bool {
+    let Ok(body) = decode(bytes) else {
+        return false;
+    };
+    let probes: Vec<nalgebra::Vector6<f64>> = body
+        .points
+        .iter()
+        .take(8)
+        .map(|p| nalgebra::Vector6::from(*p))
+        .chain([
+            nalgebra::Vector6::zeros(),
+            nalgebra::Vector6::repeat(1e300),
+            nalgebra::Vector6::repeat(f64::NAN),
+        ])
+        .collect();
+    let map = ComplianceMap::new(body);
+    for q in &probes {
+        if let Some(hit) = map.query_scaled(q) {
+            assert!((hit.state as usize) < map.body().states.len());
+        }
+    }
+    true
+}
+
+/// splitmix64: a reproducible stream of mutations.
+fn next(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+#[test]
+fn the_fuzz_corpus_and_its_mutations_load_or_fail_cleanly() {
+    let files = corpus();
+    let valid: Vec<&(String, Vec<u8>)> = files
+        .iter()
+        .filter(|(name, _)| name.starts_with("cube_on_plane"))
+        .collect();
+    assert_eq!(
+        valid.len(),
+        2,
+        "the corpus holds its two valid maps: {:?}",
+        files.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for (name, bytes) in &files {
+        let loads = load_and_query(bytes);
+        // The valid maps must still be of the current format, or the corpus seeds nothing deep:
+        // rebuild them (see README, "Bad input") after a format change.
+        assert!(
+            loads || !name.starts_with("cube_on_plane"),
+            "{name} no longer loads"
+        );
+        assert!(!loads || !name.contains("truncated"), "{name} loads");
+    }
+    let mut rng = 7;
+    for (name, bytes) in valid {
+        for _ in 0..1500 {
+            let mut m = bytes.clone();
+            match next(&mut rng) % 3 {
+                0 => m.truncate((next(&mut rng) % bytes.len() as u64) as usize),
+                1 => {
+                    for _ in 0..1 + next(&mut rng) % 4 {
+                        let at = (next(&mut rng) % m.len() as u64) as usize;
+                        m[at] ^= 1 << (next(&mut rng) % 8);
+                    }
+                }
+                _ => {
+                    // Past the checksum: flip body bytes, then seal again.
+                    let at = 16 + (next(&mut rng) % (m.len() as u64 - 20)) as usize;
+                    m[at] = next(&mut rng) as u8;
+                    reseal(&mut m);
+                }
+            }
+            let _ = load_and_query(&m);
+        }
+        assert!(load_and_query(bytes), "{name} still loads");
+    }
 }
