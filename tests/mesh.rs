@@ -1,7 +1,8 @@
 //! Mesh parts (DESIGN §3): the shipped box meshes become boxes of 8 vertices, 12 edges and 6
 //! faces with stable labels, and the mesh block-tracking task gives the box task's states under
 //! the mesh labels (features mapped geometrically), sample by sample, on the CPU and the GPU.
-//! A non-convex fixed mesh is decomposed with a stated volume error.
+//! A non-convex fixed mesh is decomposed with a stated volume error. The mesh task runs end to
+//! end through the binary: sample, build, simulate without and with the map.
 
 mod common;
 
@@ -487,5 +488,93 @@ fn a_scene_too_heavy_for_lavapipe_is_refused_there_and_agrees_elsewhere() {
     ] {
         let b = comply::gpu::GpuScene::new(&task(name)).unwrap().loop_bound;
         assert!(b < comply::gpu::LLVMPIPE_LOOP_LIMIT / 8, "{name}: {b}");
+    }
+}
+
+#[test]
+fn the_mesh_task_samples_builds_and_simulates_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).display().to_string();
+    let t = tasks_dir().join("mesh_block_tracking.toml");
+    let t = t.to_str().unwrap();
+    let json = |path: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(path).expect("written")).expect("JSON")
+    };
+    let comply = |args: &[&str]| {
+        let o = Command::new(common::BIN)
+            .args(args)
+            .output()
+            .expect("the binary runs");
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {stderr}");
+        assert!(!stderr.contains("warning"), "{args:?}: {stderr}");
+    };
+    let n = ["--samples", "10000", "--backend", "cpu"];
+    comply(&[&["sample", t, "--report", &p("s.json")][..], &n].concat());
+    comply(
+        &[
+            &["build", t, "--out", &p("m.cmap"), "--report", &p("b.json")][..],
+            &n,
+        ]
+        .concat(),
+    );
+    let (s, b) = (json(&p("s.json")), json(&p("b.json")));
+    assert_eq!(s["task"], "mesh-block-tracking");
+    assert_eq!(b["samples"], 10000);
+    // The build sampled the same states as `sample`, by id, count, contacts and representatives.
+    let (ss, bs) = (
+        s["states"].as_array().unwrap(),
+        b["states"].as_array().unwrap(),
+    );
+    assert_eq!(ss.len(), bs.len());
+    assert!(ss.len() >= 9, "{} states", ss.len());
+    for (a, c) in ss.iter().zip(bs) {
+        for key in ["id", "count", "contacts", "form", "goal", "representatives"] {
+            assert_eq!(a[key], c[key], "state {}: {key}", a["id"]);
+        }
+    }
+    let goal = b["goal"].as_u64().unwrap() as usize;
+    assert_eq!(bs[goal]["contacts"][0]["face"], "block:f3");
+    assert_eq!(bs[goal]["command"], "track");
+    // The map holds the report's states.
+    let o = Command::new(common::BIN)
+        .args(["inspect", &p("m.cmap"), "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let i: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(i["task"], "mesh-block-tracking");
+    assert_eq!(i["entries"], b["map"]["entries"]);
+    let is = i["states"].as_array().unwrap();
+    assert_eq!(is.len(), bs.len());
+    for (m, r) in is.iter().zip(bs) {
+        assert_eq!(m["id"], r["id"]);
+        assert_eq!(m["count"], r["count"]);
+        assert_eq!(m["command"], r["command"]);
+    }
+    // Closed loop, without and with the map: each run reports every trial.
+    for (report, mode) in [
+        ("nominal.json", vec!["--no-map"]),
+        ("mapped.json", vec!["--map", &p("m.cmap")]),
+    ] {
+        let r = p(report);
+        comply(
+            &[
+                &["simulate", t, "--trials", "20", "--report", &r][..],
+                &mode,
+            ]
+            .concat(),
+        );
+        let sim = json(&r);
+        assert_eq!(sim["format"], "comply-sim/1");
+        assert_eq!(sim["task"], "mesh-block-tracking");
+        assert_eq!(sim["trials"], 20);
+        let failures: u64 = sim["failures"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|v| v.as_u64().unwrap())
+            .sum();
+        assert_eq!(sim["successes"].as_u64().unwrap() + failures, 20, "{sim}");
     }
 }
