@@ -293,6 +293,10 @@ fn bad_input_is_one_sentence_exit_2_and_nothing_written() {
         "{\"format\": \"comply-report/1\", \"task\": 3}",
     )
     .unwrap();
+    // Numbers no map holds, which no finite axes could draw.
+    let mut beyond: serde_json::Value = serde_json::from_slice(&std::fs::read(r).unwrap()).unwrap();
+    beyond["states"][0]["representative_wrenches"][0]["wrench"][2] = 1e300.into();
+    std::fs::write(d.join("beyond.json"), beyond.to_string()).unwrap();
     std::fs::create_dir(d.join("folder.svg")).unwrap();
     let p = |n: &str| d.join(n).display().to_string();
     let report = r.to_str().unwrap().to_string();
@@ -328,6 +332,12 @@ fn bad_input_is_one_sentence_exit_2_and_nothing_written() {
             vec![],
             "damaged comply-report/1",
             p("damaged.json"),
+        ),
+        (
+            [p("beyond.json"), "--out".into(), out.clone()],
+            vec![],
+            "has a contact wrench beyond 1e9 scaled N",
+            p("beyond.json"),
         ),
         (
             [report.clone(), "--out".into(), p("f.pdf")],

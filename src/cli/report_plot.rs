@@ -42,7 +42,13 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
             .map_err(|e| BadInput(format!("cannot read the graph `{}`: {e}", d.display())))?;
     }
 
-    let figure = ReportFigure::new(&report);
+    let figure = ReportFigure::new(&report).map_err(|why| {
+        BadInput(format!(
+            "`{}` is a damaged {} report: {why}",
+            args.report.display(),
+            comply::report::FORMAT
+        ))
+    })?;
     if figure.scatter.is_none() {
         eprintln!(
             "note: `{}` holds no representative wrenches, so the figure has no force-signature panels: they need a report of `comply build --report`{}",
@@ -155,37 +161,52 @@ struct ReportFigure<'a> {
     scatter: Option<Scatter>,
 }
 
+/// The largest scaled wrench component or sensor radius (N) a figure draws: far beyond any force
+/// a robot senses, and small enough that the axes stay finite.
+const MAX_DRAWN: f64 = 1e9;
+
 impl<'a> ReportFigure<'a> {
-    fn new(report: &'a Report) -> Self {
+    /// The figure of `report`; refuses (with why) wrenches or a sensor radius no map holds,
+    /// which could not be drawn on finite axes.
+    fn new(report: &'a Report) -> Result<Self, String> {
         let length = report
             .map
             .as_ref()
             .and_then(|m| m.length_scale)
             .filter(|l| *l > 0.0);
-        let scatter = length.and_then(|l| {
-            let states: Vec<(usize, Vec<[f64; 6]>)> = report
-                .states
-                .iter()
-                .enumerate()
-                .filter_map(|(k, s)| {
-                    let w = s.representative_wrenches.as_ref()?;
-                    let points: Vec<[f64; 6]> = w
-                        .iter()
-                        .map(|r| {
-                            let mut p = r.wrench;
-                            p[3..].iter_mut().for_each(|m| *m /= l);
-                            p
-                        })
-                        .collect();
-                    (!points.is_empty()).then_some((k, points))
-                })
-                .collect();
-            (!states.is_empty()).then(|| Scatter {
-                radius: report.map.as_ref().map_or(0.0, |m| m.sensor_radius),
-                states,
-            })
-        });
-        ReportFigure { report, scatter }
+        let radius = report.map.as_ref().map_or(0.0, |m| m.sensor_radius);
+        if !(0.0..=MAX_DRAWN).contains(&radius) {
+            return Err(format!(
+                "its sensor radius {radius:e} is not a radius a map holds"
+            ));
+        }
+        let Some(l) = length else {
+            return Ok(ReportFigure {
+                report,
+                scatter: None,
+            });
+        };
+        let mut states = Vec::new();
+        for (k, s) in report.states.iter().enumerate() {
+            let Some(w) = s.representative_wrenches.as_ref().filter(|w| !w.is_empty()) else {
+                continue;
+            };
+            let mut points = Vec::with_capacity(w.len());
+            for r in w {
+                let mut p = r.wrench;
+                p[3..].iter_mut().for_each(|m| *m /= l);
+                if p.iter().any(|x| !x.is_finite() || x.abs() > MAX_DRAWN) {
+                    return Err(format!(
+                        "state {}'s representative {} has a contact wrench beyond {MAX_DRAWN:e} scaled N",
+                        s.id, r.index
+                    ));
+                }
+                points.push(p);
+            }
+            states.push((k, points));
+        }
+        let scatter = (!states.is_empty()).then_some(Scatter { radius, states });
+        Ok(ReportFigure { report, scatter })
     }
 }
 
