@@ -56,7 +56,8 @@ fn classify() {
     let inv = transpose(mrot);
     for (var pi = 0u; pi < params.piece_count; pi++) {
         let piece = pieces[pi];
-        if !boxes_overlap(b[0], b[1], piece, delta) {
+        // 2δ: a corner within δ of two face planes is up to √2 δ from the other part's bounds.
+        if !boxes_overlap(b[0], b[1], piece, 2.0 * delta) {
             continue;
         }
         let poly = piece.poly;

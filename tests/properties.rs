@@ -292,3 +292,37 @@ proptest! {
         prop_assert_eq!(untimed(merge(&rev).unwrap()), a);
     }
 }
+
+/// Proptest's counterexample, kept: peg-in-hole sample 349 575 touches a wall's corner within δ
+/// of two of the peg's face planes, 1.2 δ outside the peg's bounds; a piece cull at δ (instead of
+/// 2δ) dropped that piece in one frame and kept it in the rotated one.
+#[test]
+fn a_corner_beyond_the_bounds_by_more_than_delta_is_classified_in_every_frame() {
+    let task = &tasks()[1];
+    let t = Pose::from_parts(
+        Translation3::new(0.0, 0.0, 0.0),
+        UnitQuaternion::from_scaled_axis(Vec3::new(0.0, 0.0, 1.6900823187865246)),
+    );
+    let other = moved(task, &t);
+    let (a, b) = (CpuSampler::new(task), CpuSampler::new(&other));
+    let (mut ca, mut cb) = (a.classifier(), b.classifier());
+    let d = draw_sample(task, 349_575);
+    let moved_draw = SampleDraw {
+        start: t * d.start,
+        direction: t.rotation * d.direction,
+    };
+    let (x, y) = (
+        outcome(task, &a, &mut ca, &d),
+        outcome(&other, &b, &mut cb, &moved_draw),
+    );
+    let (Labelled::Touch { labels: l1, .. }, Labelled::Touch { labels: l2, .. }) = (&x, &y) else {
+        panic!("both touch: {x:?} vs {y:?}");
+    };
+    assert_eq!(l1, l2);
+    assert!(
+        l1.as_ref()
+            .unwrap()
+            .iter()
+            .any(|l| l.contains("hole.wall_front:-x+y+z"))
+    );
+}

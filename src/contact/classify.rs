@@ -82,7 +82,9 @@ impl<'s> Classifier<'s> {
         // within 2δ of the face's part's bounds; segments within δ have bounds within δ.
         let reach = 2.0 * delta;
         for (pi, piece) in self.scene.pieces.iter().enumerate() {
-            if !bounds.overlaps(&piece.aabb, delta) {
+            // 2δ, not δ: a fixed corner within δ of two of the moving part's face planes is up
+            // to √2 δ from its bounds (a cull at δ made states depend on the frame).
+            if !bounds.overlaps(&piece.aabb, reach) {
                 continue;
             }
             let fixed = &piece.world;

@@ -378,7 +378,10 @@ pub fn run_trial(
                 }
                 match (asked, dwell) {
                     (Some(Answer::Move(m)), Some((p, until))) if t < until => {
-                        Some(Answer::Move(Motion { twist: p.twist, ..m }))
+                        Some(Answer::Move(Motion {
+                            twist: p.twist,
+                            ..m
+                        }))
                     }
                     _ => asked,
                 }
