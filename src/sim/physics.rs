@@ -73,6 +73,11 @@ pub fn settle(
 ) -> Result<Settled, SimError> {
     let mut classifier = Classifier::within(scene, reach, delta / 10.0);
     let mut lin = displacement(commanded, guess);
+    // At an edge the contact set can cycle between linearisations (an edge–edge contact that
+    // exists at one iterate and not at the next); the best iterate that does not penetrate, the
+    // one that moved least, is then the answer.
+    let mut best: Option<(f64, Settled)> = None;
+    let mut penetration = 0.0;
     for iteration in 1..=MAX_LINEARISATIONS {
         let at = displaced(commanded, &lin);
         let contacts = separating(scene, &at, classifier.classify(&at), delta);
@@ -81,44 +86,47 @@ pub fn settle(
         let (d, forces) = solve_qp(stiffness, &contacts, &h, &lin)?;
         let pose = displaced(commanded, &d);
         let after = separating(scene, &pose, classifier.classify(&pose), delta);
-        let penetration = after.iter().map(|c| -c.gap).fold(0.0, f64::max);
+        penetration = after.iter().map(|c| -c.gap).fold(0.0, f64::max);
         let moved = (d - lin).norm();
         lin = d;
-        // Settled when nothing penetrates and the linearisation point no longer moves; at a
-        // vertex sliding over an edge the linearisation can alternate between the edge's two
-        // faces without either penetrating, and the last iterate is then as good as any.
-        let last = iteration == MAX_LINEARISATIONS;
-        if penetration < delta / 10.0 && (moved < delta / 100.0 || last) {
-            let reference = Pt3::from(pose.translation.vector);
-            // Forces belong to the contacts of the last linearisation; report them at the
-            // settled pose, where the same features touch (within reach).
-            let active: Vec<(Contact, f64)> = contacts
-                .iter()
-                .zip(&forces)
-                .filter(|(_, f)| **f > 1e-9)
-                .map(|(c, f)| {
-                    let now = after.iter().find(|a| a.id == c.id).copied().unwrap_or(*c);
-                    (now, *f)
-                })
-                .collect();
-            let wrench = active
-                .iter()
-                .map(|(c, f)| c.h(&reference) * *f)
-                .sum::<Vector6<f64>>();
-            return Ok(Settled {
-                pose,
-                displacement: d,
-                contacts: active,
-                wrench,
-                penetration,
-                iterations: iteration,
-            });
+        if penetration >= delta / 10.0 {
+            continue;
         }
-        if iteration == MAX_LINEARISATIONS {
-            return Err(SimError::NotSettled(penetration, iteration));
+        if best.as_ref().is_some_and(|(m, _)| *m <= moved) && moved >= delta / 100.0 {
+            continue;
         }
+        let reference = Pt3::from(pose.translation.vector);
+        // Forces belong to the contacts of this linearisation; report them at the settled
+        // pose, where the same features touch (within reach).
+        let active: Vec<(Contact, f64)> = contacts
+            .iter()
+            .zip(&forces)
+            .filter(|(_, f)| **f > 1e-9)
+            .map(|(c, f)| {
+                let now = after.iter().find(|a| a.id == c.id).copied().unwrap_or(*c);
+                (now, *f)
+            })
+            .collect();
+        let wrench = active
+            .iter()
+            .map(|(c, f)| c.h(&reference) * *f)
+            .sum::<Vector6<f64>>();
+        let settled = Settled {
+            pose,
+            displacement: d,
+            contacts: active,
+            wrench,
+            penetration,
+            iterations: iteration,
+        };
+        // Settled when nothing penetrates and the linearisation point no longer moves.
+        if moved < delta / 100.0 {
+            return Ok(settled);
+        }
+        best = Some((moved, settled));
     }
-    unreachable!("the loop returns on its last iteration")
+    best.map(|(_, s)| s)
+        .ok_or(SimError::NotSettled(penetration, MAX_LINEARISATIONS))
 }
 
 /// The contacts whose face separates the two parts at `pose`: a vertex–face contact is kept only

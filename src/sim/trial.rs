@@ -344,7 +344,13 @@ pub fn run_trial(
             }
             Vector6::new(approach.x, approach.y, approach.z, 0.0, 0.0, 0.0) * sim.speed
         } else {
-            let low = f_n < RAMP * sim.f_ref;
+            // The map's signatures are contact wrenches under a push with no moment (DESIGN §6):
+            // before the goal is held, the map is consulted once the press has brought the
+            // push-back near f_ref and the moment near zero (within twice the sensor ball).
+            let unsettled = !tracking
+                && (sensed.fixed_rows::<3>(3) / l).norm() > 2.0 * task.uncertainty.force
+                && last.is_none();
+            let low = f_n < RAMP * sim.f_ref || unsettled;
             let answer = if low && tracking {
                 // Sliding off the goal's face: keep tracking until contact is lost.
                 last.map(Answer::Move)
