@@ -123,3 +123,54 @@ fn simulate_refuses_bad_input_with_exit_2_and_writes_nothing() {
         assert!(!bad_plot.exists());
     }
 }
+
+/// The map closes the loop on the paper's experiment: from starts drawn from the task's
+/// uncertainty, the peg reaches line contact over the block, tracks +x holding it, and slides off
+/// the block's edge. The nominal baseline (approach, then +x) reaches line contact only where
+/// the peg tips over the edge, which is no tracking.
+#[test]
+fn the_block_tracking_map_closes_the_loop_where_the_baseline_does_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let out = comply(&[
+        "build",
+        TASK,
+        "--samples",
+        "10000",
+        "--backend",
+        "cpu",
+        "--out",
+        &p("m.cmap"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rate = |extra: &[&str], report: &str| {
+        let r = p(report);
+        let mut args = vec!["simulate", TASK, "--trials", "60", "--report", r.as_str()];
+        args.extend(extra);
+        let out = comply(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+        (v["success_rate"].as_f64().unwrap(), v)
+    };
+    let map = p("m.cmap");
+    let (with_map, report) = rate(&["--map", map.as_str()], "map.json");
+    let (baseline, _) = rate(&["--no-map"], "nominal.json");
+    assert!(with_map >= 0.95, "map: {with_map}: {report}");
+    assert!(
+        report["goal_held_fraction"].as_f64().unwrap() > 0.95,
+        "{report}"
+    );
+    assert!(
+        baseline < with_map - 0.3,
+        "baseline {baseline} vs map {with_map}"
+    );
+}
