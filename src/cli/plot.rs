@@ -3,7 +3,10 @@
 //! Text uses the embedded DejaVu Sans, so no system fonts are needed.
 
 use super::BadInput;
-use comply::sim::TrialResult;
+use comply::contact::ContactKind;
+use comply::math::{Pt3, Vec3};
+use comply::sim::{TraceRow, TrialResult};
+use comply::task::Task;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -102,18 +105,59 @@ pub fn write(path: &Path, figure: &impl Figure) -> anyhow::Result<()> {
 }
 
 /// fx, fy, fz (N) and mx, my, mz (N·m) of the trial against time, one panel each.
-pub fn wrench_plot(path: &Path, trial: &TrialResult, title: &str) -> anyhow::Result<()> {
-    write(path, &WrenchFigure { trial, title })
+/// Draws trial `index`'s sensed wrench against time, and for a goal of face–vertex contacts
+/// the moment about the goal's line of contact.
+pub fn wrench_plot(
+    path: &Path,
+    trial: &TrialResult,
+    index: u64,
+    task: &Task,
+) -> anyhow::Result<()> {
+    write(
+        path,
+        &WrenchFigure {
+            trial,
+            index,
+            title: &task.name,
+            line: trial
+                .trace
+                .iter()
+                .map(|r| moment_about_goal_line(task, r))
+                .collect(),
+        },
+    )
+}
+
+/// The sensed moment about the line through the goal's first two face–vertex contacts' moving
+/// vertices at the row's pose (N·m, about the line's direction from the first vertex to the
+/// second): zero when the contact force passes through that line, as in line contact.
+fn moment_about_goal_line(task: &Task, row: &TraceRow) -> Option<f64> {
+    let goal = task.goal.as_ref()?;
+    let mut vertices = goal
+        .ids()
+        .filter(|id| id.kind() == ContactKind::FixedFaceMovingVertex)
+        .map(|id| task.scene.moving.shape.vertices[id.moving_feature().index]);
+    let (a, b) = (vertices.next()?, vertices.next()?);
+    let pose = comply::math::pose_from(row.position, row.rotation);
+    let (a, b) = (pose * a, pose * b);
+    let axis = (b - a).try_normalize(1e-12)?;
+    let f: Vec3 = row.sensed.fixed_rows::<3>(0).into();
+    let m: Vec3 = row.sensed.fixed_rows::<3>(3).into();
+    // The moment about point a: m − (a − p) × f, p the reference point.
+    let r = a - Pt3::from(row.position);
+    Some((m - r.cross(&f)).dot(&axis))
 }
 
 struct WrenchFigure<'a> {
     trial: &'a TrialResult,
+    index: u64,
     title: &'a str,
+    line: Vec<Option<f64>>,
 }
 
 impl Figure for WrenchFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        (1200, 900)
+        (1200, 1160)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
@@ -123,23 +167,42 @@ impl Figure for WrenchFigure<'_> {
         let trial = self.trial;
         root.fill(&WHITE)?;
         let root = root.titled(
-            &format!("{}: sensed wrench, trial 0", self.title),
+            &format!("{}: sensed wrench, trial {}", self.title, self.index),
             ("sans-serif", 24),
         )?;
-        let panels = root.split_evenly((3, 2));
-        let names = [
+        let panels = root.split_evenly((4, 2));
+        let t_end = trial.trace.last().map_or(1.0, |r| r.t).max(1e-3);
+        // Panels run row by row: forces on the left, moments on the right, then the moment
+        // about the goal's line of contact.
+        let mut series: Vec<(&str, Vec<(f64, f64)>)> = [
             "fx (N)",
             "mx (N·m)",
             "fy (N)",
             "my (N·m)",
             "fz (N)",
             "mz (N·m)",
-        ];
-        // Panels run row by row: forces on the left, moments on the right.
-        let components = [0, 3, 1, 4, 2, 5];
-        let t_end = trial.trace.last().map_or(1.0, |r| r.t).max(1e-3);
-        for ((panel, name), k) in panels.iter().zip(names).zip(components) {
-            let values: Vec<(f64, f64)> = trial.trace.iter().map(|r| (r.t, r.sensed[k])).collect();
+        ]
+        .into_iter()
+        .zip([0, 3, 1, 4, 2, 5])
+        .map(|(name, k)| {
+            (
+                name,
+                trial.trace.iter().map(|r| (r.t, r.sensed[k])).collect(),
+            )
+        })
+        .collect();
+        if self.line.iter().all(Option::is_some) && !self.line.is_empty() {
+            series.push((
+                "moment about the goal's line of contact (N·m)",
+                trial
+                    .trace
+                    .iter()
+                    .zip(&self.line)
+                    .map(|(r, m)| (r.t, m.unwrap_or(0.0)))
+                    .collect(),
+            ));
+        }
+        for (panel, (name, values)) in panels.iter().zip(series) {
             let (lo, hi) = values
                 .iter()
                 .fold((0.0f64, 0.0f64), |(lo, hi), &(_, v)| (lo.min(v), hi.max(v)));

@@ -75,7 +75,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             say!("trace: {}", path.display());
         }
         if let Some(path) = &args.plot {
-            super::plot::wrench_plot(path, &trial, &task.name)?;
+            super::plot::wrench_plot(path, &trial, args.trial, &task)?;
             say!("plot: {}", path.display());
         }
     }
