@@ -46,68 +46,71 @@ fn edge_edge(p1: vec3<f32>, q1: vec3<f32>, p2: vec3<f32>, q2: vec3<f32>, delta: 
     return abs(dot(w, n)) / len_n <= delta;
 }
 
-// Every elementary contact of the moving part (placed by `place_moving`) with every piece:
-// the same tests, in the same frames up to rounding, as the CPU twin.
-fn classify() {
+// Every elementary contact of the moving part (placed by `place_moving`, world bounds `lo..hi`,
+// rotation `inv` from world to local) with piece `pi`: the same tests, in the same frames up to
+// rounding, as the CPU twin.
+fn classify_piece(pi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>) {
     let delta = params.delta;
     let m = params.moving;
-    n_contacts = 0u;
-    let b = moving_bounds();
-    let inv = transpose(mrot);
-    for (var pi = 0u; pi < params.piece_count; pi++) {
-        let piece = pieces[pi];
-        if !boxes_overlap(b[0], b[1], piece, delta) {
+    let poly = pieces[pi].poly;
+    let center = 0.5 * (lo + hi);
+    let half = 0.5 * (hi - lo);
+    for (var fi = 0u; fi < poly.face_count; fi++) {
+        let face = faces[poly.face_start + fi];
+        // A plane farther than δ from every point of the moving bounds touches no vertex.
+        if abs(dot(face.plane.xyz, center) - face.plane.w) > dot(abs(face.plane.xyz), half) + delta {
             continue;
         }
-        let poly = piece.poly;
-        let center = 0.5 * (b[0] + b[1]);
-        let half = 0.5 * (b[1] - b[0]);
-        for (var fi = 0u; fi < poly.face_count; fi++) {
-            let face = faces[poly.face_start + fi];
-            // A plane farther than δ from every point of the moving bounds touches no vertex.
-            if abs(dot(face.plane.xyz, center) - face.plane.w) > dot(abs(face.plane.xyz), half) + delta {
-                continue;
-            }
-            // The plane in the moving part's local frame: gap = n_l·v − (offset − n·p).
-            let local_normal = face.plane.xyz * mrot;
-            let local_offset = face.plane.w - dot(face.plane.xyz, mpos);
-            for (var vi = 0u; vi < m.vertex_count; vi++) {
-                let gap = dot(local_normal, points[m.vertex_start + vi].xyz) - local_offset;
-                if abs(gap) <= delta && covers(face, moving_vertex(vi), delta) {
-                    push_contact(KIND_FIXED_FACE_MOVING_VERTEX, pi, fi, vi);
-                }
+        // The plane in the moving part's local frame: gap = n_l·v − (offset − n·p).
+        let local_normal = face.plane.xyz * mrot;
+        let local_offset = face.plane.w - dot(face.plane.xyz, mpos);
+        for (var vi = 0u; vi < m.vertex_count; vi++) {
+            let gap = dot(local_normal, moving_local_vertex(vi)) - local_offset;
+            if abs(gap) <= delta && covers(face, moving_vertex(vi), delta) {
+                push_contact(KIND_FIXED_FACE_MOVING_VERTEX, pi, fi, vi);
             }
         }
-        // Culling as in the CPU twin: a vertex touching a face lies within 2δ of the face's part's
-        // bounds; segments within δ have bounds within δ.
-        let reach = 2.0 * delta;
-        for (var ui = 0u; ui < poly.vertex_count; ui++) {
-            let world = points[poly.vertex_start + ui].xyz;
-            if any(world < b[0] - reach) || any(world > b[1] + reach) {
-                continue;
-            }
-            let u = inv * (world - mpos);
-            for (var gi = 0u; gi < m.face_count; gi++) {
-                let face = faces[m.face_start + gi];
-                let gap = dot(face.plane.xyz, u) - face.plane.w;
-                if abs(gap) <= delta && covers(face, u, delta) {
-                    push_contact(KIND_MOVING_FACE_FIXED_VERTEX, pi, ui, gi);
-                }
+    }
+    // Culling as in the CPU twin: a vertex touching a face lies within 2δ of the face's part's
+    // bounds; segments within δ have bounds within δ.
+    let reach = 2.0 * delta;
+    for (var ui = 0u; ui < poly.vertex_count; ui++) {
+        let world = points[poly.vertex_start + ui].xyz;
+        if any(world < lo - reach) || any(world > hi + reach) {
+            continue;
+        }
+        let u = inv * (world - mpos);
+        for (var gi = 0u; gi < m.face_count; gi++) {
+            let face = moving_face(gi);
+            let gap = dot(face.plane.xyz, u) - face.plane.w;
+            if abs(gap) <= delta && moving_face_covers(gi, u, delta) {
+                push_contact(KIND_MOVING_FACE_FIXED_VERTEX, pi, ui, gi);
             }
         }
-        for (var fj = 0u; fj < poly.edge_count; fj++) {
+    }
+    // The fixed edges near the moving bounds as bits (see `pieces_near`), then their contacts
+    // with every moving edge.
+    for (var f0 = 0u; f0 < poly.edge_count; f0 += 32u) {
+        var near = 0u;
+        for (var k = 0u; k < min(32u, poly.edge_count - f0); k++) {
+            let fe = edges[poly.edge_start + f0 + k];
+            let p2 = points[fe.a].xyz;
+            let q2 = points[fe.b].xyz;
+            let far = any(max(p2, q2) + delta < lo) || any(min(p2, q2) - delta > hi);
+            near |= select(1u << k, 0u, far);
+        }
+        while near != 0u {
+            let fj = f0 + firstTrailingBit(near);
+            near &= near - 1u;
             let fe = edges[poly.edge_start + fj];
             let p2 = points[fe.a].xyz;
             let q2 = points[fe.b].xyz;
             let lo2 = min(p2, q2) - delta;
             let hi2 = max(p2, q2) + delta;
-            if any(hi2 < b[0]) || any(lo2 > b[1]) {
-                continue;
-            }
             for (var ei = 0u; ei < m.edge_count; ei++) {
-                let me = edges[m.edge_start + ei];
-                let p1 = moving_vertex(me.a - m.vertex_start);
-                let q1 = moving_vertex(me.b - m.vertex_start);
+                let me = moving_edge(ei);
+                let p1 = moving_vertex(me.x);
+                let q1 = moving_vertex(me.y);
                 if any(max(p1, q1) < lo2) || any(min(p1, q1) > hi2) {
                     continue;
                 }
@@ -115,6 +118,21 @@ fn classify() {
                     push_contact(KIND_EDGE_EDGE, pi, fj, ei);
                 }
             }
+        }
+    }
+}
+
+// Every elementary contact of the moving part with every piece whose bounds it reaches.
+fn classify() {
+    n_contacts = 0u;
+    let b = moving_bounds();
+    let inv = transpose(mrot);
+    for (var p0 = 0u; p0 < params.piece_count; p0 += 32u) {
+        var near = pieces_near(p0, b[0], b[1], params.delta);
+        while near != 0u {
+            let pi = p0 + firstTrailingBit(near);
+            near &= near - 1u;
+            classify_piece(pi, b[0], b[1], inv);
         }
     }
 }

@@ -90,6 +90,77 @@ fn sample_index(i: u32) -> vec2<u32> {
     return vec2<u32>(lo, params.base_hi + carry);
 }
 
+// Whether the moving part is a box centred on its local origin, numbered as
+// src/geometry/boxes.rs numbers it: then its features are computed below from `moving_half`
+// instead of read from the buffers (on llvmpipe a buffer read whose index is a loop counter
+// costs one scalar load per invocation). The host sets it only after checking that the closed
+// forms equal the packed geometry (`GpuScene::moving_box`), so the results are the same.
+override MOVING_BOX: bool = false;
+
+// The box's edge `e` joins vertices `(a, b)`: `a` and `b` as 4-bit fields of these words, edges
+// 0–7 in the first, 8–11 in the second (edges sorted by vertex pair, vertex bits = signs).
+const BOX_EDGE_A = vec2<u32>(0x32211000u, 0x6544u);
+const BOX_EDGE_B = vec2<u32>(0x76353421u, 0x7765u);
+
+fn box_edge(e: u32) -> vec2<u32> {
+    let word = select(0u, 1u, e >= 8u);
+    let shift = 4u * (e & 7u);
+    return vec2<u32>((BOX_EDGE_A[word] >> shift) & 15u, (BOX_EDGE_B[word] >> shift) & 15u);
+}
+
+// Moving vertex `i` in the part's local frame.
+fn moving_local_vertex(i: u32) -> vec3<f32> {
+    if MOVING_BOX {
+        let h = params.moving_half.xyz;
+        return select(-h, h, vec3<bool>((i & 1u) != 0u, (i & 2u) != 0u, (i & 4u) != 0u));
+    }
+    return points[params.moving.vertex_start + i].xyz;
+}
+
+// The moving part's edge `e` as local vertex indices.
+fn moving_edge(e: u32) -> vec2<u32> {
+    if MOVING_BOX {
+        return box_edge(e);
+    }
+    let edge = edges[params.moving.edge_start + e];
+    return vec2<u32>(edge.a, edge.b) - params.moving.vertex_start;
+}
+
+// The moving part's face `f` (local frame); its sides only through `moving_face_covers`. A box's
+// faces are +x, −x, +y, −y, +z, −z.
+fn moving_face(f: u32) -> Face {
+    if MOVING_BOX {
+        let k = f >> 1u;
+        let h = params.moving_half[k];
+        let s = select(1.0, -1.0, (f & 1u) != 0u);
+        let n = select(vec3<f32>(0.0), vec3<f32>(s), vec3<u32>(0u, 1u, 2u) == vec3<u32>(k));
+        return Face(vec4<f32>(n, h), 0u, 0u, -h, 0u);
+    }
+    return faces[params.moving.face_start + f];
+}
+
+// Whether local point x lies over moving face `f` grown by `grow`. A box face's sides are the
+// planes ±x_a = h_a of the two other axes: `abs` is the larger of the two sides' distances,
+// exactly, so this is `covers` on the packed sides.
+fn moving_face_covers(f: u32, x: vec3<f32>, grow: f32) -> bool {
+    if MOVING_BOX {
+        let k = f >> 1u;
+        let a = (k + 1u) % 3u;
+        let b = (k + 2u) % 3u;
+        let h = params.moving_half;
+        return !(abs(x[a]) - h[a] > grow) && !(abs(x[b]) - h[b] > grow);
+    }
+    return covers(faces[params.moving.face_start + f], x, grow);
+}
+
+// The moving part's unique edge direction `i` (local frame): a box's are x, y, z.
+fn moving_direction(i: u32) -> vec3<f32> {
+    if MOVING_BOX {
+        return select(vec3<f32>(0.0), vec3<f32>(1.0), vec3<u32>(0u, 1u, 2u) == vec3<u32>(i));
+    }
+    return points[params.moving.dir_start + i].xyz;
+}
+
 // Whether x lies over the face polygon grown by `grow`.
 fn covers(face: Face, x: vec3<f32>, grow: f32) -> bool {
     for (var j = 0u; j < face.side_count; j++) {

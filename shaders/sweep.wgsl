@@ -26,7 +26,7 @@ fn translate_moving(shift: vec3<f32>) {
 }
 
 fn moving_vertex(i: u32) -> vec3<f32> {
-    return mrot * points[params.moving.vertex_start + i].xyz + mpos;
+    return mrot * moving_local_vertex(i) + mpos;
 }
 
 // The moving part's extent along a world axis: its local vertices on the axis turned into the
@@ -89,7 +89,7 @@ fn sweep_piece(piece: Piece, d: vec3<f32>, travel: f32) -> f32 {
     let m = params.moving;
     // Along its own face normals a polyhedron spans [support, offset]: one projection per axis.
     for (var i = 0u; i < m.face_count; i++) {
-        let face = faces[m.face_start + i];
+        let face = moving_face(i);
         let axis = mrot * face.plane.xyz;
         let a = vec2<f32>(face.support, face.plane.w) + dot(axis, mpos);
         if !clip(a, project_piece(piece, axis), dot(axis, d), &iv) {
@@ -103,10 +103,11 @@ fn sweep_piece(piece: Piece, d: vec3<f32>, travel: f32) -> f32 {
             return NO_HIT;
         }
     }
-    for (var i = 0u; i < m.dir_count; i++) {
-        let e1 = mrot * points[m.dir_start + i].xyz;
-        for (var j = 0u; j < poly.dir_count; j++) {
-            let c = cross(e1, points[poly.dir_start + j].xyz);
+    // The piece's directions outside: each is read once, the moving part's are computed.
+    for (var j = 0u; j < poly.dir_count; j++) {
+        let e2 = points[poly.dir_start + j].xyz;
+        for (var i = 0u; i < m.dir_count; i++) {
+            let c = cross(mrot * moving_direction(i), e2);
             let len = length(c);
             if len > 1e-6 {
                 let axis = c / len;
@@ -138,22 +139,38 @@ fn boxes_overlap(lo: vec3<f32>, hi: vec3<f32>, piece: Piece, margin: f32) -> boo
     return all(lo - margin <= piece.aabb_max.xyz) && all(piece.aabb_min.xyz - margin <= hi);
 }
 
+// Bit k set: piece p0 + k (k < 32) has bounds within `margin` of `lo..hi`.
+//
+// The loops over pieces, and over a piece's edges in classify.wgsl, visit the set bits of such a
+// mask: they run as many times as the invocation with the most near pieces needs. A loop over
+// every piece that skips the far ones runs, on SIMD hardware (llvmpipe included), through every
+// piece that any invocation of the group needs, the others masked off. The set bits come in
+// ascending order, so each invocation sees the same pieces in the same order as before.
+fn pieces_near(p0: u32, lo: vec3<f32>, hi: vec3<f32>, margin: f32) -> u32 {
+    var near = 0u;
+    for (var k = 0u; k < min(32u, params.piece_count - p0); k++) {
+        near |= select(0u, 1u << k, boxes_overlap(lo, hi, pieces[p0 + k], margin));
+    }
+    return near;
+}
+
 // The earliest touch over all pieces whose bounds the swept bounds reach.
 fn sweep(d: vec3<f32>, travel: f32) -> f32 {
     let b = moving_bounds();
     let lo = min(b[0], b[0] + d * travel);
     let hi = max(b[1], b[1] + d * travel);
     var best = NO_HIT;
-    for (var p = 0u; p < params.piece_count; p++) {
-        let piece = pieces[p];
-        if !boxes_overlap(lo, hi, piece, 1e-6) {
-            continue;
+    for (var p0 = 0u; p0 < params.piece_count; p0 += 32u) {
+        var near = pieces_near(p0, lo, hi, 1e-6);
+        while near != 0u {
+            let p = p0 + firstTrailingBit(near);
+            near &= near - 1u;
+            let s = sweep_piece(pieces[p], d, travel);
+            if s == OVERLAP_AT_START {
+                return OVERLAP_AT_START;
+            }
+            best = min(best, s);
         }
-        let s = sweep_piece(piece, d, travel);
-        if s == OVERLAP_AT_START {
-            return OVERLAP_AT_START;
-        }
-        best = min(best, s);
     }
     return best;
 }

@@ -1,7 +1,9 @@
 //! Every shader parses and validates with naga, and every buffer struct shared with WGSL has the
 //! same size and field offsets in Rust as naga's layouter gives. No GPU needed.
 
-use comply::gpu::{GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, RngParams, shaders};
+use comply::gpu::{
+    BOX_EDGES, GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, RngParams, shaders,
+};
 use std::mem::{offset_of, size_of};
 use wgpu::naga;
 
@@ -110,5 +112,64 @@ fn buffer_structs_match_naga_layouts() {
         "RngParams",
         RngParams,
         [seed, base_lo, base_hi, count, draw, row, _pad0, _pad1]
+    );
+}
+
+/// The `vec2<u32>` literal words of WGSL constant `name`.
+fn constant_words(module: &naga::Module, name: &str) -> Vec<u32> {
+    let (_, c) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no WGSL constant {name}"));
+    let naga::Expression::Compose { components, .. } = &module.global_expressions[c.init] else {
+        panic!("{name} is not a composite");
+    };
+    components
+        .iter()
+        .map(|&e| match module.global_expressions[e] {
+            naga::Expression::Literal(naga::Literal::U32(w)) => w,
+            ref other => panic!("{name}: {other:?}"),
+        })
+        .collect()
+}
+
+#[test]
+fn the_shaders_box_edge_table_is_the_hosts() {
+    let m = parse("aggregate", &shaders::aggregate_source());
+    let (a, b) = (
+        constant_words(&m, "BOX_EDGE_A"),
+        constant_words(&m, "BOX_EDGE_B"),
+    );
+    for (e, pair) in BOX_EDGES.iter().enumerate() {
+        let (word, shift) = (e / 8, 4 * (e % 8));
+        assert_eq!(
+            [(a[word] >> shift) & 15, (b[word] >> shift) & 15],
+            *pair,
+            "edge {e}"
+        );
+    }
+}
+
+#[test]
+fn box_moving_parts_take_the_closed_forms_and_meshes_do_not() {
+    let task = |name: &str| {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tasks/{name}.toml"));
+        comply::task::load(&path).unwrap()
+    };
+    for name in [
+        "block_tracking",
+        "cube_on_plane",
+        "box_in_corner",
+        "peg_in_hole",
+    ] {
+        assert!(GpuScene::new(&task(name)).unwrap().moving_box, "{name}");
+    }
+    // A box read from an STL: its vertices are numbered in mesh order, not by sign bits.
+    assert!(
+        !GpuScene::new(&task("mesh_block_tracking"))
+            .unwrap()
+            .moving_box
     );
 }

@@ -113,15 +113,42 @@ pub struct GpuScene {
     pub edges: Vec<GpuEdge>,
     pub pieces: Vec<GpuPiece>,
     pub moving: GpuPoly,
+    /// The moving part's local bounding box: centre and half extents (m), as `Params` carries
+    /// them.
+    pub moving_center: [f32; 3],
+    pub moving_half: [f32; 3],
+    /// Whether the shaders may compute the moving part's features in closed form (WGSL
+    /// `MOVING_BOX`): it is a box centred on its local origin whose packed vertices, edges, faces,
+    /// face sides and edge directions equal those closed forms (see [`BOX_EDGES`]).
+    pub moving_box: bool,
     /// The most loop iterations one sample can run in the sweep and classification shaders
     /// (every piece within reach, every gap within δ): see [`LLVMPIPE_LOOP_LIMIT`].
     pub loop_bound: u64,
 }
 
+/// A box's edges as local vertex pairs, in the order src/geometry/boxes.rs gives them (vertex
+/// bit `k` set = coordinate `k` at `+half[k]`; edges sorted by pair). Twin of `BOX_EDGE_A`,
+/// `BOX_EDGE_B` in shaders/scene.wgsl.
+pub const BOX_EDGES: [[u32; 2]; 12] = [
+    [0, 1],
+    [0, 2],
+    [0, 4],
+    [1, 3],
+    [1, 5],
+    [2, 3],
+    [2, 6],
+    [3, 7],
+    [4, 5],
+    [4, 6],
+    [5, 7],
+    [6, 7],
+];
+
 /// The worst-case loop iterations of one sample against one piece, loop by loop as in
 /// shaders/sweep.wgsl and shaders/classify.wgsl: `V`, `E`, `F`, `D` count vertices, edges,
 /// faces and edge directions; projecting a box takes no loop. A face's sides sum to `2E` over
-/// a polyhedron.
+/// a polyhedron. Counted as for a mesh moving part even where a box's features are computed
+/// without loops (`MOVING_BOX`): the bound only has to hold.
 fn piece_loop_bound(m: &GpuPoly, moving_box: bool, p: &GpuPoly, piece_box: bool) -> u64 {
     let (mv, me, mf, md) = [m.vertex_count, m.edge_count, m.face_count, m.dir_count]
         .map(u64::from)
@@ -132,9 +159,12 @@ fn piece_loop_bound(m: &GpuPoly, moving_box: bool, p: &GpuPoly, piece_box: bool)
     let project_m = if moving_box { 0 } else { mv };
     let project_p = if piece_box { 0 } else { pv };
     let sweep =
-        mf * (1 + project_p) + pf * (1 + project_m) + md * (1 + pd * (1 + project_m + project_p));
-    let classify = pf + mv * (pf + 2 * pe) + pv * (1 + mf + 2 * me) + pe * (1 + me);
-    sweep + classify + 2
+        mf * (1 + project_p) + pf * (1 + project_m) + pd * (1 + md * (1 + project_m + project_p));
+    // The fixed edges: one pass for the near mask, one per near edge over the moving edges.
+    let classify = pf + mv * (pf + 2 * pe) + pv * (1 + mf + 2 * me) + pe * (2 + me);
+    // Per piece, in the sweep and in the classification: its bit in the near mask, the mask's
+    // loop and the loop over 32 pieces at a time.
+    sweep + classify + 6
 }
 
 fn v4(v: &Vec3, w: f64) -> [f32; 4] {
@@ -152,7 +182,15 @@ impl GpuScene {
         }
         let mut s = GpuScene::default();
         s.moving = s.push(&scene.moving.shape);
+        let bounds = crate::geometry::Aabb::from_points(&scene.moving.shape.vertices);
+        let (center, half) = (
+            (bounds.min.coords + bounds.max.coords) / 2.0,
+            (bounds.max - bounds.min) / 2.0,
+        );
+        s.moving_center = [center.x as f32, center.y as f32, center.z as f32];
+        s.moving_half = [half.x as f32, half.y as f32, half.z as f32];
         let moving_box = scene.moving.primitive.is_box();
+        s.moving_box = moving_box && s.box_closed_forms_hold();
         // Drawing, sorting and aggregating a sample: the contact ids (16) twice, their sort
         // (16·15/2), a few table probes and the `keep` representatives.
         s.loop_bound = 1024 + task.sampling.keep as u64;
@@ -176,6 +214,56 @@ impl GpuScene {
             });
         }
         Ok(s)
+    }
+
+    /// Whether the packed moving part is exactly what shaders/scene.wgsl computes for a box of
+    /// half extents `moving_half` about the origin. Compared with `==` on f32, so a zero's sign
+    /// may differ: the shaders only multiply and add those components.
+    fn box_closed_forms_hold(&self) -> bool {
+        let m = self.moving;
+        let h = self.moving_half;
+        let unit = |k: usize, s: f32| {
+            let mut v = [0.0f32; 3];
+            v[k] = s;
+            v
+        };
+        let xyz = |p: [f32; 4]| [p[0], p[1], p[2]];
+        let counts = (m.vertex_count, m.edge_count, m.face_count, m.dir_count) == (8, 12, 6, 3);
+        if !counts || self.moving_center != [0.0; 3] {
+            return false;
+        }
+        let vertices = (0..8usize).all(|i| {
+            let v = self.points[m.vertex_start as usize + i];
+            (0..3).all(|k| v[k] == if i >> k & 1 == 1 { h[k] } else { -h[k] })
+        });
+        let edges = BOX_EDGES.iter().enumerate().all(|(e, pair)| {
+            let edge = self.edges[m.edge_start as usize + e];
+            [edge.a, edge.b] == pair.map(|v| v + m.vertex_start)
+        });
+        let faces = (0..6usize).all(|f| {
+            let face = self.faces[m.face_start as usize + f];
+            let (k, s) = (f / 2, if f % 2 == 0 { 1.0 } else { -1.0 });
+            let sides: Vec<[f32; 4]> = (0..face.side_count)
+                .map(|j| self.points[(face.side_start + j) as usize])
+                .collect();
+            // The four sides ±x_a = h_a, in any order (`covers` tests them all).
+            let want = [(k + 1) % 3, (k + 2) % 3].into_iter().flat_map(|a| {
+                [1.0, -1.0].map(|s| {
+                    let n = unit(a, s);
+                    [n[0], n[1], n[2], h[a]]
+                })
+            });
+            let mut sides_match = sides.len() == 4;
+            for w in want {
+                sides_match &= sides.contains(&w);
+            }
+            xyz(face.plane) == unit(k, s)
+                && face.plane[3] == h[k]
+                && face.support == -h[k]
+                && sides_match
+        });
+        let dirs = (0..3usize).all(|i| xyz(self.points[m.dir_start as usize + i]) == unit(i, 1.0));
+        vertices && edges && faces && dirs
     }
 
     fn push(&mut self, p: &Polyhedron) -> GpuPoly {

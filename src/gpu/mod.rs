@@ -15,7 +15,8 @@ mod table;
 pub use device::{AdapterChoice, Gpu, acquire};
 pub use error::GpuError;
 pub use layout::{
-    GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, LLVMPIPE_LOOP_LIMIT, RngParams,
+    BOX_EDGES, GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, LLVMPIPE_LOOP_LIMIT,
+    RngParams,
 };
 pub use sampler::{GpuOutcome, GpuSampler, MAX_GPU_KEEP, RngDraw, rng_words};
 pub use table::TABLE_CAPACITY;

@@ -51,6 +51,8 @@ pub struct GpuSampler<'a> {
     params_buffer: wgpu::Buffer,
     geometry: [wgpu::Buffer; 4],
     capacity: u32,
+    /// WGSL `MOVING_BOX` (see [`GpuScene::moving_box`]).
+    moving_box: bool,
     /// The sampling pipeline and its state table, built on first use.
     aggregate: std::cell::OnceCell<Pass>,
 }
@@ -74,10 +76,12 @@ fn storage(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
     })
 }
 
+/// A compute pipeline of `source` with its pipeline-overridable `constants`.
 fn pipeline(
     device: &wgpu::Device,
     label: &str,
     source: String,
+    constants: &[(&str, f64)],
 ) -> Result<wgpu::ComputePipeline, GpuError> {
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -89,7 +93,10 @@ fn pipeline(
         layout: None,
         module: &module,
         entry_point: Some("main"),
-        compilation_options: Default::default(),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants,
+            ..Default::default()
+        },
         cache: None,
     });
     match pollster::block_on(scope.pop()) {
@@ -157,16 +164,13 @@ impl<'a> GpuSampler<'a> {
         let u = &task.uncertainty;
         let p = pose.translation.vector;
         let d = task.motion.direction;
-        let bounds = crate::geometry::Aabb::from_points(&task.scene.moving.shape.vertices);
-        let (center, half) = (
-            (bounds.min.coords + bounds.max.coords) / 2.0,
-            (bounds.max - bounds.min) / 2.0,
-        );
+        let [cx, cy, cz] = scene.moving_center;
+        let [hx, hy, hz] = scene.moving_half;
         let params = GpuParams {
             moving_center: [
-                center.x as f32,
-                center.y as f32,
-                center.z as f32,
+                cx,
+                cy,
+                cz,
                 // 1: the moving part is its bounding box (closed-form projections); 0: project
                 // its vertices.
                 if task.scene.moving.primitive.is_box() {
@@ -175,7 +179,7 @@ impl<'a> GpuSampler<'a> {
                     0.0
                 },
             ],
-            moving_half: [half.x as f32, half.y as f32, half.z as f32, 0.0],
+            moving_half: [hx, hy, hz, 0.0],
             nominal_position: [p.x as f32, p.y as f32, p.z as f32, 0.0],
             nominal_rotation: [q.i as f32, q.j as f32, q.k as f32, q.w as f32],
             direction: [d.x as f32, d.y as f32, d.z as f32, 0.0],
@@ -213,6 +217,7 @@ impl<'a> GpuSampler<'a> {
             params_buffer,
             geometry,
             capacity,
+            moving_box: scene.moving_box,
             aggregate: Default::default(),
         })
     }
@@ -279,7 +284,8 @@ impl<'a> GpuSampler<'a> {
 
     /// A pipeline of `source` with an output buffer of `bytes` and its staging twin.
     fn pass(&self, label: &str, source: String, bytes: u64) -> Result<Pass, GpuError> {
-        let pipeline = pipeline(self.device, label, source)?;
+        let constants = [("MOVING_BOX", if self.moving_box { 1.0 } else { 0.0 })];
+        let pipeline = pipeline(self.device, label, source, &constants)?;
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let (output, staging) = self.buffers(label, bytes);
         let bind_group = self.bind_group(&pipeline, &output);
@@ -389,7 +395,7 @@ pub fn rng_words(
     count: u32,
     draw: u32,
 ) -> Result<Vec<RngDraw>, GpuError> {
-    let pipeline = pipeline(device, "rng_check", shaders::rng_check_source())?;
+    let pipeline = pipeline(device, "rng_check", shaders::rng_check_source(), &[])?;
     let (x, y, row) = dispatch_shape(count);
     let params = RngParams {
         seed,
