@@ -1,0 +1,109 @@
+//! End-to-end synthesis time of `block_tracking`: sampling, the solve stage and the map, as
+//! `comply build` runs them (without writing files), for 10⁵, 10⁶ and 10⁷ samples. Criterion
+//! reports samples/s. The GPU group runs on whatever wgpu adapter exists (lavapipe without a GPU)
+//! and is skipped, with a message, when there is none.
+//!
+//! The 10⁷ case takes several seconds per iteration on two cores; `cargo bench --bench build --
+//! 10000000` runs only it.
+
+use comply::gpu::{AdapterChoice, GpuSampler, acquire};
+use comply::map::{MapMeta, MapSettings, build_map, state_clouds};
+use comply::report::ordered_states;
+use comply::sample::{CpuSampler, SampleRange, StateHistogram};
+use comply::solve::{DEFAULT_MARGIN, SolveSettings, StateInput, synthesise};
+use comply::task::Task;
+use criterion::measurement::WallTime;
+use criterion::{
+    BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group,
+    criterion_main,
+};
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+const SIZES: [u64; 3] = [100_000, 1_000_000, 10_000_000];
+
+fn task() -> Task {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tasks/block_tracking.toml");
+    comply::task::load(&path).expect("shipped tasks are valid")
+}
+
+/// The solve stage and the map from a sampling run, as `comply build` does them; returns the
+/// map's entries.
+fn solve_and_map(task: &Task, histogram: &StateHistogram) -> usize {
+    let goal = task.goal.as_ref().expect("block_tracking has a goal");
+    let inputs: Vec<StateInput> = ordered_states(task, histogram)
+        .into_iter()
+        .enumerate()
+        .map(|(id, (state, count, representatives))| StateInput {
+            id,
+            state,
+            count,
+            representatives,
+        })
+        .collect();
+    let synthesis = synthesise(task, goal, inputs, &SolveSettings::default());
+    let (map, _) = build_map(
+        MapMeta::of(task, histogram.samples),
+        state_clouds(task, &synthesis),
+        &MapSettings::new(task.uncertainty.force, DEFAULT_MARGIN),
+    )
+    .expect("the map fits its budget");
+    map.entries()
+}
+
+/// Ten samples of one iteration each at about 0.6 µs a sample (flat sampling: linear sampling
+/// would run 55 iterations of the 10⁷ case).
+fn configure(group: &mut BenchmarkGroup<'_, WallTime>, n: u64) {
+    group.sample_size(10);
+    group.sampling_mode(SamplingMode::Flat);
+    group.throughput(Throughput::Elements(n));
+    group.measurement_time(Duration::from_secs_f64((n as f64 * 6e-6).max(5.0)));
+}
+
+fn cpu_build(c: &mut Criterion) {
+    let task = task();
+    let sampler = CpuSampler::new(&task);
+    let mut group = c.benchmark_group("build_cpu/block_tracking");
+    for n in SIZES {
+        configure(&mut group, n);
+        group.bench_function(BenchmarkId::from_parameter(n), |b| {
+            b.iter(|| {
+                let h = sampler.run(SampleRange::first(n), 1 << 18, |_| {});
+                black_box(solve_and_map(&task, &h))
+            })
+        });
+    }
+    group.finish();
+}
+
+fn gpu_build(c: &mut Criterion) {
+    let gpu = match acquire(AdapterChoice::Any) {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("build_gpu skipped: {e}");
+            return;
+        }
+    };
+    eprintln!("build_gpu on {}", gpu.label());
+    let task = task();
+    let sampler =
+        GpuSampler::new(&gpu.device, &gpu.queue, &task).expect("block_tracking runs on the GPU");
+    sampler.warm_up().expect("the pipeline compiles");
+    let mut group = c.benchmark_group("build_gpu/block_tracking");
+    for n in SIZES {
+        configure(&mut group, n);
+        group.bench_function(BenchmarkId::from_parameter(n), |b| {
+            b.iter(|| {
+                let h = sampler
+                    .run(SampleRange::first(n), 1 << 22, |_| {})
+                    .expect("sampling runs");
+                black_box(solve_and_map(&task, &h))
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, cpu_build, gpu_build);
+criterion_main!(benches);
