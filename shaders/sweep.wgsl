@@ -7,9 +7,10 @@
 // first touch is the latest interval start. The CPU twin is src/sample/sweep.rs (parry's time of
 // impact): the two are cross-checked sample by sample in tests/gpu.rs.
 
-// The moving part's pose: rotation and reference point. Its vertices are read from `points` in
-// its local frame and placed on the fly — every invocation reads the same addresses, so the
-// loads are broadcasts and nothing is indexed per invocation.
+// The moving part's pose: rotation and reference point. Its vertices (in its local frame: read
+// from `points`, or computed for a box, see `moving_local_vertex`) are placed on the fly, so
+// no per-invocation array is indexed. Every invocation reads the same addresses, which a GPU
+// serves as broadcasts; llvmpipe still reads them one lane at a time (BENCHMARKS.md).
 var<private> mrot: mat3x3<f32>;
 var<private> mpos: vec3<f32>;
 
