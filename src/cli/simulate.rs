@@ -1,5 +1,5 @@
-//! `comply simulate TASK (--map M.cmap | --no-map) [--trials N] [--seed S] [--trace T.csv]
-//! [--plot P.svg] [--report R.json]`
+//! `comply simulate TASK (--map M.cmap | --no-map) [--trials N] [--seed S] [--trial K]
+//! [--trace T.csv] [--plot P.svg] [--report R.json]`
 
 use super::BadInput;
 use anyhow::Context;
