@@ -177,6 +177,9 @@ pub struct TrialResult {
 /// of `f_ref`; below it the controller only presses (force regulation).
 const RAMP: f64 = 0.8;
 
+/// The longest the first press waits at the regulated push-back for the moment to settle (s).
+const PRESS_SETTLE: f64 = 3.0;
+
 /// A contact carries load when its force exceeds this fraction of `f_ref`: far below what the
 /// sensor can resolve, far above the QP's inactive multipliers.
 const LOADED: f64 = 1e-2;
@@ -244,6 +247,7 @@ pub fn run_trial(
     let mut last: Option<Motion> = None;
     let mut dwell: Option<(Motion, f64)> = None;
     let mut arrived: Option<u32> = None;
+    let mut pressed_since: Option<f64> = None;
     // Long enough for a point at L from the reference point to move 2δ under a unit twist.
     let dwell_time = 2.0 * delta / sim.speed;
     let servo = Servo::new(sim.k_f, &sim.stiffness);
@@ -346,10 +350,16 @@ pub fn run_trial(
         } else {
             // The map's signatures are contact wrenches under a push with no moment (DESIGN §6):
             // before the goal is held, the map is consulted once the press has brought the
-            // push-back near f_ref and the moment near zero (within twice the sensor ball).
+            // push-back near f_ref and the moment near zero (within twice the sensor ball), or
+            // after PRESS_SETTLE seconds at that push-back where the moment cannot be zeroed (a
+            // peg straddling a hole's rim).
+            if f_n >= RAMP * sim.f_ref && pressed_since.is_none() {
+                pressed_since = Some(t);
+            }
             let unsettled = !tracking
                 && (sensed.fixed_rows::<3>(3) / l).norm() > 2.0 * task.uncertainty.force
-                && last.is_none();
+                && last.is_none()
+                && pressed_since.is_none_or(|t0| t - t0 < PRESS_SETTLE);
             let low = f_n < RAMP * sim.f_ref || unsettled;
             let answer = if low && tracking {
                 // Sliding off the goal's face: keep tracking until contact is lost.
