@@ -178,7 +178,7 @@ pub struct TrialResult {
 const RAMP: f64 = 0.8;
 
 /// The longest the first press waits at the regulated push-back for the moment to settle (s).
-const PRESS_SETTLE: f64 = 3.0;
+const PRESS_SETTLE: f64 = 8.0;
 
 /// A contact carries load when its force exceeds this fraction of `f_ref`: far below what the
 /// sensor can resolve, far above the QP's inactive multipliers.
