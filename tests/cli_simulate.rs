@@ -10,26 +10,31 @@ fn comply(args: &[&str]) -> std::process::Output {
     Command::new(BIN).args(args).output().expect("comply runs")
 }
 
-#[test]
-fn simulate_writes_report_trace_and_plot_and_is_deterministic() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+/// Builds `block_tracking`'s map from `samples` samples on the CPU into `path`; returns `path`.
+fn build_map(path: &str, samples: &str) -> String {
     let out = comply(&[
         "build",
         TASK,
         "--samples",
-        "20000",
+        samples,
         "--backend",
         "cpu",
         "--out",
-        &p("m.cmap"),
+        path,
     ]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let map = p("m.cmap");
+    path.to_string()
+}
+
+#[test]
+fn simulate_writes_report_trace_and_plot_and_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let map = build_map(&p("m.cmap"), "20000");
     for (report, extra) in [
         ("a.json", vec!["--map", map.as_str()]),
         ("b.json", vec!["--no-map"]),
@@ -132,21 +137,6 @@ fn simulate_refuses_bad_input_with_exit_2_and_writes_nothing() {
 fn the_block_tracking_map_closes_the_loop_where_the_baseline_does_not() {
     let dir = tempfile::tempdir().unwrap();
     let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
-    let out = comply(&[
-        "build",
-        TASK,
-        "--samples",
-        "10000",
-        "--backend",
-        "cpu",
-        "--out",
-        &p("m.cmap"),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let rate = |extra: &[&str], report: &str| {
         let r = p(report);
         let mut args = vec!["simulate", TASK, "--trials", "60", "--report", r.as_str()];
@@ -161,7 +151,7 @@ fn the_block_tracking_map_closes_the_loop_where_the_baseline_does_not() {
             serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
         (v["success_rate"].as_f64().unwrap(), v)
     };
-    let map = p("m.cmap");
+    let map = build_map(&p("m.cmap"), "10000");
     let (with_map, report) = rate(&["--map", map.as_str()], "map.json");
     let (baseline, _) = rate(&["--no-map"], "nominal.json");
     assert!(with_map >= 0.95, "map: {with_map}: {report}");

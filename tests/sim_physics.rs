@@ -1,40 +1,14 @@
 //! The quasi-static contact physics against known answers: a box pressed onto a plane, a box
-//! pushed into a corner, and a free part that does not move.
+//! pushed into a corner, a free part that does not move, and a box at a block's edge (pushed
+//! neither out through the side face nor held up past the edge).
 
 use comply::contact::ContactKind;
 use comply::math::{Pose, Vec3, pose_from};
-use comply::sim::{Stiffness, settle};
-use comply::task::{Task, parse};
+use comply::sim::{Settled, Stiffness, settle};
 use nalgebra::Vector6;
-use std::path::Path;
 
-const DELTA: f64 = 0.0005;
-
-fn task(fixed: &str, side: f64) -> Task {
-    let text = format!(
-        r#"
-name = "physics"
-[moving]
-name = "box"
-shape = {{ box = [{side}, {side}, {side}] }}
-pose = {{ position = [0.0, 0.0, 0.1] }}
-{fixed}
-[motion]
-direction = [0.0, 0.0, -1.0]
-travel = 0.1
-[uncertainty]
-position = 0.0
-orientation = 0.0
-velocity = 0.0
-force = 0.0
-[contact]
-tolerance = {DELTA}
-applied_force = 10.0
-length_scale = 0.05
-"#
-    );
-    parse(Path::new("physics.toml"), &text).unwrap()
-}
+mod common;
+use common::{DELTA, cube_task as task};
 
 fn stiffness() -> Stiffness {
     Stiffness(Vector6::new(2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0))
@@ -47,7 +21,6 @@ fn a_box_pressed_onto_a_plane_rests_on_it_with_the_spring_wrench() {
 name = "plane"
 shape = { box = [1.0, 1.0, 0.02] }
 pose = { position = [0.0, 0.0, -0.01] }"#,
-        0.05,
     );
     // Commanded 1 mm into the plane, slightly off-centre laterally: the box must stop on it.
     let commanded = pose_from(Vec3::new(0.003, -0.002, 0.025 - 0.001), Vec3::zeros());
@@ -91,7 +64,6 @@ pieces = [
   { name = "wall_x", shape = { box = [0.02, 0.32, 0.20] }, pose = { position = [-0.01, 0.14, 0.10] } },
   { name = "wall_y", shape = { box = [0.30, 0.02, 0.20] }, pose = { position = [0.15, -0.01, 0.10] } },
 ]"#,
-        0.05,
     );
     // Commanded 1 mm into each of the three faces, slightly rotated about z.
     let commanded = pose_from(Vec3::new(0.024, 0.024, 0.024), Vec3::new(0.0, 0.0, 0.01));
@@ -130,7 +102,6 @@ fn with_nothing_in_reach_the_part_is_where_it_is_commanded() {
 name = "plane"
 shape = { box = [1.0, 1.0, 0.02] }
 pose = { position = [0.0, 0.0, -0.01] }"#,
-        0.05,
     );
     let commanded: Pose = pose_from(Vec3::new(0.01, 0.02, 0.05), Vec3::new(0.1, 0.0, 0.0));
     let s = settle(
@@ -153,17 +124,13 @@ name = "block"
 shape = { box = [0.2, 0.2, 0.05] }
 pose = { position = [0.0, 0.0, -0.025] }"#;
 
-#[test]
-fn a_vertex_above_the_top_face_near_its_edge_is_not_pushed_out_sideways() {
-    // A 50 mm box pressed onto the block with its +x face 0.3 mm short of the block's +x edge:
-    // its +x bottom vertices lie over the top face, within reach of the side face's plane on
-    // the inside. Only the top face separates them from the block.
-    let t = task(BLOCK, 0.05);
-    let x = 0.1 - 0.025 - 0.0003;
+/// The 50 mm cube commanded 1 mm into [`BLOCK`] with its centre at `x`, linearised (as the
+/// simulator does) at the previous period's pose: resting on the block.
+fn pressed_onto_block_at(x: f64) -> Settled {
+    let t = task(BLOCK);
     let commanded = pose_from(Vec3::new(x, 0.0, 0.025 - 0.001), Vec3::zeros());
-    // Linearised, as the simulator does, at the previous period's pose: resting on the block.
     let resting = pose_from(Vec3::new(x, 0.0, 0.025), Vec3::zeros());
-    let s = settle(
+    settle(
         &t.scene,
         &commanded,
         &resting,
@@ -171,7 +138,16 @@ fn a_vertex_above_the_top_face_near_its_edge_is_not_pushed_out_sideways() {
         DELTA,
         4.0 * DELTA,
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn a_vertex_above_the_top_face_near_its_edge_is_not_pushed_out_sideways() {
+    // A 50 mm box pressed onto the block with its +x face 0.3 mm short of the block's +x edge:
+    // its +x bottom vertices lie over the top face, within reach of the side face's plane on
+    // the inside. Only the top face separates them from the block.
+    let x = 0.1 - 0.025 - 0.0003;
+    let s = pressed_onto_block_at(x);
     let p = s.pose.translation.vector;
     assert!((p.x - x).abs() < 1e-9, "moved sideways to x = {}", p.x);
     assert!((p.z - 0.025).abs() < DELTA / 10.0, "z = {}", p.z);
@@ -183,19 +159,7 @@ fn a_vertex_that_slid_past_the_edge_is_not_held_up() {
     // The same box with its +x bottom vertices 3 mm past the block's edge: they touch nothing,
     // so the push is carried by the −x vertices and the block's edge under the bottom face
     // (edge–edge contacts with the box's bottom edges), and the box stays level.
-    let t = task(BLOCK, 0.05);
-    let x = 0.1 - 0.025 + 0.003;
-    let commanded = pose_from(Vec3::new(x, 0.0, 0.025 - 0.001), Vec3::zeros());
-    let resting = pose_from(Vec3::new(x, 0.0, 0.025), Vec3::zeros());
-    let s = settle(
-        &t.scene,
-        &commanded,
-        &resting,
-        &stiffness(),
-        DELTA,
-        4.0 * DELTA,
-    )
-    .unwrap();
+    let s = pressed_onto_block_at(0.1 - 0.025 + 0.003);
     let beyond: Vec<_> = s
         .contacts
         .iter()
