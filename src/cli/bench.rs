@@ -47,6 +47,27 @@ struct BenchReport {
     gpu_over_cpu: Option<f64>,
     /// Whether every backend found the same states with the same counts.
     histograms_equal: bool,
+    /// Between the first two backends: whether they found the same set of states, and at least
+    /// how many samples they classified differently (half the L1 distance of their counts).
+    same_states: bool,
+    samples_differing: u64,
+}
+
+/// Half the L1 distance between two histograms' counts (states, misses, start overlaps and
+/// overflows): the fewest samples whose outcomes must differ.
+fn samples_differing(a: &StateHistogram, b: &StateHistogram) -> u64 {
+    let mut l1 = a.missed.abs_diff(b.missed)
+        + a.start_overlap.abs_diff(b.start_overlap)
+        + a.overflow.abs_diff(b.overflow);
+    for (state, s) in &a.states {
+        l1 += s.count.abs_diff(b.states.get(state).map_or(0, |t| t.count));
+    }
+    for (state, t) in &b.states {
+        if !a.states.contains_key(state) {
+            l1 += t.count;
+        }
+    }
+    l1 / 2
 }
 
 fn timed(
@@ -117,6 +138,14 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         seed: task.sampling.seed,
         gpu_over_cpu: rate("gpu").zip(rate("cpu")).map(|(g, c)| g / c),
         histograms_equal: histograms.windows(2).all(|w| w[0] == w[1]),
+        same_states: histograms.windows(2).all(|w| {
+            w[0].states.len() == w[1].states.len()
+                && w[0].states.keys().all(|k| w[1].states.contains_key(k))
+        }),
+        samples_differing: match histograms.as_slice() {
+            [a, b, ..] => samples_differing(a, b),
+            _ => 0,
+        },
         backends: results,
     };
     if args.json {
@@ -149,15 +178,46 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             say!("gpu/cpu = {x:.2}");
         }
         if report.backends.len() > 1 {
-            say!(
-                "histograms {}",
-                if report.histograms_equal {
-                    "identical"
-                } else {
-                    "differ (borderline samples; see the parity tests)"
-                }
-            );
+            if report.histograms_equal {
+                say!("histograms identical");
+            } else {
+                say!(
+                    "{}; at least {} of {} samples classified differently ({:.1e}: contacts within rounding of δ, which the parity tests bound)",
+                    if report.same_states {
+                        "same states"
+                    } else {
+                        "state sets differ"
+                    },
+                    report.samples_differing,
+                    report.samples,
+                    report.samples_differing as f64 / report.samples.max(1) as f64
+                );
+            }
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use comply::contact::{ContactId, ContactState};
+
+    fn state(raw: u32) -> ContactState {
+        ContactState::from_ids([ContactId(raw)]).unwrap()
+    }
+
+    #[test]
+    fn one_sample_in_another_state_is_one_sample_differing() {
+        let (mut a, mut b) = (StateHistogram::new(4), StateHistogram::new(4));
+        for i in 0..10 {
+            a.record_state(state(1), i);
+            b.record_state(if i == 3 { state(2) } else { state(1) }, i);
+        }
+        a.record_missed();
+        b.record_missed();
+        assert_eq!(samples_differing(&a, &b), 1);
+        assert_eq!(samples_differing(&b, &a), 1);
+        assert_eq!(samples_differing(&a, &a), 0);
+    }
 }
