@@ -8,7 +8,7 @@
 
 use comply::gpu::{AdapterChoice, GpuSampler, acquire};
 use comply::map::{MapMeta, MapSettings, build_map, state_clouds};
-use comply::report::ordered_states;
+use comply::report::state_inputs;
 use comply::sample::{CpuSampler, SampleRange, StateHistogram};
 use comply::solve::{DEFAULT_MARGIN, SolveSettings, StateInput, synthesise};
 use comply::task::Task;
@@ -32,16 +32,7 @@ fn task() -> Task {
 /// map's entries.
 fn solve_and_map(task: &Task, histogram: &StateHistogram) -> usize {
     let goal = task.goal.as_ref().expect("block_tracking has a goal");
-    let inputs: Vec<StateInput> = ordered_states(task, histogram)
-        .into_iter()
-        .enumerate()
-        .map(|(id, (state, count, representatives))| StateInput {
-            id,
-            state,
-            count,
-            representatives,
-        })
-        .collect();
+    let inputs: Vec<StateInput> = state_inputs(task, histogram);
     let synthesis = synthesise(task, goal, inputs, &SolveSettings::default());
     let (map, _) = build_map(
         MapMeta::of(task, histogram.samples),

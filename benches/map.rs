@@ -105,18 +105,7 @@ fn real() -> ComplianceMap {
         1 << 18,
         |_| {},
     );
-    let inputs = comply::report::ordered_states(&task, &h)
-        .into_iter()
-        .enumerate()
-        .map(
-            |(id, (state, count, representatives))| comply::solve::StateInput {
-                id,
-                state,
-                count,
-                representatives,
-            },
-        )
-        .collect();
+    let inputs = comply::report::state_inputs(&task, &h);
     let syn = comply::solve::synthesise(
         &task,
         task.goal.as_ref().unwrap(),

@@ -16,7 +16,7 @@
 
 use comply::contact::{ContactState, evaluate};
 use comply::math::{Pose, Pt3};
-use comply::report::ordered_states;
+use comply::report::state_inputs;
 use comply::sample::{CpuSampler, SampleRange, draw_sample};
 use comply::solve::{
     DEFAULT_MARGIN, ForceMethod, ForceSolver, MotionConstraints, Scale, SolveSettings, StateInput,
@@ -77,16 +77,7 @@ fn problems(name: &'static str) -> Problems {
     let goal = task.goal.clone().expect("the shipped tasks have goals");
     let sampler = CpuSampler::new(&task);
     let histogram = sampler.run(SampleRange::first(SAMPLES), 1 << 18, |_| {});
-    let inputs: Vec<StateInput> = ordered_states(&task, &histogram)
-        .into_iter()
-        .enumerate()
-        .map(|(id, (state, count, representatives))| StateInput {
-            id,
-            state,
-            count,
-            representatives,
-        })
-        .collect();
+    let inputs: Vec<StateInput> = state_inputs(&task, &histogram);
     let qps: Vec<ForceQp> = inputs
         .iter()
         .flat_map(|s| {

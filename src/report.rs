@@ -2,6 +2,7 @@
 
 use crate::contact::{ContactLabel, ContactState, form};
 use crate::sample::{SampleRange, Shard, StateHistogram, report_order};
+use crate::solve::StateInput;
 use crate::task::Task;
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -323,4 +324,18 @@ pub fn ordered_states(
         states.push((g, 0, Vec::new()));
     }
     states
+}
+
+/// [`ordered_states`] as the solve stage takes them: each with its report id.
+pub fn state_inputs(task: &Task, histogram: &StateHistogram) -> Vec<StateInput> {
+    ordered_states(task, histogram)
+        .into_iter()
+        .enumerate()
+        .map(|(id, (state, count, representatives))| StateInput {
+            id,
+            state,
+            count,
+            representatives,
+        })
+        .collect()
 }

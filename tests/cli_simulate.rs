@@ -30,6 +30,20 @@ fn build_map(path: &str, samples: &str) -> String {
     path.to_string()
 }
 
+/// Runs `trials` trials of `block_tracking` with `extra` options, the report written to
+/// `report`; returns the report.
+fn simulate(report: &str, trials: &str, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["simulate", TASK, "--trials", trials, "--report", report];
+    args.extend(extra);
+    let out = comply(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&std::fs::read(report).unwrap()).unwrap()
+}
+
 #[test]
 fn simulate_writes_report_trace_and_plot_and_is_deterministic() {
     let dir = tempfile::tempdir().unwrap();
@@ -39,16 +53,7 @@ fn simulate_writes_report_trace_and_plot_and_is_deterministic() {
         ("a.json", vec!["--map", map.as_str()]),
         ("b.json", vec!["--no-map"]),
     ] {
-        let r = p(report);
-        let mut args = vec!["simulate", TASK, "--trials", "8", "--report", r.as_str()];
-        args.extend(extra);
-        let out = comply(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let json: serde_json::Value = serde_json::from_slice(&std::fs::read(&r).unwrap()).unwrap();
+        let json = simulate(&p(report), "8", &extra);
         assert_eq!(json["format"], "comply-sim/1");
         assert_eq!(json["trials"], 8);
         let failures: u64 = json["failures"]
@@ -138,17 +143,7 @@ fn the_block_tracking_map_closes_the_loop_where_the_baseline_does_not() {
     let dir = tempfile::tempdir().unwrap();
     let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
     let rate = |extra: &[&str], report: &str| {
-        let r = p(report);
-        let mut args = vec!["simulate", TASK, "--trials", "60", "--report", r.as_str()];
-        args.extend(extra);
-        let out = comply(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+        let v = simulate(&p(report), "60", extra);
         (v["success_rate"].as_f64().unwrap(), v)
     };
     let map = build_map(&p("m.cmap"), "10000");

@@ -251,15 +251,22 @@ fn a_non_convex_fixed_mesh_is_decomposed_with_a_small_volume_error() {
     assert_eq!(again.pieces, d.pieces);
 }
 
-#[test]
-fn a_task_with_a_non_convex_fixed_mesh_warns_with_the_volume_error_and_samples() {
+/// A temporary folder holding the shipped `parts` named, and the text of
+/// `mesh_block_tracking.toml` to edit and write beside them.
+fn mesh_task_with_parts(parts: &[&str]) -> (tempfile::TempDir, String) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("parts")).unwrap();
-    for f in ["slot.obj", "peg.stl"] {
+    for f in parts {
         std::fs::write(dir.path().join("parts").join(f), part(f)).unwrap();
     }
-    let text = std::fs::read_to_string(tasks_dir().join("mesh_block_tracking.toml"))
-        .unwrap()
+    let text = std::fs::read_to_string(tasks_dir().join("mesh_block_tracking.toml")).unwrap();
+    (dir, text)
+}
+
+#[test]
+fn a_task_with_a_non_convex_fixed_mesh_warns_with_the_volume_error_and_samples() {
+    let (dir, text) = mesh_task_with_parts(&["slot.obj", "peg.stl"]);
+    let text = text
         .replace(
             "shape = { mesh = \"parts/block.stl\", units = \"mm\" }\npose = { position = [0.0, 0.0, -0.025] }",
             "shape = { mesh = \"parts/slot.obj\", units = \"mm\" }\npose = { position = [0.0, 0.0, -0.015] }",
@@ -296,17 +303,11 @@ fn a_task_with_a_non_convex_fixed_mesh_warns_with_the_volume_error_and_samples()
 
 #[test]
 fn a_mesh_of_metres_that_looks_like_millimetres_gets_a_hint() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::create_dir(dir.path().join("parts")).unwrap();
-    for f in ["block.stl", "peg.stl"] {
-        std::fs::write(dir.path().join("parts").join(f), part(f)).unwrap();
-    }
-    let text = std::fs::read_to_string(tasks_dir().join("mesh_block_tracking.toml"))
-        .unwrap()
-        .replace(
-            "shape = { mesh = \"parts/block.stl\", units = \"mm\" }",
-            "shape = { mesh = \"parts/block.stl\" }",
-        );
+    let (dir, text) = mesh_task_with_parts(&["block.stl", "peg.stl"]);
+    let text = text.replace(
+        "shape = { mesh = \"parts/block.stl\", units = \"mm\" }",
+        "shape = { mesh = \"parts/block.stl\" }",
+    );
     let path = dir.path().join("task.toml");
     let t = comply::task::parse(&path, &text).unwrap();
     assert_eq!(t.warnings.len(), 1, "{:?}", t.warnings);

@@ -4,7 +4,8 @@
 
 use comply::contact::ContactKind;
 use comply::math::{Pose, Vec3, pose_from};
-use comply::sim::{Settled, Stiffness, settle};
+use comply::sim::{Settled, SimError, Stiffness, settle};
+use comply::task::Task;
 use nalgebra::Vector6;
 
 mod common;
@@ -12,6 +13,11 @@ use common::{DELTA, cube_task as task};
 
 fn stiffness() -> Stiffness {
     Stiffness(Vector6::new(2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0))
+}
+
+/// The settled pose for `commanded`, linearised first at `guess`, with the simulator's reach 4δ.
+fn settle_at(t: &Task, commanded: &Pose, guess: &Pose) -> Result<Settled, SimError> {
+    settle(&t.scene, commanded, guess, &stiffness(), DELTA, 4.0 * DELTA)
 }
 
 #[test]
@@ -24,15 +30,7 @@ pose = { position = [0.0, 0.0, -0.01] }"#,
     );
     // Commanded 1 mm into the plane, slightly off-centre laterally: the box must stop on it.
     let commanded = pose_from(Vec3::new(0.003, -0.002, 0.025 - 0.001), Vec3::zeros());
-    let s = settle(
-        &t.scene,
-        &commanded,
-        &commanded,
-        &stiffness(),
-        DELTA,
-        4.0 * DELTA,
-    )
-    .unwrap();
+    let s = settle_at(&t, &commanded, &commanded).unwrap();
     assert!(
         s.penetration < DELTA / 10.0,
         "penetration {}",
@@ -68,15 +66,7 @@ pieces = [
     // Commanded 1 mm into each of the three faces, slightly rotated about z.
     let commanded = pose_from(Vec3::new(0.024, 0.024, 0.024), Vec3::new(0.0, 0.0, 0.01));
     let guess = pose_from(Vec3::new(0.03, 0.03, 0.03), Vec3::zeros());
-    let s = settle(
-        &t.scene,
-        &commanded,
-        &guess,
-        &stiffness(),
-        DELTA,
-        4.0 * DELTA,
-    )
-    .unwrap();
+    let s = settle_at(&t, &commanded, &guess).unwrap();
     assert!(s.penetration < DELTA / 10.0);
     let mut pieces: Vec<usize> = s.contacts.iter().map(|(c, _)| c.id.piece()).collect();
     pieces.sort();
@@ -104,15 +94,7 @@ shape = { box = [1.0, 1.0, 0.02] }
 pose = { position = [0.0, 0.0, -0.01] }"#,
     );
     let commanded: Pose = pose_from(Vec3::new(0.01, 0.02, 0.05), Vec3::new(0.1, 0.0, 0.0));
-    let s = settle(
-        &t.scene,
-        &commanded,
-        &commanded,
-        &stiffness(),
-        DELTA,
-        4.0 * DELTA,
-    )
-    .unwrap();
+    let s = settle_at(&t, &commanded, &commanded).unwrap();
     assert_eq!(s.pose, commanded);
     assert!(s.contacts.is_empty());
     assert_eq!(s.wrench, Vector6::zeros());
@@ -130,15 +112,7 @@ fn pressed_onto_block_at(x: f64) -> Settled {
     let t = task(BLOCK);
     let commanded = pose_from(Vec3::new(x, 0.0, 0.025 - 0.001), Vec3::zeros());
     let resting = pose_from(Vec3::new(x, 0.0, 0.025), Vec3::zeros());
-    settle(
-        &t.scene,
-        &commanded,
-        &resting,
-        &stiffness(),
-        DELTA,
-        4.0 * DELTA,
-    )
-    .unwrap()
+    settle_at(&t, &commanded, &resting).unwrap()
 }
 
 #[test]

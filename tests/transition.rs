@@ -190,7 +190,7 @@ fn block_tracking_tracks_along_x_holding_both_line_contact_vertices_and_routes_e
     let syn = synthesise(
         &task,
         &goal,
-        common::inputs(&task, &h),
+        comply::report::state_inputs(&task, &h),
         &SolveSettings::default(),
     );
     let g = &syn.states[syn.goal()];
@@ -240,7 +240,7 @@ fn the_infeasibility_screen_never_contradicts_clarabel() {
     // Every transition between the states of a small peg-in-hole run, screened and not.
     let task = common::shipped("peg_in_hole");
     let h = CpuSampler::new(&task).run(SampleRange::first(1_000), 1 << 16, |_| {});
-    let inputs = common::inputs(&task, &h);
+    let inputs = comply::report::state_inputs(&task, &h);
     let sampler = CpuSampler::new(&task);
     let poses: Vec<Pose> = inputs
         .iter()
@@ -306,8 +306,18 @@ fn layer_by_layer_search_finds_the_routes_of_the_complete_graph() {
             complete_graph_nodes: 0,
             ..SolveSettings::default()
         };
-        let a = synthesise(&task, &goal, common::inputs(&task, &h), &complete);
-        let b = synthesise(&task, &goal, common::inputs(&task, &h), &layered);
+        let a = synthesise(
+            &task,
+            &goal,
+            comply::report::state_inputs(&task, &h),
+            &complete,
+        );
+        let b = synthesise(
+            &task,
+            &goal,
+            comply::report::state_inputs(&task, &h),
+            &layered,
+        );
         assert!(b.counts.socps <= a.counts.socps);
         let hops = |s: &comply::solve::Synthesis| -> Vec<Option<usize>> {
             s.routes.iter().map(|r| r.map(|r| r.hops)).collect()

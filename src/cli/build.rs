@@ -7,13 +7,15 @@
 //! report (merged shards), the solve stage (force QPs, transition SOCPs, the transition graph),
 //! the map, and the outputs. A shard only samples: its map would be a map of part of the run.
 
-use super::sample::{check_touched, parse_shard, sample_and_report, sample_histogram};
-use super::{Backend, BadInput};
+use super::BadInput;
+use super::sample::{
+    SamplingArgs, check_touched, parse_shard, sample_and_report, sample_histogram,
+};
 use anyhow::Context;
 use comply::contact::{ContactState, parse_contact_label};
 use comply::map::{MapMeta, MapSettings, build_map, state_clouds, write_map};
 use comply::merge::{Input, is_complete, merge, missing_ranges};
-use comply::report::{Report, ordered_states};
+use comply::report::{Report, state_inputs};
 use comply::sample::Shard;
 use comply::solve::{
     Command, DEFAULT_MARGIN, DotNode, ForceMethod, SolveSettings, StateInput, Synthesis,
@@ -37,14 +39,8 @@ pub enum ForceSolverArg {
 pub struct BuildArgs {
     /// The task file (TOML); it needs a `[goal]`.
     task: PathBuf,
-    /// Number of samples [default: the task's `sampling.samples`].
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-    samples: Option<u64>,
-    /// Seed of the counter-based generator [default: the task's `sampling.seed`].
-    #[arg(long)]
-    seed: Option<u32>,
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
-    backend: Backend,
+    #[command(flatten)]
+    sampling: SamplingArgs,
     /// Sample only the k-th of K contiguous, equal ranges of the sample indices (k = 0 … K−1)
     /// and write that shard's report (`--report`, required) but no map; `comply merge` combines
     /// the shards and `--from-report` builds the map.
@@ -84,8 +80,8 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
     let mut task = super::load_task(&args.task)?;
     if args.from_report.is_some() {
         let given = [
-            ("--samples", args.samples.is_some()),
-            ("--seed", args.seed.is_some()),
+            ("--samples", args.sampling.samples.is_some()),
+            ("--seed", args.sampling.seed.is_some()),
             ("--shard", args.shard.is_some()),
         ];
         if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
@@ -95,12 +91,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             .into());
         }
     }
-    if let Some(n) = args.samples {
-        task.sampling.samples = n;
-    }
-    if let Some(s) = args.seed {
-        task.sampling.seed = s;
-    }
+    args.sampling.apply(&mut task);
     let Some(goal) = task.goal.clone() else {
         return Err(BadInput(format!(
             "{}: `comply build` needs a [goal] table (the goal's `contacts`, optionally `track`); this task has none",
@@ -140,18 +131,9 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
     let (mut report, inputs) = match &args.from_report {
         Some(path) => from_report(&args.task, &mut task, path)?,
         None => {
-            let (report, histogram) = sample_histogram(&task, args.backend)?;
+            let (report, histogram) = sample_histogram(&task, args.sampling.backend)?;
             check_touched(&args.task, &task, &report, Shard::WHOLE)?;
-            let inputs: Vec<StateInput> = ordered_states(&task, &histogram)
-                .into_iter()
-                .enumerate()
-                .map(|(id, (state, count, representatives))| StateInput {
-                    id,
-                    state,
-                    count,
-                    representatives,
-                })
-                .collect();
+            let inputs: Vec<StateInput> = state_inputs(&task, &histogram);
             (report, inputs)
         }
     };
@@ -237,7 +219,7 @@ fn shard_only(args: &BuildArgs, task: &Task, shard: Shard) -> anyhow::Result<Exi
     if args.cell.is_some() {
         return refuse("--cell needs the whole run");
     }
-    sample_and_report(&args.task, task, args.backend, shard, Some(report))?;
+    sample_and_report(&args.task, task, args.sampling.backend, shard, Some(report))?;
     say!(
         "no map from a shard: `comply merge` every shard's report, then `comply build {} --from-report merged.json`",
         args.task.display()

@@ -16,18 +16,37 @@ const BATCH: u64 = 1 << 18;
 /// Samples per GPU dispatch.
 const GPU_BATCH: u64 = 1 << 22;
 
+/// The options `sample` and `build` share: how many samples, which seed, where they run.
+#[derive(clap::Args)]
+pub struct SamplingArgs {
+    /// Number of samples [default: the task's `sampling.samples`].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub samples: Option<u64>,
+    /// Seed of the counter-based generator [default: the task's `sampling.seed`].
+    #[arg(long)]
+    pub seed: Option<u32>,
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    pub backend: Backend,
+}
+
+impl SamplingArgs {
+    /// The task's `[sampling]` with the given overrides.
+    pub fn apply(&self, task: &mut Task) {
+        if let Some(n) = self.samples {
+            task.sampling.samples = n;
+        }
+        if let Some(s) = self.seed {
+            task.sampling.seed = s;
+        }
+    }
+}
+
 #[derive(clap::Args)]
 pub struct SampleArgs {
     /// The task file (TOML).
     task: PathBuf,
-    /// Number of samples [default: the task's `sampling.samples`].
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-    samples: Option<u64>,
-    /// Seed of the counter-based generator [default: the task's `sampling.seed`].
-    #[arg(long)]
-    seed: Option<u32>,
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
-    backend: Backend,
+    #[command(flatten)]
+    sampling: SamplingArgs,
     /// Sample only the k-th of K contiguous, equal ranges of the sample indices (k = 0 … K−1),
     /// for `comply merge` to combine.
     #[arg(long, value_name = "k/K", allow_hyphen_values = true)]
@@ -39,12 +58,7 @@ pub struct SampleArgs {
 
 pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
     let mut task = super::load_task(&args.task)?;
-    if let Some(n) = args.samples {
-        task.sampling.samples = n;
-    }
-    if let Some(s) = args.seed {
-        task.sampling.seed = s;
-    }
+    args.sampling.apply(&mut task);
     let shard = match &args.shard {
         None => Shard::WHOLE,
         Some(text) => parse_shard(text)?,
@@ -52,7 +66,7 @@ pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
     sample_and_report(
         &args.task,
         &task,
-        args.backend,
+        args.sampling.backend,
         shard,
         args.report.as_deref(),
     )?;

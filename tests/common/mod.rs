@@ -8,9 +8,9 @@ use comply::geometry::{Polyhedron, Scene, Side};
 use comply::gpu::{AdapterChoice, Gpu, acquire};
 use comply::map::{ComplianceMap, MapMeta, MapSettings, Overlap, build_map, state_clouds};
 use comply::math::{Pose, Pt3};
-use comply::report::ordered_states;
-use comply::sample::{CpuSampler, SampleRange, StateHistogram};
-use comply::solve::{SolveSettings, StateInput, Synthesis, synthesise};
+use comply::report::state_inputs;
+use comply::sample::{CpuSampler, SampleRange};
+use comply::solve::{SolveSettings, Synthesis, synthesise};
 use comply::task::{Task, parse};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -65,25 +65,16 @@ pub fn shipped(name: &str) -> Task {
     comply::task::load(&path).expect("shipped tasks are valid")
 }
 
-/// The report's states of a histogram, as the solve stage takes them.
-pub fn inputs(task: &Task, h: &StateHistogram) -> Vec<StateInput> {
-    ordered_states(task, h)
-        .into_iter()
-        .enumerate()
-        .map(|(id, (state, count, representatives))| StateInput {
-            id,
-            state,
-            count,
-            representatives,
-        })
-        .collect()
-}
-
 /// `comply build`'s pipeline on the CPU for the first `samples` samples.
 pub fn build(task: &Task, samples: u64) -> (Synthesis, ComplianceMap, Overlap) {
     let h = CpuSampler::new(task).run(SampleRange::first(samples), 1 << 18, |_| {});
     let goal = task.goal.as_ref().expect("the task has a goal");
-    let synthesis = synthesise(task, goal, inputs(task, &h), &SolveSettings::default());
+    let synthesis = synthesise(
+        task,
+        goal,
+        state_inputs(task, &h),
+        &SolveSettings::default(),
+    );
     let (map, overlap) = build_map(
         MapMeta::of(task, samples),
         state_clouds(task, &synthesis),
