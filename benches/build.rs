@@ -7,11 +7,8 @@
 //! 10000000` runs only it.
 
 use comply::gpu::{AdapterChoice, GpuSampler, acquire};
-use comply::map::{MapMeta, MapSettings, build_map, state_clouds};
-use comply::report::state_inputs;
-use comply::sample::{CpuSampler, SampleRange, StateHistogram};
-use comply::solve::{DEFAULT_MARGIN, SolveSettings, StateInput, synthesise};
-use comply::task::Task;
+use comply::sample::{CpuSampler, Sampler, Shard};
+use comply::{BuildOptions, Task};
 use criterion::measurement::WallTime;
 use criterion::{
     BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group,
@@ -23,24 +20,23 @@ use std::time::Duration;
 
 const SIZES: [u64; 3] = [100_000, 1_000_000, 10_000_000];
 
-fn task() -> Task {
+/// block_tracking set to `n` samples.
+fn task(n: u64) -> Task {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tasks/block_tracking.toml");
-    comply::task::load(&path).expect("shipped tasks are valid")
+    let mut task = Task::load(path).expect("shipped tasks are valid");
+    task.sampling.samples = n;
+    task
 }
 
-/// The solve stage and the map from a sampling run, as `comply build` does them; returns the
-/// map's entries.
-fn solve_and_map(task: &Task, histogram: &StateHistogram) -> usize {
-    let goal = task.goal.as_ref().expect("block_tracking has a goal");
-    let inputs: Vec<StateInput> = state_inputs(task, histogram);
-    let synthesis = synthesise(task, goal, inputs, &SolveSettings::default());
-    let (map, _) = build_map(
-        MapMeta::of(task, histogram.samples),
-        state_clouds(task, &synthesis),
-        &MapSettings::new(task.uncertainty.force, DEFAULT_MARGIN),
-    )
-    .expect("the map fits its budget");
-    map.entries()
+/// `comply build` without writing files, on `sampler` (made for `task`); returns the map's
+/// entries.
+fn build(sampler: &dyn Sampler, task: &Task) -> usize {
+    let sampled = comply::sample_with(sampler, task, Shard::WHOLE, &Default::default())
+        .expect("block_tracking samples");
+    comply::build_from(task, sampled, &BuildOptions::default())
+        .expect("block_tracking builds")
+        .map
+        .entries()
 }
 
 /// Ten samples of one iteration each at about 0.6 µs a sample (flat sampling: linear sampling
@@ -53,16 +49,13 @@ fn configure(group: &mut BenchmarkGroup<'_, WallTime>, n: u64) {
 }
 
 fn cpu_build(c: &mut Criterion) {
-    let task = task();
-    let sampler = CpuSampler::new(&task);
     let mut group = c.benchmark_group("build_cpu/block_tracking");
     for n in SIZES {
+        let task = task(n);
+        let sampler = CpuSampler::new(&task);
         configure(&mut group, n);
         group.bench_function(BenchmarkId::from_parameter(n), |b| {
-            b.iter(|| {
-                let h = sampler.run(SampleRange::first(n), 1 << 18, |_| {});
-                black_box(solve_and_map(&task, &h))
-            })
+            b.iter(|| black_box(build(&sampler, &task)))
         });
     }
     group.finish();
@@ -77,20 +70,15 @@ fn gpu_build(c: &mut Criterion) {
         }
     };
     eprintln!("build_gpu on {}", gpu.label());
-    let task = task();
-    let sampler =
-        GpuSampler::new(&gpu.device, &gpu.queue, &task).expect("block_tracking runs on the GPU");
-    sampler.warm_up().expect("the pipeline compiles");
     let mut group = c.benchmark_group("build_gpu/block_tracking");
     for n in SIZES {
+        let task = task(n);
+        let sampler = GpuSampler::new(&gpu.device, &gpu.queue, &task)
+            .expect("block_tracking runs on the GPU");
+        sampler.warm_up().expect("the pipeline compiles");
         configure(&mut group, n);
         group.bench_function(BenchmarkId::from_parameter(n), |b| {
-            b.iter(|| {
-                let h = sampler
-                    .run(SampleRange::first(n), 1 << 22, |_| {})
-                    .expect("sampling runs");
-                black_box(solve_and_map(&task, &h))
-            })
+            b.iter(|| black_box(build(&sampler, &task)))
         });
     }
     group.finish();

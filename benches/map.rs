@@ -69,6 +69,7 @@ fn synthetic(states: usize, per_state: usize, side: f64, seed: u64) -> Complianc
         .collect();
     let meta = MapMeta {
         task: "synthetic".into(),
+        task_fingerprint: "synthetic".into(),
         seed: 0,
         samples: 0,
         keep: per_state as u64,

@@ -16,13 +16,12 @@
 
 use comply::contact::{ContactState, evaluate};
 use comply::math::{Pose, Pt3};
-use comply::report::state_inputs;
-use comply::sample::{CpuSampler, SampleRange, draw_sample};
+use comply::sample::{CpuSampler, draw_sample};
 use comply::solve::{
-    DEFAULT_MARGIN, ForceMethod, ForceSolver, MotionConstraints, Scale, SolveSettings, StateInput,
-    applied_wrench, solve_force, solve_motion, solve_motion_clarabel, synthesise,
+    DEFAULT_MARGIN, ForceMethod, ForceSolver, MotionConstraints, Scale, applied_wrench,
+    solve_force, solve_motion, solve_motion_clarabel,
 };
-use comply::task::Task;
+use comply::{Backend, BuildOptions, SampleOptions, Task};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector6;
 use std::hint::black_box;
@@ -49,7 +48,7 @@ struct Problems {
 
 fn task(name: &str) -> Task {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tasks/{name}.toml"));
-    comply::task::load(&path).expect("shipped tasks are valid")
+    Task::load(path).expect("shipped tasks are valid")
 }
 
 /// The force QP of representative `index` of `state`, as `comply build` poses it.
@@ -74,23 +73,35 @@ fn force_qp(
 
 fn problems(name: &'static str) -> Problems {
     let task = task(name);
-    let goal = task.goal.clone().expect("the shipped tasks have goals");
+    let sampling = SampleOptions {
+        samples: Some(SAMPLES),
+        backend: Backend::Cpu,
+        ..Default::default()
+    };
+    let built = comply::build(
+        &task,
+        &BuildOptions {
+            sampling,
+            ..Default::default()
+        },
+    )
+    .expect("the shipped tasks build");
     let sampler = CpuSampler::new(&task);
-    let histogram = sampler.run(SampleRange::first(SAMPLES), 1 << 18, |_| {});
-    let inputs: Vec<StateInput> = state_inputs(&task, &histogram);
-    let qps: Vec<ForceQp> = inputs
+    let states = &built.synthesis.states;
+    let qps: Vec<ForceQp> = built
+        .report
+        .states
         .iter()
-        .flat_map(|s| {
-            s.representatives
+        .flat_map(|r| {
+            let state = &states[r.id].state;
+            r.representatives
                 .iter()
-                .filter_map(|&i| force_qp(&task, &sampler, &s.state, i))
+                .filter_map(|&i| force_qp(&task, &sampler, state, i))
         })
         .take(MAX_QPS)
         .collect();
-    // The representative poses, as the solve stage picks them.
-    let synthesis = synthesise(&task, &goal, inputs, &SolveSettings::default());
-    let states = &synthesis.states;
-    let goal_index = synthesis.goal();
+    // The representative poses, as the solve stage picked them.
+    let goal_index = built.synthesis.goal();
     let constraints = |i: usize, j: usize| {
         MotionConstraints::transition(
             &task.scene,

@@ -20,6 +20,21 @@ pub struct Input {
     pub report: Report,
 }
 
+impl Input {
+    /// The report at `path`, named by its path; a file that is not a report's JSON is refused
+    /// naming it.
+    pub fn read(path: &std::path::Path) -> crate::Result<Input> {
+        let name = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| {
+            crate::Error::bad_input(format!("cannot read the report `{name}`: {e}"))
+        })?;
+        let report: Report = serde_json::from_slice(&bytes).map_err(|e| {
+            crate::Error::bad_input(format!("`{name}` is not a {FORMAT} report: {e}"))
+        })?;
+        Ok(Input { name, report })
+    }
+}
+
 /// Why reports cannot be merged: each names the report (and the other report) at fault.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MergeError {

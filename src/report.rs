@@ -7,6 +7,7 @@ use crate::task::Task;
 use serde::{Deserialize, Deserializer, Serialize};
 
 mod build;
+mod read;
 
 pub use build::{MapSummary, RepresentativeWrench, WrenchStats};
 
@@ -298,7 +299,9 @@ impl Report {
 
     /// Samples that touched something: in a state or an overflow.
     pub fn touched(&self) -> u64 {
-        self.samples - self.missed - self.start_overlap
+        self.samples
+            .saturating_sub(self.missed)
+            .saturating_sub(self.start_overlap)
     }
 }
 

@@ -84,7 +84,7 @@ fn held_out_wrenches_of_block_tracking_get_twists_that_satisfy_their_states_cons
             Some(h) => {
                 outside += u64::from(!h.inside);
                 right_state += u64::from(h.state as usize == id);
-                match (&s.constraints, h.velocity) {
+                match (&s.constraints, h.twist) {
                     (Some(c), Some(v)) if s.command.kind() != "hold" => c.satisfied_by(&v, 1e-6),
                     _ => h.state as usize == id,
                 }
@@ -110,6 +110,7 @@ fn held_out_wrenches_of_block_tracking_get_twists_that_satisfy_their_states_cons
 fn meta() -> MapMeta {
     MapMeta {
         task: "synthetic".into(),
+        task_fingerprint: "0".into(),
         seed: 0,
         samples: 100,
         keep: 64,
@@ -166,7 +167,7 @@ fn a_query_finds_its_state_reports_the_distance_and_says_when_it_extrapolates() 
         (h.state, h.distance, h.inside, h.ambiguous),
         (0, 0.0, true, false)
     );
-    assert_eq!(h.velocity, Some(Twist::from(X)));
+    assert_eq!(h.twist, Some(Twist::from(X)));
     let near = [0.1, 0.2, 9.0, -1.6, 2.0, 0.0];
     let h = q(near).unwrap();
     assert_eq!((h.state, h.inside), (1, true));
@@ -202,7 +203,7 @@ fn overlapping_states_are_resolved_jointly_where_one_twist_serves_both() {
     let h = map.query_scaled(&Vector6::from(at)).unwrap();
     assert!(h.ambiguous && h.inside);
     assert_eq!(h.resolution, Some(ResolutionMethod::Joint));
-    let v = h.velocity.unwrap();
+    let v = h.twist.unwrap();
     assert!(v[0] > 0.7 && v[1] > 0.7, "serves +x and +y: {v:?}");
     for s in 0..2 {
         let c = map.state(s).constraints.as_ref().unwrap();
@@ -227,7 +228,7 @@ fn conflicting_overlaps_fall_back_to_the_majority_flagged() {
     assert_eq!(h.state, 0, "the state with the most samples");
     let r = &map.body().resolutions[0];
     assert_eq!(r.served, vec![0, 3], "the majority's coalition");
-    let v = h.velocity.unwrap();
+    let v = h.twist.unwrap();
     assert!(
         map.state(0)
             .constraints
@@ -265,7 +266,7 @@ fn states_with_the_same_command_do_not_make_a_cell_ambiguous() {
     assert!(overlap.cells[0][1] > 0 && overlap.ambiguous[0][1] == 0);
     let h = map.query_scaled(&Vector6::from(at)).unwrap();
     assert!(
-        !h.ambiguous && h.velocity.is_none(),
+        !h.ambiguous && h.twist.is_none(),
         "unrecoverable: no twist"
     );
 }
@@ -414,5 +415,5 @@ fn a_map_over_its_budget_coarsens_its_cells_or_says_why_not() {
     };
     let e = build_map(meta(), clouds(), &refuse).unwrap_err();
     assert_eq!(e.cell, 0.5);
-    assert!(e.to_string().contains("--cell"), "{e}");
+    assert!(e.to_string().contains("larger cell size"), "{e}");
 }

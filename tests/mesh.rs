@@ -456,7 +456,7 @@ fn a_scene_too_heavy_for_lavapipe_is_refused_there_and_agrees_elsewhere() {
                 g.label()
             );
             assert!(
-                why.contains("65535") && why.contains("--backend cpu"),
+                why.contains("65535") && why.contains("CPU backend"),
                 "{why}"
             );
         }

@@ -1,12 +1,12 @@
 //! `comply bench [TASK] [--samples N] [--backend auto|gpu|cpu] [--json]`: samples per second of
 //! every available backend on the same task and seed, in one run.
 
-use super::{Backend, BadInput};
+use super::{BackendArg, bad_flag};
 use comply::gpu::{self, AdapterChoice, GpuSampler};
-use comply::sample::{CpuSampler, SampleRange, StateHistogram};
-use comply::task::{self, Task};
+use comply::sample::{CpuSampler, SampleRange, Sampler, StateHistogram};
+use comply::{Error, Task};
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -21,8 +21,8 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1_000_000, value_parser = clap::value_parser!(u64).range(1..))]
     samples: u64,
     /// `auto` times every backend available; `cpu` or `gpu` only that one.
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
-    backend: Backend,
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    backend: BackendArg,
     /// Print JSON (`comply-bench/1`) instead of a table.
     #[arg(long)]
     json: bool,
@@ -70,57 +70,49 @@ fn samples_differing(a: &StateHistogram, b: &StateHistogram) -> u64 {
     l1 / 2
 }
 
-fn timed(
-    f: impl FnOnce() -> anyhow::Result<StateHistogram>,
-) -> anyhow::Result<(StateHistogram, f64)> {
+/// Samples `range` on `sampler` after a short warm-up (pipelines compiled, caches filled): the
+/// histogram and the wall time of the timed run.
+fn timed(sampler: &dyn Sampler, range: SampleRange) -> comply::Result<(StateHistogram, f64)> {
+    sampler.histogram(SampleRange::first(range.len().min(10_000)), &mut |_| {})?;
     let started = Instant::now();
-    let h = f()?;
+    let h = sampler.histogram(range, &mut |_| {})?;
     Ok((h, started.elapsed().as_secs_f64()))
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let task: Task = match &args.task {
         Some(p) => super::load_task(p)?,
-        None => task::parse(Path::new("tasks/block_tracking.toml"), DEFAULT_TASK)?,
+        None => Task::from_toml(DEFAULT_TASK, "tasks")?,
     };
     let range = SampleRange::first(args.samples);
     let mut results = Vec::new();
     let mut histograms = Vec::new();
-    if args.backend != Backend::Gpu {
-        let sampler = CpuSampler::new(&task);
-        sampler.run(
-            SampleRange::first(args.samples.min(10_000)),
-            1 << 18,
-            |_| {},
-        );
-        let (h, wall) = timed(|| Ok(sampler.run(range, 1 << 18, |_| {})))?;
+    let mut time = |sampler: &dyn Sampler, name: &'static str, adapter: String| {
+        let (h, wall) = timed(sampler, range)?;
         results.push(BackendResult {
-            backend: "cpu",
-            adapter: format!("rayon, {} threads", rayon::current_num_threads()),
+            backend: name,
+            adapter,
             samples_per_s: args.samples as f64 / wall,
             wall_s: wall,
             states: h.states.len(),
         });
         histograms.push(h);
+        Ok::<(), Error>(())
+    };
+    if args.backend != BackendArg::Gpu {
+        let adapter = format!("rayon, {} threads", rayon::current_num_threads());
+        time(&CpuSampler::new(&task), "cpu", adapter)?;
     }
-    if args.backend != Backend::Cpu {
+    if args.backend != BackendArg::Cpu {
         match gpu::acquire(AdapterChoice::Any) {
             Ok(g) => {
                 let sampler = GpuSampler::new(&g.device, &g.queue, &task)
-                    .map_err(|e| BadInput(format!("--backend gpu: {e}")))?;
-                sampler.warm_up()?;
-                let (h, wall) = timed(|| Ok(sampler.run(range, 1 << 22, |_| {})?))?;
-                results.push(BackendResult {
-                    backend: "gpu",
-                    adapter: format!("{} ({:?})", g.info.name, g.info.device_type),
-                    samples_per_s: args.samples as f64 / wall,
-                    wall_s: wall,
-                    states: h.states.len(),
-                });
-                histograms.push(h);
+                    .map_err(|e| bad_flag(format!("--backend gpu: {e}")))?;
+                let adapter = format!("{} ({:?})", g.info.name, g.info.device_type);
+                time(&sampler, "gpu", adapter)?;
             }
-            Err(e) if args.backend == Backend::Gpu => {
-                return Err(BadInput(format!("--backend gpu: {e}")).into());
+            Err(e) if args.backend == BackendArg::Gpu => {
+                return Err(bad_flag(format!("--backend gpu: {e}")));
             }
             Err(e) => eprintln!("bench: no GPU backend ({e})"),
         }

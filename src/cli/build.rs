@@ -7,24 +7,15 @@
 //! report (merged shards), the solve stage (force QPs, transition SOCPs, the transition graph),
 //! the map, and the outputs. A shard only samples: its map would be a map of part of the run.
 
-use super::BadInput;
-use super::sample::{
-    SamplingArgs, check_touched, parse_shard, sample_and_report, sample_histogram,
-};
-use anyhow::Context;
-use comply::contact::{ContactState, parse_contact_label};
-use comply::map::{MapMeta, MapSettings, build_map, state_clouds, write_map};
-use comply::merge::{Input, is_complete, merge, missing_ranges};
-use comply::report::{Report, state_inputs};
+use super::bad_flag;
+use super::progress::Bars;
+use super::sample::{SamplingArgs, name_backend, parse_shard, sample_and_report};
+use comply::report::Report;
 use comply::sample::Shard;
-use comply::solve::{
-    Command, DEFAULT_MARGIN, DotNode, ForceMethod, SolveSettings, StateInput, Synthesis,
-    synthesise, to_dot,
-};
-use comply::task::Task;
+use comply::solve::{DEFAULT_MARGIN, ForceMethod};
+use comply::{BuildOptions, Task};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
 
 /// The force-QP solver.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -76,8 +67,9 @@ fn default_out(task: &Path) -> PathBuf {
     PathBuf::from(stem).with_extension("cmap")
 }
 
-pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
-    let mut task = super::load_task(&args.task)?;
+/// The flags' own checks, before any work: combinations that cannot go together and numbers
+/// out of range, named by flag.
+fn check_flags(args: &BuildArgs, task: &Task) -> anyhow::Result<()> {
     if args.from_report.is_some() {
         let given = [
             ("--samples", args.sampling.samples.is_some()),
@@ -85,116 +77,83 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             ("--shard", args.shard.is_some()),
         ];
         if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
-            return Err(BadInput(format!(
+            return Err(bad_flag(format!(
                 "{flag} cannot be given with --from-report: the report's run fixes the samples and the seed"
-            ))
-            .into());
+            )));
         }
     }
-    args.sampling.apply(&mut task);
-    let Some(goal) = task.goal.clone() else {
-        return Err(BadInput(format!(
-            "{}: `comply build` needs a [goal] table (the goal's `contacts`, optionally `track`); this task has none",
-            args.task.display()
-        ))
-        .into());
-    };
-    if let Some(text) = &args.shard {
-        return shard_only(&args, &task, parse_shard(text)?);
+    if let Some(c) = args.cell
+        && !(c > 0.0 && c.is_finite())
+    {
+        return Err(bad_flag(format!(
+            "--cell {c}: the cell size must be a positive number"
+        )));
     }
-    let cell = args.cell.unwrap_or(task.uncertainty.force);
-    if !(cell > 0.0 && cell.is_finite()) {
-        return Err(BadInput(match args.cell {
-            Some(c) => format!("--cell {c}: the cell size must be a positive number"),
-            None => format!(
-                "{}: `uncertainty.force` is 0, so the map's cell size has no default; give --cell",
-                args.task.display()
-            ),
-        })
-        .into());
+    if args.cell.is_none() && !(task.uncertainty.force > 0.0) {
+        return Err(bad_flag(format!(
+            "{}: `uncertainty.force` is 0, so the map's cell size has no default; give --cell",
+            args.task.display()
+        )));
     }
     if !(args.margin >= 0.0 && args.margin.is_finite()) {
-        return Err(BadInput(format!(
+        return Err(bad_flag(format!(
             "--margin {}: the margin must be a number ≥ 0",
             args.margin
-        ))
-        .into());
+        )));
+    }
+    Ok(())
+}
+
+pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
+    let task = super::load_task(&args.task)?;
+    if task.goal.is_none() {
+        return Err(bad_flag(format!(
+            "{}: `comply build` needs a [goal] table (the goal's `contacts`, optionally `track`); this task has none",
+            args.task.display()
+        )));
+    }
+    check_flags(&args, &task)?;
+    let shard = parse_shard(args.shard.as_deref(), &task, &args.sampling)?;
+    if !shard.is_whole() {
+        return shard_only(&args, &task, shard);
     }
     let out = args.out.clone().unwrap_or_else(|| default_out(&args.task));
     for path in [Some(&out), args.report.as_ref(), args.dot.as_ref()]
         .into_iter()
         .flatten()
     {
-        comply::output::check_writable(path)?;
+        super::check_writable(path)?;
     }
 
-    let (mut report, inputs) = match &args.from_report {
-        Some(path) => from_report(&args.task, &mut task, path)?,
-        None => {
-            let (report, histogram) = sample_histogram(&task, args.sampling.backend)?;
-            check_touched(&args.task, &task, &report, Shard::WHOLE)?;
-            let inputs: Vec<StateInput> = state_inputs(&task, &histogram);
-            (report, inputs)
-        }
-    };
-    let settings = SolveSettings {
+    let bars = Bars::new();
+    let options = BuildOptions {
+        sampling: args.sampling.options(Shard::WHOLE, &bars),
+        from_report: args.from_report.clone(),
+        cell: args.cell,
         margin: args.margin,
-        force: match args.force_solver {
+        force_solver: match args.force_solver {
             ForceSolverArg::Nnls => ForceMethod::CheckedNnls,
             ForceSolverArg::Clarabel => ForceMethod::Clarabel,
         },
-        ..SolveSettings::default()
     };
-    let synthesis = synthesise(&task, &goal, inputs, &settings);
-    check_reachable(&args.task, &synthesis)?;
+    let built = comply::build(&task, &options).map_err(|e| name_backend(e, args.sampling.backend))?;
+    drop(bars);
+    super::note(&built.notes);
+    super::warn(&built.warnings);
 
-    let started = Instant::now();
-    let map_settings = MapSettings {
-        // The default cell coarsens to fit; a cell the user chose is kept or refused.
-        coarsen: args.cell.is_none(),
-        ..MapSettings::new(cell, args.margin)
-    };
-    let (map, overlap) = build_map(
-        MapMeta::of(&task, report.samples),
-        state_clouds(&task, &synthesis),
-        &map_settings,
-    )
-    .map_err(|e| BadInput(e.to_string()))?;
-    if map.body().cell != cell {
-        eprintln!(
-            "note: cells of {cell} scaled N (uncertainty.force) would list more than {} (cell, wrench) pairs; the map uses cells of {} (give --cell to choose)",
-            map_settings.max_listings,
-            map.body().cell
-        );
-    }
-    let map_s = started.elapsed().as_secs_f64();
-    report.add_build(&synthesis, &map, overlap, map_s);
-
-    write_map(&out, &map)?;
-    print_summary(&task, &report);
+    built.map.write(&out)?;
+    print_summary(&task, &built.report);
     say!(
         "map: {} ({} bytes)",
         out.display(),
         std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0)
     );
     if let Some(path) = &args.report {
-        let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
-        comply::output::write_atomic(path, &json)?;
+        super::write_json(path, &built.report)?;
         say!("report: {}", path.display());
     }
     if let Some(path) = &args.dot {
-        let nodes: Vec<DotNode> = report
-            .states
-            .iter()
-            .map(|s| DotNode {
-                id: s.id,
-                form: s.form.clone(),
-                contacts: s.contacts.iter().map(|c| c.to_string()).collect(),
-                count: s.count,
-            })
-            .collect();
-        let text = to_dot(&synthesis.graph, &synthesis.routes, &nodes, &task.name);
-        comply::output::write_atomic(path, text.as_bytes())?;
+        super::write_file(path, built.dot().as_bytes())?;
         say!("graph: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
@@ -204,11 +163,10 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
 /// it, and no map — the map needs every shard's states.
 fn shard_only(args: &BuildArgs, task: &Task, shard: Shard) -> anyhow::Result<ExitCode> {
     let refuse = |why: &str| -> anyhow::Result<ExitCode> {
-        Err(BadInput(format!(
+        Err(bad_flag(format!(
             "--shard {shard}: {why}: a shard holds part of the run, so `build --shard` writes only its report; `comply merge` the shards' reports, then `comply build {} --from-report merged.json`",
             args.task.display()
-        ))
-        .into())
+        )))
     };
     let Some(report) = &args.report else {
         return refuse("give --report for the shard's report");
@@ -219,7 +177,7 @@ fn shard_only(args: &BuildArgs, task: &Task, shard: Shard) -> anyhow::Result<Exi
     if args.cell.is_some() {
         return refuse("--cell needs the whole run");
     }
-    sample_and_report(&args.task, task, args.sampling.backend, shard, Some(report))?;
+    sample_and_report(task, &args.sampling, shard, Some(report))?;
     say!(
         "no map from a shard: `comply merge` every shard's report, then `comply build {} --from-report merged.json`",
         args.task.display()
@@ -227,113 +185,8 @@ fn shard_only(args: &BuildArgs, task: &Task, shard: Shard) -> anyhow::Result<Exi
     Ok(ExitCode::SUCCESS)
 }
 
-/// The sampling report at `path` and its states, for a build without sampling: it must be a
-/// whole run (every shard merged) of this task — the same fingerprint — and its contacts must
-/// name the task's features. Sets the task's samples and seed to the run's.
-fn from_report(
-    task_path: &Path,
-    task: &mut Task,
-    path: &Path,
-) -> anyhow::Result<(Report, Vec<StateInput>)> {
-    let name = path.display().to_string();
-    let given = super::read_report(path)?;
-    if given.task_fingerprint != task.fingerprint {
-        return Err(BadInput(format!(
-            "`{name}` is not a run of `{}`: it was sampled from another task file or other meshes (task fingerprint {}, the task's is {}); sample this task, or give its own report",
-            task_path.display(),
-            if given.task_fingerprint.is_empty() { "none" } else { &given.task_fingerprint },
-            task.fingerprint
-        ))
-        .into());
-    }
-    // Merging the one report checks it as merge checks shards, and keeps only its sampling keys.
-    let report = merge(&[Input {
-        name: name.clone(),
-        report: given,
-    }])?;
-    if !is_complete(&report) {
-        let missing: Vec<String> = missing_ranges(&report)
-            .iter()
-            .map(|[a, b]| format!("{a}…{}", b - 1))
-            .collect();
-        return Err(BadInput(format!(
-            "`{name}` holds {} of the run's {} samples (missing {}): `comply merge` every shard's report first",
-            report.samples,
-            report.total_samples,
-            missing.join(", ")
-        ))
-        .into());
-    }
-    task.sampling.samples = report.total_samples;
-    task.sampling.seed = report.seed;
-    check_touched(task_path, task, &report, Shard::WHOLE)?;
-    let mut inputs = Vec::with_capacity(report.states.len());
-    for s in &report.states {
-        let mut ids = Vec::with_capacity(s.contacts.len());
-        for c in &s.contacts {
-            let text = c.to_string();
-            ids.push(parse_contact_label(&task.scene, &text).map_err(|e| {
-                BadInput(format!(
-                    "`{name}`: state {}'s contact `{text}` is not one of the task's: {e}",
-                    s.id
-                ))
-            })?);
-        }
-        let state = ContactState::from_ids(ids).ok_or_else(|| {
-            BadInput(format!(
-                "`{name}`: state {} lists more contacts than a state holds",
-                s.id
-            ))
-        })?;
-        inputs.push(StateInput {
-            id: s.id,
-            state,
-            count: s.count,
-            representatives: s.representatives.clone(),
-        });
-    }
-    Ok((report, inputs))
-}
-
-/// A goal that no sample reached and no sampled state can reach is the task's to fix: the map
-/// would steer nowhere. States that cannot reach a reachable goal are a warning.
-fn check_reachable(task_path: &Path, synthesis: &Synthesis) -> anyhow::Result<()> {
-    let goal = &synthesis.states[synthesis.goal()];
-    let sampled: Vec<_> = synthesis
-        .states
-        .iter()
-        .filter(|s| s.count > 0 && !s.goal)
-        .collect();
-    let lost: Vec<_> = sampled
-        .iter()
-        .filter(|s| s.command == Command::Unrecoverable)
-        .collect();
-    if lost.is_empty() {
-        return Ok(());
-    }
-    if goal.count == 0 && lost.len() == sampled.len() {
-        return Err(comply::task::error_at_key(
-            task_path,
-            "goal.contacts",
-            format!(
-                "no sample reached the goal and none of the {} sampled states has a feasible motion toward it, so the map would steer nowhere; name a goal state the approach can reach (`comply sample` lists the states it reaches)",
-                sampled.len()
-            ),
-        )
-        .into());
-    }
-    let samples: u64 = lost.iter().map(|s| s.count).sum();
-    let touched: u64 = sampled.iter().map(|s| s.count).sum::<u64>() + goal.count;
-    eprintln!(
-        "warning: {} of the {} sampled states ({samples} of {touched} touching samples) have no feasible path to the goal (`goal.contacts`): the map answers `unrecoverable` there (their ids are the report's `unrecoverable`)",
-        lost.len(),
-        sampled.len() + usize::from(goal.count > 0),
-    );
-    Ok(())
-}
-
 fn print_summary(task: &Task, r: &Report) {
-    super::sample::print_header(task, r, comply::sample::Shard::WHOLE);
+    super::sample::print_header(task, r, Shard::WHOLE);
     say!(
         "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7}  contacts",
         "id",

@@ -1,7 +1,7 @@
 //! `comply inspect M.cmap [--json]`: what a map holds — task, seed, samples, entries, states and
 //! their commands, ambiguity and its resolutions.
 
-use comply::map::{FORMAT_VERSION, MapBody, ResolutionMethod, read_map};
+use comply::map::{ComplianceMap, FORMAT_VERSION, MapBody, ResolutionMethod};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -88,7 +88,7 @@ fn per_state(body: &MapBody) -> (Vec<usize>, Vec<usize>) {
 }
 
 pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
-    let map = read_map(&args.map)?;
+    let map = ComplianceMap::read(&args.map)?;
     let body = map.body();
     let (points, entries) = per_state(body);
     let mut resolved = vec![0usize; body.resolutions.len()];

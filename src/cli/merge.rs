@@ -1,10 +1,8 @@
 //! `comply merge R1.json R2.json ... --out R.json`: shard reports of one run combined into the
 //! report of that run (see `comply::merge` for what is checked).
 
-use super::BadInput;
-use anyhow::Context;
-use comply::merge::{Input, is_complete, merge, missing_ranges};
-use comply::report::Report;
+
+use comply::merge::Input;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,46 +17,19 @@ pub struct MergeArgs {
 }
 
 pub fn run(args: MergeArgs) -> anyhow::Result<ExitCode> {
-    comply::output::check_writable(&args.out)?;
-    let mut inputs = Vec::with_capacity(args.reports.len());
-    for path in &args.reports {
-        let name = path.display().to_string();
-        let bytes = std::fs::read(path)
-            .map_err(|e| BadInput(format!("cannot read the report `{name}`: {e}")))?;
-        let report: Report = serde_json::from_slice(&bytes).map_err(|e| {
-            BadInput(format!(
-                "`{name}` is not a {} report: {e}",
-                comply::report::FORMAT
-            ))
-        })?;
-        inputs.push(Input { name, report });
-    }
-    let merged = merge(&inputs)?;
-    let complete = is_complete(&merged);
-    if merged.touched() == 0 {
-        let why = format!(
-            "no sample touched anything: {} of the {} samples missed and {} overlapped a fixed part at the start (check the task's `moving.pose`, `motion.direction` and `motion.travel`)",
-            merged.missed, merged.samples, merged.start_overlap
-        );
-        if complete {
-            return Err(BadInput(format!("the merged run: {why}")).into());
-        }
-        eprintln!("warning: the merged shards: {why}");
-    }
-    if !complete {
-        let missing: Vec<String> = missing_ranges(&merged)
-            .iter()
-            .map(|[a, b]| format!("{a}…{}", b - 1))
-            .collect();
-        eprintln!(
-            "warning: the merged report holds {} of the run's {} samples; missing: {}",
-            merged.samples,
-            merged.total_samples,
-            missing.join(", ")
-        );
-    }
-    let json = serde_json::to_vec_pretty(&merged).context("serialising the report")?;
-    comply::output::write_atomic(&args.out, &json)?;
+    super::check_writable(&args.out)?;
+    let inputs = args
+        .reports
+        .iter()
+        .map(|p| Input::read(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let comply::Merged {
+        report: merged,
+        complete,
+        warnings,
+    } = comply::merge_reports(&inputs)?;
+    super::warn(&warnings);
+    super::write_json(&args.out, &merged)?;
     let observed = merged.states.iter().filter(|s| s.count > 0).count();
     say!(
         "{}: merged {} reports: {} of {} samples{}, seed {}, {observed} distinct states; missed {}, start overlap {}, overflow {}",

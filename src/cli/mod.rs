@@ -14,7 +14,6 @@ mod build;
 mod inspect;
 mod merge;
 mod plot;
-mod policy;
 mod progress;
 mod query;
 mod report_plot;
@@ -56,9 +55,9 @@ enum Command {
     Plot(report_plot::PlotArgs),
 }
 
-/// Where sampling runs.
+/// Where sampling runs (the flag's values; `comply::Backend` is the library's).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Backend {
+pub enum BackendArg {
     /// A hardware GPU when present, else the CPU.
     Auto,
     /// Any wgpu adapter, software ones included.
@@ -67,10 +66,20 @@ pub enum Backend {
     Cpu,
 }
 
-/// An error that is the user's to fix (exit code 2).
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct BadInput(pub String);
+impl From<BackendArg> for comply::Backend {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Auto => comply::Backend::Auto,
+            BackendArg::Gpu => comply::Backend::Gpu,
+            BackendArg::Cpu => comply::Backend::Cpu,
+        }
+    }
+}
+
+/// A flag the user must fix (exit code 2): `--flag value: why`.
+pub fn bad_flag(message: impl Into<String>) -> anyhow::Error {
+    comply::Error::bad_input(message).into()
+}
 
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
@@ -87,51 +96,48 @@ pub fn run() -> anyhow::Result<ExitCode> {
 }
 
 /// Loads and validates a task file, printing its warnings (one `warning: ` line each) on stderr.
-pub fn load_task(path: &std::path::Path) -> anyhow::Result<comply::task::Task> {
-    let task = comply::task::load(path)?;
-    for w in &task.warnings {
-        eprintln!("warning: {w}");
-    }
+pub fn load_task(path: &std::path::Path) -> anyhow::Result<comply::Task> {
+    let task = comply::Task::load(path)?;
+    warn(&task.warnings);
     Ok(task)
 }
 
-/// The report at `path`, refused unless it is `comply-report/1` JSON.
-pub fn read_report(path: &std::path::Path) -> Result<comply::report::Report, BadInput> {
-    use comply::report::FORMAT;
-    let name = path.display();
-    let bytes = std::fs::read(path)
-        .map_err(|e| BadInput(format!("cannot read the report `{name}`: {e}")))?;
-    let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
-        BadInput(format!(
-            "`{name}` is not a {FORMAT} report: it is not JSON ({e})"
-        ))
-    })?;
-    match value.get("format").and_then(|f| f.as_str()) {
-        Some(FORMAT) => {}
-        Some(other) => {
-            return Err(BadInput(format!(
-                "`{name}` is a `{other}` file, not a {FORMAT} report (written by `comply sample --report` or `comply build --report`)"
-            )));
-        }
-        None => {
-            return Err(BadInput(format!(
-                "`{name}` is not a {FORMAT} report: it has no `format` key"
-            )));
-        }
+/// One `warning: ` line on stderr each.
+pub fn warn(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
     }
-    serde_json::from_value(value)
-        .map_err(|e| BadInput(format!("`{name}` is a damaged {FORMAT} report: {e}")))
 }
 
-/// 2 for bad input (task files, flags, unwritable outputs, unreadable or damaged maps, shard
-/// reports that do not merge), 1 for anything else.
+/// One `note: ` line on stderr each.
+pub fn note(notes: &[String]) {
+    for n in notes {
+        eprintln!("note: {n}");
+    }
+}
+
+/// 2 when the library says the input is at fault (task files, flags, unwritable outputs,
+/// unreadable or damaged maps and reports), 1 for anything else.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
-    let user = e.chain().any(|c| {
-        c.is::<comply::task::TaskError>()
-            || c.is::<comply::output::OutputError>()
-            || c.is::<comply::map::MapFileError>()
-            || c.is::<comply::merge::MergeError>()
-            || c.is::<BadInput>()
-    });
+    let user = e
+        .chain()
+        .any(|c| c.downcast_ref::<comply::Error>().is_some_and(|e| e.is_bad_input()));
     if user { 2 } else { 1 }
+}
+
+/// Fails before any work if `path` cannot be written (see `comply::output::check_writable`).
+pub fn check_writable(path: &std::path::Path) -> Result<(), comply::Error> {
+    Ok(comply::output::check_writable(path)?)
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), comply::Error> {
+    Ok(comply::output::write_atomic(path, bytes)?)
+}
+
+/// Writes `value` as pretty JSON to `path` atomically.
+pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    let json = serde_json::to_vec_pretty(value)
+        .map_err(|e| comply::Error::Internal(format!("serialising the report: {e}")))?;
+    Ok(write_file(path, &json)?)
 }

@@ -2,7 +2,7 @@
 //! backends, atomic writes) and a trial's sensed wrench against time (the paper's Figure 5).
 //! Text uses the embedded DejaVu Sans, so no system fonts are needed.
 
-use super::BadInput;
+
 use comply::contact::ContactKind;
 use comply::math::{Pt3, Vec3};
 use comply::sim::{TraceRow, TrialResult};
@@ -42,11 +42,11 @@ impl Format {
 }
 
 /// Pictures are SVG or PNG.
-pub fn check_extension(path: &Path) -> Result<Format, BadInput> {
+pub fn check_extension(path: &Path) -> Result<Format, comply::Error> {
     match path.extension().and_then(|e| e.to_str()) {
         Some("svg") => Ok(Format::Svg),
         Some("png") => Ok(Format::Png),
-        _ => Err(BadInput(format!(
+        _ => Err(comply::Error::bad_input(format!(
             "`{}`: a plot is written as .svg or .png",
             path.display()
         ))),
@@ -100,7 +100,7 @@ pub fn render(format: Format, figure: &impl Figure) -> anyhow::Result<Vec<u8>> {
 /// Draws `figure` to `path` (SVG or PNG by its extension), atomically: never half a picture.
 pub fn write(path: &Path, figure: &impl Figure) -> anyhow::Result<()> {
     let bytes = render(check_extension(path)?, figure)?;
-    comply::output::write_atomic(path, &bytes)?;
+    super::write_file(path, &bytes)?;
     Ok(())
 }
 

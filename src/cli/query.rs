@@ -1,7 +1,6 @@
 //! `comply query M.cmap --wrench fx,fy,fz,mx,my,mz [--json]`
 
-use super::BadInput;
-use comply::map::{ComplianceMap, Hit, ResolutionMethod, read_map};
+use comply::map::{ComplianceMap, Hit, ResolutionMethod};
 use comply::math::Wrench;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -21,9 +20,9 @@ pub struct QueryArgs {
 }
 
 /// Six comma-separated finite numbers.
-fn parse_wrench(text: &str) -> Result<Wrench, BadInput> {
+fn parse_wrench(text: &str) -> Result<Wrench, comply::Error> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    let bad = |why: String| BadInput(format!("--wrench `{text}`: {why}"));
+    let bad = |why: String| comply::Error::bad_input(format!("--wrench `{text}`: {why}"));
     if parts.len() != 6 {
         return Err(bad(format!(
             "expected six comma-separated numbers fx,fy,fz,mx,my,mz, got {}",
@@ -57,6 +56,14 @@ struct QueryJson {
     /// The state's command: `transition`, `track`, `hold` or `unrecoverable`.
     command: Option<&'static str>,
     next: Option<usize>,
+    /// Every state that explains the wrench, most likely first, weighted by sample count.
+    candidates: Vec<CandidateJson>,
+}
+
+#[derive(Serialize)]
+struct CandidateJson {
+    state: u32,
+    weight: f64,
 }
 
 fn method_name(m: ResolutionMethod) -> &'static str {
@@ -77,11 +84,12 @@ fn to_json(map: &ComplianceMap, hit: Option<&Hit>) -> QueryJson {
             resolution: None,
             command: None,
             next: None,
+            candidates: Vec::new(),
         },
         Some(h) => {
             let s = map.state(h.state);
             QueryJson {
-                velocity: h.velocity.map(Into::into),
+                velocity: h.twist.map(Into::into),
                 state: Some(h.state),
                 distance: Some(h.distance),
                 ambiguous: h.ambiguous,
@@ -89,6 +97,15 @@ fn to_json(map: &ComplianceMap, hit: Option<&Hit>) -> QueryJson {
                 resolution: h.resolution.map(method_name),
                 command: Some(s.command.kind()),
                 next: s.command.next(),
+                candidates: h
+                    .candidates
+                    .as_slice()
+                    .iter()
+                    .map(|c| CandidateJson {
+                        state: c.state,
+                        weight: c.weight,
+                    })
+                    .collect(),
             }
         }
     }
@@ -96,7 +113,7 @@ fn to_json(map: &ComplianceMap, hit: Option<&Hit>) -> QueryJson {
 
 pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
     let wrench = parse_wrench(&args.wrench)?;
-    let map = read_map(&args.map)?;
+    let map = ComplianceMap::read(&args.map)?;
     let hit = map.query(&wrench);
     if args.json {
         say!("{}", serde_json::to_string(&to_json(&map, hit.as_ref()))?);
@@ -117,7 +134,7 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
         if s.goal { " (goal)" } else { "" },
         s.contacts.join(", ")
     );
-    match h.velocity {
+    match h.twist {
         Some(v) => say!(
             "velocity [v; ω] = [{:.6}, {:.6}, {:.6}, {:.6}, {:.6}, {:.6}] (m/s, rad/s; ‖S v‖ = 1)",
             v[0],

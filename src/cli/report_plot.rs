@@ -4,7 +4,7 @@
 //! drawn — and the transition graph drawn by Graphviz beside it when `dot` is on PATH.
 
 use super::plot::{DrawResult, Figure, Format, check_extension, render};
-use super::{BadInput, read_report};
+
 use comply::report::{Report, StateReport};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -34,16 +34,16 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     });
     let graph_out = dot.as_ref().map(|_| graph_path(&args.out, format));
     for path in std::iter::once(&args.out).chain(graph_out.as_ref()) {
-        comply::output::check_writable(path)?;
+        super::check_writable(path)?;
     }
-    let report = read_report(&args.report)?;
+    let report = comply::Report::read(&args.report)?;
     if let Some(d) = &dot {
         std::fs::metadata(d)
-            .map_err(|e| BadInput(format!("cannot read the graph `{}`: {e}", d.display())))?;
+            .map_err(|e| comply::Error::bad_input(format!("cannot read the graph `{}`: {e}", d.display())))?;
     }
 
     let figure = ReportFigure::new(&report).map_err(|why| {
-        BadInput(format!(
+        comply::Error::bad_input(format!(
             "`{}` is a damaged {} report: {why}",
             args.report.display(),
             comply::report::FORMAT
@@ -65,10 +65,10 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         (Some(d), Some(g)) => graphviz(d, g, format)?,
         _ => None,
     };
-    comply::output::write_atomic(&args.out, &picture)?;
+    super::write_file(&args.out, &picture)?;
     say!("plot: {}", args.out.display());
     if let (Some(bytes), Some(g)) = (graph, &graph_out) {
-        comply::output::write_atomic(g, &bytes)?;
+        super::write_file(g, &bytes)?;
         say!("graph: {}", g.display());
     }
     Ok(ExitCode::SUCCESS)
@@ -101,7 +101,7 @@ fn graphviz(dot: &Path, out: &Path, format: Format) -> anyhow::Result<Option<Vec
         Err(e) => Err(anyhow::anyhow!("running Graphviz `dot`: {e}")),
         Ok(o) if !o.status.success() => {
             let why = String::from_utf8_lossy(&o.stderr);
-            Err(BadInput(format!(
+            Err(comply::Error::bad_input(format!(
                 "`{}`: Graphviz `dot` cannot draw it: {}",
                 dot.display(),
                 why.lines().next().unwrap_or("it failed").trim()

@@ -1,10 +1,9 @@
 //! `comply simulate TASK (--map M.cmap | --no-map) [--trials N] [--seed S] [--trial K]
 //! [--trace T.csv] [--plot P.svg] [--report R.json]`
 
-use super::BadInput;
-use anyhow::Context;
-use comply::sim::{Nominal, Policy, SimReport, TrialResult, run_campaign, run_trial};
-use comply::task::Task;
+use super::bad_flag;
+use comply::sim::{SimReport, TrialResult};
+use comply::{Map, SimOptions, Task};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -41,37 +40,43 @@ pub struct SimulateArgs {
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let task = super::load_task(&args.task)?;
     if task.goal.is_none() {
-        return Err(BadInput(format!(
+        return Err(bad_flag(format!(
             "{}: `simulate` needs a [goal] table",
             args.task.display()
-        ))
-        .into());
+        )));
     }
     for out in [&args.trace, &args.plot, &args.report]
         .into_iter()
         .flatten()
     {
-        comply::output::check_writable(out)?;
+        super::check_writable(out)?;
     }
     if let Some(p) = &args.plot {
         super::plot::check_extension(p)?;
     }
-    let seed = args.seed.unwrap_or(task.sampling.seed.wrapping_add(1));
-    let (policy, map_name): (Box<dyn Policy>, String) = match &args.map {
-        Some(path) => (
-            super::policy::load(path, &task)?,
-            path.display().to_string(),
-        ),
-        None => (Box::new(Nominal::of(&task)), "none".to_string()),
+    let map = args.map.as_ref().map(Map::read).transpose()?;
+    let options = SimOptions {
+        trials: args.trials,
+        seed: args.seed,
     };
+    let map_name = args
+        .map
+        .as_ref()
+        .map_or("none".to_string(), |p| p.display().to_string());
     let started = Instant::now();
-    let report = run_campaign(&task, policy.as_ref(), &map_name, seed, args.trials);
+    let mut report = comply::simulate(&task, map.as_ref(), &options).map_err(|e| {
+        match &args.map {
+            Some(p) => anyhow::Error::new(e).context(format!("`{}`", p.display())),
+            None => e.into(),
+        }
+    })?;
+    report.map = map_name;
     let wall = started.elapsed().as_secs_f64();
     print_summary(&report, wall);
     if args.trace.is_some() || args.plot.is_some() {
-        let trial = run_trial(&task, policy.as_ref(), seed, args.trial, true);
+        let trial = comply::simulate_trial(&task, map.as_ref(), &options, args.trial)?;
         if let Some(path) = &args.trace {
-            comply::output::write_atomic(path, trace_csv(&task, &trial).as_bytes())?;
+            super::write_file(path, trace_csv(&task, &trial).as_bytes())?;
             say!("trace: {}", path.display());
         }
         if let Some(path) = &args.plot {
@@ -80,8 +85,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
     }
     if let Some(path) = &args.report {
-        let json = serde_json::to_vec_pretty(&report).context("serialising the report")?;
-        comply::output::write_atomic(path, &json)?;
+        super::write_json(path, &report)?;
         say!("report: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)

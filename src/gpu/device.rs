@@ -19,7 +19,7 @@ pub struct Gpu {
 impl Gpu {
     /// `gpu:<adapter name> (<type>)`, as the report's `backend` says it.
     pub fn label(&self) -> String {
-        format!("gpu:{} ({:?})", self.info.name, self.info.device_type)
+        super::backend::adapter_label(&self.info)
     }
 }
 

@@ -10,11 +10,11 @@ pub enum GpuError {
     #[error("the GPU path does not support this task: {0}")]
     Unsupported(String),
     #[error(
-        "the GPU state table ({capacity} slots) is full: a batch reached more distinct states than it holds; use a smaller batch or --backend cpu"
+        "the GPU state table ({capacity} slots) is full: a batch reached more distinct states than it holds; use a smaller batch or sample on the CPU"
     )]
     TableFull { capacity: u32 },
     #[error(
-        "a GPU state-table slot's key does not match its hashes (a hash collision or a torn write); rerun with --backend cpu"
+        "a GPU state-table slot's key does not match its hashes (a hash collision or a torn write); sample on the CPU instead"
     )]
     HashCollision,
     #[error("GPU error: {0}")]

@@ -5,6 +5,7 @@
 //! Device acquisition ([`acquire`]) is separate from the work ([`GpuSampler`] takes `&Device`
 //! and `&Queue`), so tests can share one device.
 
+mod backend;
 mod device;
 mod error;
 mod layout;
@@ -12,6 +13,7 @@ mod sampler;
 pub mod shaders;
 mod table;
 
+pub use backend::{GPU_BATCH, adapter_label};
 pub use device::{AdapterChoice, Gpu, acquire};
 pub use error::GpuError;
 pub use layout::{

@@ -155,7 +155,7 @@ impl<'a> GpuSampler<'a> {
         let adapter = device.adapter_info();
         if adapter.name.contains("llvmpipe") && scene.loop_bound > LLVMPIPE_LOOP_LIMIT {
             return Err(GpuError::Unsupported(format!(
-                "a sample of this scene may run up to {} shader loop iterations (its meshes have many features), and {} ends every shader after {LLVMPIPE_LOOP_LIMIT}, which would truncate the sweep silently; use a hardware GPU or --backend cpu",
+                "a sample of this scene may run up to {} shader loop iterations (its meshes have many features), and {} ends every shader after {LLVMPIPE_LOOP_LIMIT}, which would truncate the sweep silently; use a hardware GPU or the CPU backend",
                 scene.loop_bound, adapter.name
             )));
         }
@@ -316,6 +316,16 @@ impl<'a> GpuSampler<'a> {
             mapped_at_creation: false,
         });
         (output, staging)
+    }
+
+    /// The task this sampler samples.
+    pub fn task(&self) -> &'a Task {
+        self.task
+    }
+
+    /// The adapter the device was opened on.
+    pub fn adapter_info(&self) -> wgpu::AdapterInfo {
+        self.device.adapter_info()
     }
 
     /// Compiles the sampling pipeline and allocates the state table, so that a timed

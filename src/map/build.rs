@@ -78,7 +78,7 @@ pub fn merge_tolerance(cell: f64) -> f64 {
 /// A map that would not fit its budget of listings.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
-    "a map with cells of {cell} scaled N would list about {estimate:.3e} (cell, wrench) pairs, more than the {budget} allowed; choose a larger --cell or keep fewer representatives (`sampling.keep`)"
+    "a map with cells of {cell} scaled N would list about {estimate:.3e} (cell, wrench) pairs, more than the {budget} allowed; choose a larger cell size or keep fewer representatives (`sampling.keep`)"
 )]
 pub struct MapTooLarge {
     pub cell: f64,

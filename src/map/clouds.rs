@@ -34,6 +34,7 @@ impl MapMeta {
     pub fn of(task: &Task, samples: u64) -> Self {
         MapMeta {
             task: task.name.clone(),
+            task_fingerprint: task.fingerprint.clone(),
             seed: task.sampling.seed,
             samples,
             keep: task.sampling.keep as u64,

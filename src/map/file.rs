@@ -3,7 +3,8 @@
 //! ```text
 //! offset  size  content
 //!      0     4  magic `CMAP`
-//!      4     4  format version, u32 little-endian (this build writes and reads 1)
+//!      4     4  format version, u32 little-endian (this build writes and reads 2; version 2 added the
+//!                task fingerprint)
 //!      8     8  body length in bytes, u64 little-endian
 //!     16     n  body: the `MapBody`, postcard
 //!   16+n     4  CRC-32 (IEEE) of bytes 0 … 16+n, u32 little-endian
@@ -22,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 pub const MAGIC: [u8; 4] = *b"CMAP";
 /// The format version this build writes and reads. Bump it when [`MapBody`] changes.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;
 
@@ -152,4 +153,16 @@ pub fn read_map(path: &Path) -> Result<ComplianceMap, MapFileError> {
 /// Writes `map` to `path` atomically.
 pub fn write_map(path: &Path, map: &ComplianceMap) -> Result<(), OutputError> {
     write_atomic(path, &encode(map.body()))
+}
+
+impl ComplianceMap {
+    /// Reads, checks and indexes the `.cmap` file at `path`.
+    pub fn read(path: impl AsRef<Path>) -> crate::Result<ComplianceMap> {
+        Ok(read_map(path.as_ref())?)
+    }
+
+    /// Writes the map to `path` atomically (a temporary file beside it, then a rename).
+    pub fn write(&self, path: impl AsRef<Path>) -> crate::Result<()> {
+        Ok(write_map(path.as_ref(), self)?)
+    }
 }

@@ -17,5 +17,5 @@ pub use file::{
 };
 pub use grid::{CellKey, Grid};
 pub use table::{
-    Cell, ComplianceMap, Hit, MapBody, MapMeta, MapState, Resolution, ResolutionMethod,
+    Candidate, Candidates, Cell, ComplianceMap, Hit, MAX_CANDIDATES, MapBody, MapMeta, MapState, Resolution, ResolutionMethod,
 };

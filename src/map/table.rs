@@ -81,6 +81,8 @@ pub struct Resolution {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MapMeta {
     pub task: String,
+    /// The task's fingerprint (`Task::fingerprint`): a map is matched to its task by it.
+    pub task_fingerprint: String,
     pub seed: u32,
     pub samples: u64,
     pub keep: u64,
@@ -150,8 +152,9 @@ pub struct Hit {
     /// The state whose region holds the wrench nearest; for an ambiguous wrench resolved by the
     /// majority, the majority state.
     pub state: u32,
-    /// `[v; ω]`, `‖S v‖ = 1`; zero for `Hold`, none for an unrecoverable state.
-    pub velocity: Option<Twist>,
+    /// The corrective twist `[v; ω]` (m/s, rad/s, world axes, about the reference point),
+    /// `‖S v‖ = 1`; zero for `Hold`, none for an unrecoverable state.
+    pub twist: Option<Twist>,
     /// Scaled distance (N) from the sensed wrench to the nearest representative contact wrench of
     /// `state`.
     pub distance: f64,
@@ -164,7 +167,56 @@ pub struct Hit {
     pub inside: bool,
     /// States with different commands all explain the wrench; the velocity is their resolution.
     pub ambiguous: bool,
+    /// How an ambiguous wrench's twist was chosen; `None` when only one command explains it.
     pub resolution: Option<ResolutionMethod>,
+    /// Every state whose region holds the wrench, weighted by its sample count (the prior):
+    /// the most likely first. Outside every region, the one nearest state with weight 1.
+    pub candidates: Candidates,
+}
+
+/// The most candidate states a [`Hit`] lists.
+pub const MAX_CANDIDATES: usize = 8;
+
+/// A hit's candidate states, most likely first: inline, so that a query allocates nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Candidates {
+    len: u8,
+    items: [Candidate; MAX_CANDIDATES],
+}
+
+/// A state that can explain a sensed wrench, with its weight.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Candidate {
+    /// The state's id.
+    pub state: u32,
+    /// Its share of the candidates' sample counts, in `(0, 1]`; the weights of all candidates
+    /// of a hit sum to 1 (to rounding) when no more than [`MAX_CANDIDATES`] explain it.
+    pub weight: f64,
+}
+
+impl Candidates {
+    /// One candidate with weight 1.
+    fn one(state: u32) -> Self {
+        let mut c = Candidates::default();
+        c.len = 1;
+        c.items[0] = Candidate { state, weight: 1.0 };
+        c
+    }
+
+    /// The candidates, most likely first.
+    pub fn as_slice(&self) -> &[Candidate] {
+        &self.items[..self.len as usize]
+    }
+
+    /// How many states are listed.
+    pub fn len(&self) -> usize {
+        self.len as usize
+    }
+
+    /// Whether none is (never for a hit).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
 }
 
 impl ComplianceMap {
@@ -258,20 +310,58 @@ impl ComplianceMap {
     fn hit_of_state(&self, state: u32, distance: f64, point: u32, inside: bool) -> Hit {
         Hit {
             state,
-            velocity: self.body.states[state as usize].command.velocity(),
+            twist: self.body.states[state as usize].command.velocity(),
             distance,
             signature: self.scale.unscale_wrench(&self.points[point as usize].w),
             inside,
             ambiguous: false,
             resolution: None,
+            candidates: Candidates::one(state),
         }
     }
 
     /// The command for sensed wrench `w = [f; m]` (N, N·m, world axes about the reference
-    /// point); `None` when no representative lies in the wrench's cell or its `3⁶ − 1`
-    /// neighbours, nor reaches it.
-    pub fn query(&self, w: &Wrench) -> Option<Hit> {
-        self.query_scaled(&self.scale.wrench(w))
+    /// point) — a [`Wrench`] or `[f64; 6]`; `None` when no representative lies in the wrench's
+    /// cell or its `3⁶ − 1` neighbours, nor reaches it. Allocates nothing.
+    ///
+    /// ```no_run
+    /// let map = comply::Map::read("block_tracking.cmap")?;
+    /// if let Some(hit) = map.query(&[0.0, 0.0, 9.32, 0.0, 0.126, 0.0]) {
+    ///     println!("state {}: twist {:?}", hit.state, hit.twist);
+    /// }
+    /// # Ok::<(), comply::Error>(())
+    /// ```
+    pub fn query(&self, w: &(impl Into<Wrench> + Copy)) -> Option<Hit> {
+        self.query_scaled(&self.scale.wrench(&(*w).into()))
+    }
+
+    /// The states of cell `ci` whose points reach `q`, weighted by their sample counts, most
+    /// likely first (ties by id).
+    fn candidates_at(&self, ci: u32, q: &Vector6<f64>) -> Candidates {
+        let mut found: [(u32, u64); MAX_CANDIDATES * 4] = [(u32::MAX, 0); MAX_CANDIDATES * 4];
+        let mut n = 0;
+        for &p in self.candidates(ci) {
+            let pt = &self.points[p as usize];
+            if (pt.w - q).norm() > pt.reach || found[..n].iter().any(|f| f.0 == pt.state) {
+                continue;
+            }
+            if n < found.len() {
+                found[n] = (pt.state, self.body.states[pt.state as usize].count.max(1));
+                n += 1;
+            }
+        }
+        let found = &mut found[..n];
+        found.sort_unstable_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let total: u64 = found.iter().map(|f| f.1).sum();
+        let mut c = Candidates::default();
+        for (slot, &(state, count)) in c.items.iter_mut().zip(found.iter()) {
+            *slot = Candidate {
+                state,
+                weight: count as f64 / total as f64,
+            };
+            c.len += 1;
+        }
+        c
     }
 
     /// [`ComplianceMap::query`] for a scaled wrench `[f; m/L]`.
@@ -303,15 +393,19 @@ impl ComplianceMap {
                             ResolutionMethod::Majority => r.state,
                             ResolutionMethod::Joint => best.1,
                         },
-                        velocity: r.velocity.map(Twist::from),
+                        twist: r.velocity.map(Twist::from),
                         distance: best.0,
                         signature: self.scale.unscale_wrench(&self.points[best.3 as usize].w),
                         inside: true,
                         ambiguous: true,
                         resolution: Some(r.method),
+                        candidates: self.candidates_at(ci, q),
                     });
                 }
-                return Some(self.hit_of_state(best.1, best.0, best.3, true));
+                return Some(Hit {
+                    candidates: self.candidates_at(ci, q),
+                    ..self.hit_of_state(best.1, best.0, best.3, true)
+                });
             }
         }
         // Nothing within reach: the nearest of the points whose reach touches the 3⁶

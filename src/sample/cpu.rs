@@ -1,5 +1,6 @@
 //! The rayon CPU sampler: the reference path.
 
+use super::backend::{SampleOutcome, Sampler};
 use super::SampleRange;
 use super::draw::{SampleDraw, draw_sample};
 use super::histogram::StateHistogram;
@@ -12,18 +13,6 @@ use rayon::prelude::*;
 
 /// Indices one rayon job takes: large enough to amortise its scratch and histogram.
 const CHUNK: u64 = 2048;
-
-/// What became of one sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SampleOutcome {
-    /// The touch pose and its state; `state` is `None` for an overflow.
-    Touch {
-        pose: Pose,
-        state: Option<ContactState>,
-    },
-    Missed,
-    StartOverlap,
-}
 
 /// Samples a task on the CPU.
 pub struct CpuSampler<'t> {
@@ -115,5 +104,33 @@ impl<'t> CpuSampler<'t> {
             start = end;
         }
         total
+    }
+}
+
+/// Samples per CPU batch: the memory of a run does not grow past one batch.
+pub const CPU_BATCH: u64 = 1 << 18;
+
+impl Sampler for CpuSampler<'_> {
+    fn backend(&self) -> String {
+        "cpu".to_string()
+    }
+
+    fn threads(&self) -> Option<usize> {
+        Some(rayon::current_num_threads())
+    }
+
+    fn histogram(
+        &self,
+        range: SampleRange,
+        progress: &mut dyn FnMut(u64),
+    ) -> crate::Result<StateHistogram> {
+        Ok(self.run(range, CPU_BATCH, progress))
+    }
+
+    fn outcomes(&self, range: SampleRange) -> crate::Result<Vec<SampleOutcome>> {
+        Ok((range.start..range.end)
+            .into_par_iter()
+            .map_init(|| self.classifier(), |c, i| self.outcome(i, c))
+            .collect())
     }
 }

@@ -1,13 +1,15 @@
 //! Monte-Carlo sampling of touch states (DESIGN §5): per sample, the start pose and commanded
 //! direction → the sweep to the first touch → the contact state, aggregated into a histogram.
 
+mod backend;
 mod cpu;
 mod draw;
 mod histogram;
 mod shard;
 mod sweep;
 
-pub use cpu::{CpuSampler, SampleOutcome};
+pub use backend::{Backend, SampleOutcome, Sampler};
+pub use cpu::{CPU_BATCH, CpuSampler};
 pub use draw::{SampleDraw, draw_sample, sensor_error};
 pub use histogram::{StateHistogram, StateStats, merge_smallest, report_order};
 pub use shard::{Shard, ShardError};

@@ -76,6 +76,13 @@ impl Shard {
     }
 }
 
+impl Default for Shard {
+    /// [`Shard::WHOLE`].
+    fn default() -> Self {
+        Shard::WHOLE
+    }
+}
+
 impl std::fmt::Display for Shard {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}/{}", self.index, self.count)

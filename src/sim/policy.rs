@@ -55,7 +55,7 @@ impl Policy for MapPolicy {
         } else {
             self.map.query(sensed)
         }?;
-        Some(match hit.velocity {
+        Some(match hit.twist {
             Some(twist) => Answer::Move(Motion {
                 twist,
                 expect: Some(hit.signature),

@@ -14,6 +14,7 @@ pub use validate::{error_at_key, load, parse};
 use crate::contact::{ContactId, ContactState};
 use crate::geometry::Scene;
 use crate::math::Vec3;
+use std::path::{Path, PathBuf};
 
 /// A validated task.
 #[derive(Clone, Debug)]
@@ -32,7 +33,47 @@ pub struct Task {
     /// Things the user should be told that do not stop the task (a non-convex moving mesh, the
     /// volume error of a decomposition), one sentence each.
     pub warnings: Vec<String>,
+    /// The task file it was read from (for text, `base_dir/<task text>`): errors found later,
+    /// by sampling or solving, name it.
+    pub file: PathBuf,
+    /// The task file's text, so that those errors can name the key's line.
+    pub text: String,
 }
+
+impl Task {
+    /// Reads and validates the task file at `path`; mesh paths are relative to its folder.
+    ///
+    /// ```
+    /// let task = comply::Task::load("tasks/block_tracking.toml")?;
+    /// assert_eq!(task.name, "block-tracking");
+    /// # Ok::<(), comply::Error>(())
+    /// ```
+    pub fn load(path: impl AsRef<Path>) -> crate::Result<Task> {
+        Ok(load(path.as_ref())?)
+    }
+
+    /// Validates task-file text; mesh paths are relative to `base_dir`. Errors name the text as
+    /// `base_dir/<task text>` with the line and key.
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("tasks/cube_on_plane.toml").unwrap();
+    /// let task = comply::Task::from_toml(&text, "tasks")?;
+    /// assert_eq!(task.name, "cube-on-plane");
+    /// # Ok::<(), comply::Error>(())
+    /// ```
+    pub fn from_toml(text: &str, base_dir: impl AsRef<Path>) -> crate::Result<Task> {
+        Ok(parse(&base_dir.as_ref().join(INLINE_NAME), text)?)
+    }
+
+    /// A [`TaskError`] at `key` (e.g. `motion.travel`, `goal.contacts`) of this task's file, for
+    /// a problem that only sampling or solving shows.
+    pub fn error_at(&self, key: &str, message: String) -> TaskError {
+        error_at_key(&self.file, &self.text, key, message)
+    }
+}
+
+/// The file name errors give task text that came from no file.
+const INLINE_NAME: &str = "<task text>";
 
 /// What a simulated trial must do to succeed (`sim.goal`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -41,10 +41,10 @@ pub fn parse(path: &Path, source: &str) -> Result<Task, TaskError> {
     Ok(task)
 }
 
-/// A [`TaskError`] at `key` of the task file at `path`, for problems found after validation (by
-/// sampling or solving). Keys with a known place: `motion.travel`, `motion.direction`,
-/// `moving.pose`, `goal.contacts`; others, and a file that no longer parses, name the file alone.
-pub fn error_at_key(path: &Path, key: &str, message: String) -> TaskError {
+/// A [`TaskError`] at `key` of the task text `source` read from `path`, for problems found after
+/// validation (by sampling or solving). Keys with a known place: `motion.travel`,
+/// `motion.direction`, `moving.pose`, `goal.contacts`; others name the file alone.
+pub fn error_at_key(path: &Path, source: &str, key: &str, message: String) -> TaskError {
     let whole = TaskError {
         file: path.to_path_buf(),
         line: 0,
@@ -52,10 +52,7 @@ pub fn error_at_key(path: &Path, key: &str, message: String) -> TaskError {
         key: key.to_string(),
         message: message.clone(),
     };
-    let Ok(source) = std::fs::read_to_string(path) else {
-        return whole;
-    };
-    let Ok(f) = toml::from_str::<TaskFile>(&source) else {
+    let Ok(f) = toml::from_str::<TaskFile>(source) else {
         return whole;
     };
     let span = match key {
@@ -73,7 +70,7 @@ pub fn error_at_key(path: &Path, key: &str, message: String) -> TaskError {
         _ => None,
     };
     match span {
-        Some(s) => TaskError::at(path, &source, Some(s), key, message),
+        Some(s) => TaskError::at(path, source, Some(s), key, message),
         None => whole,
     }
 }
@@ -398,6 +395,8 @@ impl Checker<'_> {
             sim,
             fingerprint: String::new(),
             warnings: Vec::new(),
+            file: self.path.to_path_buf(),
+            text: self.source.to_string(),
         })
     }
 

@@ -6,12 +6,10 @@
 use comply::contact::{ContactId, ContactKind, ContactLabel, ContactState};
 use comply::geometry::{Polyhedron, Scene, Side};
 use comply::gpu::{AdapterChoice, Gpu, acquire};
-use comply::map::{ComplianceMap, MapMeta, MapSettings, Overlap, build_map, state_clouds};
+use comply::map::{ComplianceMap, Overlap};
 use comply::math::{Pose, Pt3};
-use comply::report::state_inputs;
-use comply::sample::{CpuSampler, SampleRange};
-use comply::solve::{SolveSettings, Synthesis, synthesise};
-use comply::task::{Task, parse};
+use comply::solve::Synthesis;
+use comply::{Backend, BuildOptions, SampleOptions, Task};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -47,7 +45,7 @@ applied_force = 10.0
 length_scale = {L}
 "#
     );
-    parse(Path::new("test.toml"), &text).expect("a valid test task")
+    Task::from_toml(&text, ".").expect("a valid test task")
 }
 
 /// A cube above a 1 m slab whose top face is z = 0.
@@ -60,28 +58,28 @@ pose = { position = [0.0, 0.0, -0.01] }"#,
     )
 }
 
+/// A shipped task by file stem.
 pub fn shipped(name: &str) -> Task {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tasks/{name}.toml"));
-    comply::task::load(&path).expect("shipped tasks are valid")
+    task(name)
 }
 
-/// `comply build`'s pipeline on the CPU for the first `samples` samples.
+/// The library's build on the CPU from the first `samples` samples.
 pub fn build(task: &Task, samples: u64) -> (Synthesis, ComplianceMap, Overlap) {
-    let h = CpuSampler::new(task).run(SampleRange::first(samples), 1 << 18, |_| {});
-    let goal = task.goal.as_ref().expect("the task has a goal");
-    let synthesis = synthesise(
+    let sampling = SampleOptions {
+        samples: Some(samples),
+        backend: Backend::Cpu,
+        ..Default::default()
+    };
+    let built = comply::build(
         task,
-        goal,
-        state_inputs(task, &h),
-        &SolveSettings::default(),
-    );
-    let (map, overlap) = build_map(
-        MapMeta::of(task, samples),
-        state_clouds(task, &synthesis),
-        &MapSettings::new(task.uncertainty.force, comply::solve::DEFAULT_MARGIN),
+        &BuildOptions {
+            sampling,
+            ..Default::default()
+        },
     )
-    .expect("the map fits its budget");
-    (synthesis, map, overlap)
+    .expect("the task builds");
+    let overlap = built.report.overlap.expect("a build reports its overlap");
+    (built.synthesis, built.map, overlap)
 }
 
 pub const BIN: &str = env!("CARGO_BIN_EXE_comply");
@@ -92,7 +90,7 @@ pub fn tasks_dir() -> PathBuf {
 
 /// A shipped task by file stem.
 pub fn task(name: &str) -> Task {
-    comply::task::load(&tasks_dir().join(format!("{name}.toml"))).expect("shipped tasks load")
+    Task::load(tasks_dir().join(format!("{name}.toml"))).expect("shipped tasks load")
 }
 
 /// The shared wgpu adapter (lavapipe in CI); `None`, with a message, when there is none, unless
