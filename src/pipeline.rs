@@ -442,7 +442,7 @@ fn states_of_report(
             .map(|[a, b]| format!("{a}…{}", b - 1))
             .collect();
         return Err(Error::bad_input(format!(
-            "`{name}` holds {} of the run's {} samples (missing {}): merge every shard's report first",
+            "`{name}` holds {} of the run's {} samples (missing {}): merge every shard's report first (`comply merge`, or `merge_reports`)",
             report.samples,
             report.total_samples,
             missing.join(", ")

@@ -205,7 +205,7 @@ fn the_fuzz_corpus_and_its_mutations_load_or_fail_cleanly() {
     for (name, bytes) in &files {
         let loads = load_and_query(bytes);
         // The valid maps must still be of the current format, or the corpus seeds nothing deep:
-        // rebuild them (see README, "Bad input") after a format change.
+        // rebuild them with fuzz/regenerate_cmap_corpus.py after a format change.
         assert!(
             loads || !name.starts_with("cube_on_plane"),
             "{name} no longer loads"
