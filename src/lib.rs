@@ -44,8 +44,8 @@ pub mod task;
 pub use error::{Error, Result};
 pub use map::{ComplianceMap as Map, Hit};
 pub use pipeline::{
-    BuildOptions, Built, Merged, Progress, SampleOptions, Sampled, SimOptions, build, build_from, merge_reports, sample, sample_with,
-    simulate, simulate_trial,
+    BuildOptions, Built, Merged, Progress, SampleOptions, Sampled, SimOptions, build, build_from,
+    merge_reports, sample, sample_with, simulate, simulate_trial,
 };
 pub use report::Report;
 pub use sample::{Backend, SampleOutcome, Sampler};

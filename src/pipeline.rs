@@ -174,9 +174,8 @@ fn sample_on(
         if backend == "cpu" { "cpu" } else { "gpu" }
     );
     let started = Instant::now();
-    let histogram = sampler.histogram(range, &mut |done| {
-        progress.report(&what, done, range.len())
-    })?;
+    let histogram =
+        sampler.histogram(range, &mut |done| progress.report(&what, done, range.len()))?;
     let elapsed = started.elapsed().as_secs_f64();
     let report = Report::from_shard(
         task,

@@ -265,10 +265,7 @@ fn states_with_the_same_command_do_not_make_a_cell_ambiguous() {
     assert_eq!(map.ambiguous_entries(), 0);
     assert!(overlap.cells[0][1] > 0 && overlap.ambiguous[0][1] == 0);
     let h = map.query_scaled(&Vector6::from(at)).unwrap();
-    assert!(
-        !h.ambiguous && h.twist.is_none(),
-        "unrecoverable: no twist"
-    );
+    assert!(!h.ambiguous && h.twist.is_none(), "unrecoverable: no twist");
 }
 
 /// xorshift64*.

@@ -136,7 +136,8 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             ForceSolverArg::Clarabel => ForceMethod::Clarabel,
         },
     };
-    let built = comply::build(&task, &options).map_err(|e| name_backend(e, args.sampling.backend))?;
+    let built =
+        comply::build(&task, &options).map_err(|e| name_backend(e, args.sampling.backend))?;
     drop(bars);
     super::note(&built.notes);
     super::warn(&built.warnings);

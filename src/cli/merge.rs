@@ -1,7 +1,6 @@
 //! `comply merge R1.json R2.json ... --out R.json`: shard reports of one run combined into the
 //! report of that run (see `comply::merge` for what is checked).
 
-
 use comply::merge::Input;
 use std::path::PathBuf;
 use std::process::ExitCode;

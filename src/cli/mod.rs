@@ -119,9 +119,10 @@ pub fn note(notes: &[String]) {
 /// 2 when the library says the input is at fault (task files, flags, unwritable outputs,
 /// unreadable or damaged maps and reports), 1 for anything else.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
-    let user = e
-        .chain()
-        .any(|c| c.downcast_ref::<comply::Error>().is_some_and(|e| e.is_bad_input()));
+    let user = e.chain().any(|c| {
+        c.downcast_ref::<comply::Error>()
+            .is_some_and(|e| e.is_bad_input())
+    });
     if user { 2 } else { 1 }
 }
 

@@ -2,7 +2,6 @@
 //! backends, atomic writes) and a trial's sensed wrench against time (the paper's Figure 5).
 //! Text uses the embedded DejaVu Sans, so no system fonts are needed.
 
-
 use comply::contact::ContactKind;
 use comply::math::{Pt3, Vec3};
 use comply::sim::{TraceRow, TrialResult};

@@ -38,8 +38,9 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     }
     let report = comply::Report::read(&args.report)?;
     if let Some(d) = &dot {
-        std::fs::metadata(d)
-            .map_err(|e| comply::Error::bad_input(format!("cannot read the graph `{}`: {e}", d.display())))?;
+        std::fs::metadata(d).map_err(|e| {
+            comply::Error::bad_input(format!("cannot read the graph `{}`: {e}", d.display()))
+        })?;
     }
 
     let figure = ReportFigure::new(&report).map_err(|why| {

@@ -64,12 +64,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         .as_ref()
         .map_or("none".to_string(), |p| p.display().to_string());
     let started = Instant::now();
-    let mut report = comply::simulate(&task, map.as_ref(), &options).map_err(|e| {
-        match &args.map {
+    let mut report =
+        comply::simulate(&task, map.as_ref(), &options).map_err(|e| match &args.map {
             Some(p) => anyhow::Error::new(e).context(format!("`{}`", p.display())),
             None => e.into(),
-        }
-    })?;
+        })?;
     report.map = map_name;
     let wall = started.elapsed().as_secs_f64();
     print_summary(&report, wall);

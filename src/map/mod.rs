@@ -17,5 +17,6 @@ pub use file::{
 };
 pub use grid::{CellKey, Grid};
 pub use table::{
-    Candidate, Candidates, Cell, ComplianceMap, Hit, MAX_CANDIDATES, MapBody, MapMeta, MapState, Resolution, ResolutionMethod,
+    Candidate, Candidates, Cell, ComplianceMap, Hit, MAX_CANDIDATES, MapBody, MapMeta, MapState,
+    Resolution, ResolutionMethod,
 };

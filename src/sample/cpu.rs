@@ -1,7 +1,7 @@
 //! The rayon CPU sampler: the reference path.
 
-use super::backend::{SampleOutcome, Sampler};
 use super::SampleRange;
+use super::backend::{SampleOutcome, Sampler};
 use super::draw::{SampleDraw, draw_sample};
 use super::histogram::StateHistogram;
 use super::sweep::{SweepOutcome, Sweeper};
