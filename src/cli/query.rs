@@ -167,6 +167,18 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
         },
         s.reach
     );
+    if h.candidates.len() > 1 {
+        let listed: Vec<String> = h
+            .candidates
+            .as_slice()
+            .iter()
+            .map(|c| format!("{} ({:.0} %)", c.state, 100.0 * c.weight))
+            .collect();
+        say!(
+            "candidates by sample count: {}",
+            listed.join(", ")
+        );
+    }
     say!(
         "ambiguous: {}",
         if h.ambiguous {
