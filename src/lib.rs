@@ -25,6 +25,8 @@
 //! [`contact`] states → [`solve`] → [`map`] → [`sim`], with [`report`] and [`merge`] for the
 //! JSON reports.
 
+#![warn(missing_docs)]
+
 pub mod contact;
 mod error;
 pub mod geometry;

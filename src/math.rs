@@ -12,7 +12,10 @@ pub type Twist = Vector6<f64>;
 pub type Wrench = Vector6<f64>;
 /// A rigid pose: the part's local frame expressed in the world frame.
 pub type Pose = Isometry3<f64>;
+/// A free vector (a direction, displacement, velocity or force); unit and frame as its use
+/// states, world axes unless said otherwise.
 pub type Vec3 = Vector3<f64>;
+/// A point (m), in the frame its use states: world unless said otherwise.
 pub type Pt3 = Point3<f64>;
 
 /// A pose from a position (m) and a rotation vector (axis · angle, rad).
@@ -28,10 +31,13 @@ pub mod to_parry {
     use super::{Pose, Vec3};
     use parry3d_f64::math::{Pose as PPose, Rotation as PRot, Vector as PVec};
 
+    /// `v` as parry's vector, component for component.
     pub fn vector(v: &Vec3) -> PVec {
         PVec::new(v.x, v.y, v.z)
     }
 
+    /// `p` as parry's pose: the same translation and unit quaternion, so both map a local point
+    /// to the same world point.
     pub fn pose(p: &Pose) -> PPose {
         let q = p.rotation.quaternion();
         PPose::from_parts(
@@ -40,6 +46,7 @@ pub mod to_parry {
         )
     }
 
+    /// A parry vector back as ours, component for component.
     pub fn from_vector(v: PVec) -> Vec3 {
         Vec3::new(v.x, v.y, v.z)
     }

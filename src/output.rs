@@ -4,13 +4,22 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// An output file that cannot be written — or, from [`check_writable`], cannot be created —
+/// naming the file.
 #[derive(Debug, thiserror::Error)]
 #[error("cannot write `{}`: {error}", path.display())]
 pub struct OutputError {
+    /// The file to be written, as the caller named it.
     pub path: PathBuf,
+    /// What failed: creating, writing, syncing or renaming the temporary file (or creating the
+    /// probe of [`check_writable`]); `InvalidInput` for a path without a file name,
+    /// `IsADirectory` for a path that names a folder.
     pub error: std::io::Error,
 }
 
+/// Writes `bytes` to `path` atomically: into `.<name>.<pid>.tmp` in the same folder, synced to
+/// disk, then renamed over `path`. On failure the temporary file is removed and `path` keeps its
+/// old contents (or stays absent). A path without a file name (`/`, `..`) is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let fail = |error| OutputError {
         path: path.to_path_buf(),

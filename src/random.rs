@@ -12,8 +12,14 @@ use std::f64::consts::TAU;
 
 /// Draw numbers of one sample.
 pub mod draw {
+    /// The start-position error `δp` (world axes, `p = p₀ + δp`): uniform in the 3-ball of radius
+    /// `uncertainty.position` (m).
     pub const POSITION: u32 = 0;
+    /// The start-orientation error `ω`, a rotation vector in world axes (`R = exp(ω)·R₀`):
+    /// uniform in the 3-ball of radius `uncertainty.orientation` (rad).
     pub const ORIENTATION: u32 = 1;
+    /// The commanded direction: uniform on the cap of half-angle `uncertainty.velocity` (rad)
+    /// about `motion.direction`.
     pub const DIRECTION: u32 = 2;
     /// The sensor error uses two draws: `SENSOR` and `SENSOR + 1`.
     pub const SENSOR: u32 = 3;

@@ -11,11 +11,17 @@ mod read;
 
 pub use build::{MapSummary, RepresentativeWrench, WrenchStats};
 
+/// The `format` value of every report this build writes and reads.
 pub const FORMAT: &str = "comply-report/1";
 
+/// A sampling report, the JSON that `comply sample` writes: the run's provenance and counts and
+/// every reached contact state in report order. `comply build` adds the optional keys (marked
+/// so below): each state's command, and the map's size, ambiguity and overlap.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Report {
+    /// Always [`FORMAT`]; [`Report::from_json`] refuses any other.
     pub format: String,
+    /// The task's name.
     pub task: String,
     /// The task's fingerprint (`Task::fingerprint`): shards to merge must share it.
     #[serde(default)]
@@ -38,16 +44,22 @@ pub struct Report {
     /// `[[0, total_samples]]` for a whole run.
     #[serde(default)]
     pub ranges: Vec<[u64; 2]>,
+    /// The seed of the counter-based generator (`sampling.seed`).
     pub seed: u32,
     /// Representatives kept per state (`sampling.keep`).
     #[serde(default)]
     pub keep: usize,
+    /// Samples whose sweep touched nothing within `motion.travel`.
     pub missed: u64,
+    /// Samples whose start pose already overlapped a fixed part: not swept.
     pub start_overlap: u64,
+    /// Samples whose first touch had more than
+    /// [`MAX_CONTACTS`](crate::contact::MAX_CONTACTS) elementary contacts: counted, in no state.
     pub overflow: u64,
     /// By descending count, ties by the smallest representative; the goal state is always
     /// listed, last when no sample reached it.
     pub states: Vec<StateReport>,
+    /// Wall times of the stages.
     pub timing: Timing,
     /// `comply build`: the id of the goal state.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -66,14 +78,20 @@ pub struct Report {
     pub solver: Option<crate::solve::SolveCounts>,
 }
 
+/// One contact state of a report.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StateReport {
+    /// The report id: the state's position in [`Report::states`], from 0.
     pub id: usize,
+    /// Samples whose first touch was in this state (0 for a goal no sample reached).
     pub count: u64,
     /// `count / samples`.
     pub fraction: f64,
+    /// The elementary contacts by feature labels, in canonical (contact id) order.
     pub contacts: Vec<ContactLabel>,
+    /// The contact form, e.g. `(S,E)` or `(S,S)+(S,S)`.
     pub form: String,
+    /// Whether it is the task's goal state.
     pub goal: bool,
     /// The smallest sample indices that reached the state (at most `sampling.keep`): each can be
     /// regenerated exactly from its index.
@@ -127,10 +145,12 @@ fn double_option<'de, T: Deserialize<'de>, D: Deserializer<'de>>(
     Option::<T>::deserialize(d).map(Some)
 }
 
+/// Wall times of a run's stages (s).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
     /// Wall time of sampling (s); for merged shards, the sum of theirs.
     pub sample_s: f64,
+    /// Sampling throughput (samples/s): `samples / sample_s`, 0 when `sample_s` is 0.
     pub samples_per_s: f64,
     /// `comply build`: wall time of the solve stage — the force QPs and the transition and
     /// tracking SOCPs (s); the map's joint SOCPs count in `map_s`.
@@ -150,10 +170,16 @@ pub struct Timing {
 /// A state before it is numbered: what [`Report::assemble`] orders.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateEntry {
+    /// Samples that reached the state (0 for an unreached goal).
     pub count: u64,
+    /// Its elementary contacts by feature labels, in canonical order.
     pub contacts: Vec<ContactLabel>,
+    /// Its contact form.
     pub form: String,
+    /// Whether it is the goal state.
     pub goal: bool,
+    /// The smallest sample indices that reached it, ascending (at most `sampling.keep`); the
+    /// first breaks ties in count.
     pub representatives: Vec<u64>,
 }
 

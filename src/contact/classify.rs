@@ -11,6 +11,7 @@ pub const PARALLEL_EDGES: f64 = 1e-3;
 /// One elementary contact at a pose, in world coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Contact {
+    /// Which features touch: the kind, the fixed piece and a feature of each part.
     pub id: ContactId,
     /// The contact point (m): the vertex of an `SV`, the midpoint of the closest points of an `EE`.
     pub point: Pt3,

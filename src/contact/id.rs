@@ -20,11 +20,20 @@ pub enum ContactKind {
 pub struct ContactId(pub u32);
 
 impl ContactId {
+    /// Packs a contact. `piece` is the fixed piece's index in
+    /// [`Scene::pieces`](crate::geometry::Scene::pieces); `fixed` and `moving` number the fixed
+    /// piece's and the moving part's feature among their polyhedron's features of the kind
+    /// `kind` gives that side (for `FixedFaceMovingVertex`: a face of the piece, a vertex of the
+    /// moving part). They must fit their bits (`piece < 64`, features `< 4096`, checked in debug
+    /// builds only); a loaded task guarantees it
+    /// ([`Scene::MAX_PIECES`](crate::geometry::Scene::MAX_PIECES),
+    /// [`Polyhedron::MAX_FEATURES`](crate::geometry::Polyhedron::MAX_FEATURES)).
     pub fn new(kind: ContactKind, piece: usize, fixed: usize, moving: usize) -> Self {
         debug_assert!(piece < 64 && fixed < 4096 && moving < 4096);
         ContactId((kind as u32) << 30 | (piece as u32) << 24 | (fixed as u32) << 12 | moving as u32)
     }
 
+    /// The kind, from the top two bits.
     pub fn kind(self) -> ContactKind {
         match self.0 >> 30 {
             0 => ContactKind::FixedFaceMovingVertex,
@@ -33,6 +42,7 @@ impl ContactId {
         }
     }
 
+    /// The fixed piece's index in [`Scene::pieces`](crate::geometry::Scene::pieces).
     pub fn piece(self) -> usize {
         (self.0 >> 24 & 0x3f) as usize
     }
@@ -63,6 +73,8 @@ impl ContactId {
         }
     }
 
+    /// The fixed piece as a [`Side`], for [`Scene::label`](crate::geometry::Scene::label) and
+    /// [`Scene::polyhedron`](crate::geometry::Scene::polyhedron).
     pub fn fixed_side(self) -> Side {
         Side::Fixed(self.piece())
     }

@@ -9,17 +9,23 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(tag = "kind")]
 pub enum ContactLabel {
+    /// A face and a vertex touching (`face / vertex`); either part may own the face.
     SV {
+        /// The face's full label `part:feature`, e.g. `block:+z`.
         face: String,
+        /// The vertex's full label `part:feature`, of the other part.
         vertex: String,
     },
-    /// The moving part's edge first.
+    /// Two edges crossing (`edge x edge`), the moving part's edge first.
     EE {
+        /// The full labels `part:feature`: the moving part's edge, then the fixed piece's.
         edges: [String; 2],
     },
 }
 
 impl ContactLabel {
+    /// The labels of contact `id` in `scene`. Panics if `id` names a piece or feature that
+    /// `scene` does not have.
     pub fn of(scene: &Scene, id: ContactId) -> Self {
         let fixed = scene.label(id.fixed_side(), id.fixed_feature());
         let moving = scene.label(Side::Moving, id.moving_feature());
@@ -48,19 +54,29 @@ impl std::fmt::Display for ContactLabel {
     }
 }
 
+/// Why a contact's text names no contact of the scene ([`parse_contact_label`]).
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum LabelledContactError {
+    /// The text (held here) has neither ` / ` nor ` x `, spaces included.
     #[error("`{0}` is neither `face / vertex` nor `edge x edge`")]
     Malformed(String),
+    /// A `part:feature` label on either side names no part or no feature of the scene.
     #[error(transparent)]
     Label(#[from] LabelError),
+    /// Both features belong to the moving part, or both to fixed pieces; holds the text.
     #[error("`{0}`: one feature must belong to the moving part and the other to a fixed part")]
     SameSide(String),
+    /// A label names a feature of the wrong kind for its place: no face before ` / `, no vertex
+    /// after it, or no edge beside ` x `.
     #[error("`{text}`: expected {expected}, but `{label}` is a {}", kind_name(*found))]
     WrongKind {
+        /// The whole contact text.
         text: String,
+        /// The offending label, trimmed.
         label: String,
+        /// What belongs in its place, as the message words it ("a face before ` / `").
         expected: &'static str,
+        /// The kind of feature the label does name.
         found: FeatureKind,
     },
 }

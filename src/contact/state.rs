@@ -15,6 +15,7 @@ pub struct ContactState {
 }
 
 impl ContactState {
+    /// No contact: free space.
     pub const EMPTY: ContactState = ContactState {
         len: 0,
         ids: [0; MAX_CONTACTS],
@@ -47,18 +48,23 @@ impl ContactState {
         true
     }
 
+    /// The number of elementary contacts, at most [`MAX_CONTACTS`].
     pub fn len(&self) -> usize {
         self.len as usize
     }
 
+    /// Whether the state holds no contact (free space).
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
 
+    /// The contacts in canonical order: ascending [`ContactId`], so by kind, then fixed piece,
+    /// fixed feature and moving feature.
     pub fn ids(&self) -> impl ExactSizeIterator<Item = ContactId> + '_ {
         self.ids[..self.len as usize].iter().map(|&i| ContactId(i))
     }
 
+    /// Whether contact `id` is one of the state's.
     pub fn contains(&self, id: ContactId) -> bool {
         self.ids[..self.len as usize].binary_search(&id.0).is_ok()
     }

@@ -1,9 +1,13 @@
+//! Axis-aligned bounding boxes: the conservative culls of classification and of the sweep.
+
 use crate::math::Pt3;
 
 /// An axis-aligned box in world coordinates (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
+    /// The lowest corner: the smallest x, y and z (m); `+∞` in each for the empty box.
     pub min: Pt3,
+    /// The highest corner: the largest x, y and z (m); `−∞` in each for the empty box.
     pub max: Pt3,
 }
 
@@ -16,10 +20,12 @@ impl Aabb {
         }
     }
 
+    /// The smallest box holding every point; [`Aabb::empty`] for none.
     pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Pt3>) -> Self {
         points.into_iter().fold(Self::empty(), |b, p| b.include(p))
     }
 
+    /// The smallest box holding this one and `p`.
     pub fn include(self, p: &Pt3) -> Self {
         Aabb {
             min: self.min.inf(p),
@@ -27,6 +33,7 @@ impl Aabb {
         }
     }
 
+    /// The smallest box holding both.
     pub fn union(self, other: &Aabb) -> Self {
         Aabb {
             min: self.min.inf(&other.min),

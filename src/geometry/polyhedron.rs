@@ -6,7 +6,10 @@ use std::collections::HashMap;
 /// An edge: two vertex indices and the two faces that meet there.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Edge {
+    /// Its end points, indices into [`Polyhedron::vertices`], the lower first.
     pub vertices: [usize; 2],
+    /// The two faces that meet at it, indices into [`Polyhedron::faces`], the lower first; their
+    /// outward normals bound the edge's normal cone.
     pub faces: [usize; 2],
 }
 
@@ -19,10 +22,16 @@ pub struct Edge {
 /// `side_normals[j] · x ≤ side_offsets[j]` for every `j`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Face {
+    /// Its corners, indices into [`Polyhedron::vertices`], counter-clockwise seen from outside.
     pub vertices: Vec<usize>,
+    /// The outward unit normal, in the polyhedron's frame.
     pub normal: Vec3,
+    /// The plane's offset (m): `normal · x` for every point `x` of the plane.
     pub offset: f64,
+    /// Per side `j` (from `vertices[j]` to `vertices[j + 1]`, cyclically): the unit normal in the
+    /// face's plane pointing out of the polygon.
     pub side_normals: Vec<Vec3>,
+    /// Per side `j`: `side_normals[j] · vertices[j]` (m).
     pub side_offsets: Vec<f64>,
 }
 
@@ -41,34 +50,56 @@ impl Face {
     }
 }
 
+/// The kind of a polyhedron's feature, ordered by dimension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum FeatureKind {
+    /// A corner (dimension 0), numbered in [`Polyhedron::vertices`].
     Vertex,
+    /// An edge (dimension 1), numbered in [`Polyhedron::edges`].
     Edge,
+    /// A planar face (dimension 2), numbered in [`Polyhedron::faces`].
     Face,
 }
 
 /// A feature of one polyhedron: its kind and its index among the features of that kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Feature {
+    /// Vertex, edge or face: which of the polyhedron's lists `index` numbers.
     pub kind: FeatureKind,
+    /// The position in [`Polyhedron::vertices`], [`Polyhedron::edges`] or
+    /// [`Polyhedron::faces`], as `kind` says; the matching `*_labels` list has its label there.
     pub index: usize,
 }
 
+/// Why vertices and face loops make no closed convex polyhedron ([`Polyhedron::from_faces`]).
+/// Vertex and face numbers are positions in the input lists.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum GeometryError {
+    /// The enclosed volume is NaN or at most `1e-12 s³` (`s` the largest absolute coordinate):
+    /// the vertices are (nearly) flat.
     #[error("the shape has zero volume")]
     ZeroVolume,
+    /// Face loop `.0` has fewer than 3 vertices, names a vertex that does not exist, or has
+    /// (nearly) zero area or a zero-length side (relative to `s`, as for `ZeroVolume`).
     #[error("face {0} is degenerate (fewer than 3 distinct vertices or zero area)")]
     DegenerateFace(usize),
+    /// A vertex lies outside a face's plane: the shape is not convex, or a loop runs clockwise.
     #[error("the shape is not convex: vertex {vertex} lies {distance:.3e} m outside face {face}")]
     NotConvex {
+        /// The vertex outside the plane.
         vertex: usize,
+        /// The face whose plane it is outside.
         face: usize,
+        /// How far outside (m), more than the flatness tolerance: `1e-9 s` for
+        /// [`Polyhedron::from_faces`], the `flatness` given to [`Polyhedron::from_faces_within`].
         distance: f64,
     },
+    /// The edge between vertices `.0` (lower first) borders `.1` faces, not two: the loops do
+    /// not close one surface.
     #[error("the shape is not a closed manifold: edge {0:?} is shared by {1} faces")]
     NotManifold([usize; 2], usize),
+    /// `.0` vertices, edges or faces — more than [`Polyhedron::MAX_FEATURES`] of one kind, the
+    /// most a contact id numbers.
     #[error("the shape has {0} features of one kind; at most {max} are supported", max = Polyhedron::MAX_FEATURES)]
     TooManyFeatures(usize),
 }
@@ -76,11 +107,18 @@ pub enum GeometryError {
 /// A convex polyhedron in some frame, with labelled features (DESIGN §3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polyhedron {
+    /// The corners (m): in the part's local frame for a shape or the moving part, in world
+    /// coordinates for a placed fixed piece ([`FixedPiece::world`](super::FixedPiece::world)).
     pub vertices: Vec<Pt3>,
+    /// The edges, sorted by their vertex pair; each borders exactly two faces.
     pub edges: Vec<Edge>,
+    /// The faces, in the order of the loops they were built from.
     pub faces: Vec<Face>,
+    /// Each vertex's label, indexed like `vertices`: `+x-y-z` on a box, `v<i>` on a mesh.
     pub vertex_labels: Vec<String>,
+    /// Each edge's label, indexed like `edges`: `-y+z` on a box, `e<i>` on a mesh.
     pub edge_labels: Vec<String>,
+    /// Each face's label, indexed like `faces`: `+z` on a box, `f<i>` on a mesh.
     pub face_labels: Vec<String>,
 }
 
@@ -207,6 +245,8 @@ impl Polyhedron {
         }
     }
 
+    /// The label of `feature` within this polyhedron, without the part's name (`+z`; the full
+    /// `part:+z` is [`Scene::label`](super::Scene::label)). Panics if the index is out of range.
     pub fn label(&self, feature: Feature) -> &str {
         match feature.kind {
             FeatureKind::Vertex => &self.vertex_labels[feature.index],

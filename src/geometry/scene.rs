@@ -19,11 +19,15 @@ pub enum Primitive {
 /// into outward triangles, in the part's local frame (m).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ConvexMesh {
+    /// The polyhedron's corners (m), numbered as in its [`Polyhedron::vertices`].
     pub vertices: Vec<Pt3>,
+    /// Each face fanned from its first corner, `[v₀, v_j, v_{j+1}]`: indices into `vertices`,
+    /// counter-clockwise seen from outside.
     pub triangles: Vec<[u32; 3]>,
 }
 
 impl ConvexMesh {
+    /// The collision mesh of `p`, in `p`'s frame.
     pub fn of(p: &Polyhedron) -> Self {
         ConvexMesh {
             vertices: p.vertices.clone(),
@@ -68,7 +72,9 @@ impl Primitive {
 /// The part the robot holds. Its local origin is the reference point of twists and wrenches.
 #[derive(Clone, Debug)]
 pub struct MovingPart {
+    /// The part's name in the task: the `part` of its feature labels `part:feature`.
     pub name: String,
+    /// What its shape was made from (a box or a mesh's hull), for the sweep's collision shape.
     pub primitive: Primitive,
     /// The part in its local frame.
     pub shape: Polyhedron,
@@ -81,15 +87,19 @@ pub struct MovingPart {
 pub struct FixedPiece {
     /// `part` or `part.piece`: the prefix of this piece's labels.
     pub label: String,
+    /// What the piece was made from, in its local frame, for the sweep's collision shape.
     pub primitive: Primitive,
     /// The piece's local frame in the world.
     pub pose: Pose,
     /// The piece in world coordinates.
     pub world: Polyhedron,
+    /// The bounds of `world` (m, world axes), for the classifier's and the sweep's culls.
     pub aabb: Aabb,
 }
 
 impl FixedPiece {
+    /// The piece `local` (in its own frame, made from `primitive`) placed at `pose`: its world
+    /// polyhedron and bounds computed once.
     pub fn new(label: String, primitive: Primitive, local: &Polyhedron, pose: Pose) -> Self {
         let world = local.transformed(&pose);
         let aabb = Aabb::from_points(&world.vertices);
@@ -103,15 +113,21 @@ impl FixedPiece {
     }
 }
 
+/// The placed parts of a task: the moving part and every convex piece of the fixed parts, built
+/// and checked once when the task is loaded. A [`Side`] or a contact id indexes into it.
 #[derive(Clone, Debug)]
 pub struct Scene {
+    /// The part the robot holds.
     pub moving: MovingPart,
+    /// The convex pieces of the fixed parts, in the task's order of parts and, within a part, of
+    /// its pieces; at most [`Scene::MAX_PIECES`].
     pub pieces: Vec<FixedPiece>,
 }
 
 /// Which part a feature belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Side {
+    /// The moving part, [`Scene::moving`].
     Moving,
     /// A fixed piece, by its index in [`Scene::pieces`].
     Fixed(usize),
@@ -120,20 +136,34 @@ pub enum Side {
 /// A feature label `part:feature` resolved against a scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ResolvedFeature {
+    /// The part, or fixed piece, that the label's `part` names.
     pub side: Side,
+    /// The feature that the label's `feature` names, in that side's polyhedron.
     pub feature: Feature,
 }
 
+/// Why a `part:feature` label names no feature of the scene ([`Scene::resolve`]).
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum LabelError {
+    /// The label (held here) has no `:`.
     #[error("`{0}` is not of the form `part:feature`")]
     Malformed(String),
+    /// The text before the last `:` is neither the moving part's name nor a fixed piece's label.
     #[error("`{label}` names no part (parts: {parts})")]
-    NoPart { label: String, parts: String },
+    NoPart {
+        /// The label as given.
+        label: String,
+        /// The scene's part and piece names, comma-separated, for the message.
+        parts: String,
+    },
+    /// The part exists but has no feature of that label.
     #[error("`{label}` names no feature of `{part}` (e.g. {examples})")]
     NoFeature {
+        /// The label as given.
         label: String,
+        /// The part or piece it names.
         part: String,
+        /// A face, an edge and a vertex label of that part, for the message.
         examples: String,
     },
 }
@@ -142,6 +172,8 @@ impl Scene {
     /// At most this many fixed pieces (6 bits of a contact id).
     pub const MAX_PIECES: usize = 1 << 6;
 
+    /// The polyhedron of `side`: the moving part's in its local frame, a fixed piece's in world
+    /// coordinates. Panics for a piece index beyond [`Scene::pieces`].
     pub fn polyhedron(&self, side: Side) -> &Polyhedron {
         match side {
             Side::Moving => &self.moving.shape,

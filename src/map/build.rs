@@ -27,12 +27,21 @@ use serde::{Deserialize, Serialize};
 /// One state's input to the map.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateCloud {
+    /// The state's report id; [`build_map`] takes the clouds in id order (`clouds[i].id == i`).
     pub id: u32,
+    /// Its contact labels as the report writes them (`face / vertex`, `edge x edge`).
     pub contacts: Vec<String>,
+    /// Its contact form, e.g. `(S,E)` ([`crate::contact::form`]).
     pub form: String,
+    /// Samples that reached it: the majority's measure, and a query candidate's prior weight.
     pub count: u64,
+    /// Whether it is the goal state.
     pub goal: bool,
+    /// Its command from the solve stage: what a query in its region returns where no state
+    /// with another command meets it.
     pub command: Command,
+    /// The motion constraints the command satisfies, for the joint SOCP where its region
+    /// overlaps another's; `None` for an unrecoverable state.
     pub constraints: Option<MotionConstraints>,
     /// Representative contact wrenches `ŵ_c`, scaled.
     pub points: Vec<Vector6<f64>>,
@@ -81,8 +90,11 @@ pub fn merge_tolerance(cell: f64) -> f64 {
     "a map with cells of {cell} scaled N would list about {estimate:.3e} (cell, wrench) pairs, more than the {budget} allowed; choose a larger cell size or keep fewer representatives (`sampling.keep`)"
 )]
 pub struct MapTooLarge {
+    /// The cell side tried last (scaled N): the one asked for, or its last doubling.
     pub cell: f64,
+    /// The expected number of `(cell, representative)` listings with that cell.
     pub estimate: f64,
+    /// The most listings allowed, [`MapSettings::max_listings`].
     pub budget: u64,
 }
 

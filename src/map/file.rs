@@ -21,6 +21,7 @@ use super::table::{ComplianceMap, MapBody};
 use crate::output::{OutputError, write_atomic};
 use std::path::{Path, PathBuf};
 
+/// The first four bytes of every `.cmap` file.
 pub const MAGIC: [u8; 4] = *b"CMAP";
 /// The format version this build writes and reads. Bump it when [`MapBody`] changes.
 pub const FORMAT_VERSION: u32 = 2;
@@ -30,24 +31,56 @@ const TRAILER: usize = 4;
 /// What is wrong with a map file's bytes.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
 pub enum MapProblem {
+    /// The bytes are empty or do not start with [`MAGIC`].
     #[error("it is not a compliance map (it does not start with `CMAP`)")]
     NotAMap,
+    /// A format version above [`FORMAT_VERSION`]: written by a later comply.
     #[error(
         "it has format version {found}, newer than this comply reads (version {supported}); update comply or rebuild the map"
     )]
-    FutureVersion { found: u32, supported: u32 },
+    FutureVersion {
+        /// The version in the file.
+        found: u32,
+        /// [`FORMAT_VERSION`], the one this build reads.
+        supported: u32,
+    },
+    /// A format version below [`FORMAT_VERSION`], which this build no longer reads.
     #[error(
         "it has format version {found}, which no comply writes (this one reads version {supported})"
     )]
-    UnknownVersion { found: u32, supported: u32 },
+    UnknownVersion {
+        /// The version in the file.
+        found: u32,
+        /// [`FORMAT_VERSION`], the one this build reads.
+        supported: u32,
+    },
+    /// The file ends before its header does, or before the end its header announces.
     #[error("it is truncated: {found} bytes of the {expected} written")]
-    Truncated { found: u64, expected: u64 },
+    Truncated {
+        /// The file's length (bytes).
+        found: u64,
+        /// The length the header announces (header, body and checksum), or the smallest map
+        /// file, 20 bytes, when the header itself is cut short.
+        expected: u64,
+    },
+    /// The file runs on past the end its header announces.
     #[error("it has {extra} unexpected bytes after the end of the map")]
-    TrailingBytes { extra: u64 },
+    TrailingBytes {
+        /// The bytes beyond that end.
+        extra: u64,
+    },
+    /// The stored CRC-32 does not match the header and body: the file is damaged.
     #[error(
         "it is corrupt: its checksum {stored:08x} does not match its contents ({computed:08x})"
     )]
-    Checksum { stored: u32, computed: u32 },
+    Checksum {
+        /// The CRC-32 in the file's last four bytes.
+        stored: u32,
+        /// The CRC-32 of the header and body as read.
+        computed: u32,
+    },
+    /// The checksum matches but the body does not decode as a [`MapBody`] or fails
+    /// [`MapBody::check`]; the reason.
     #[error("it is corrupt: {0}")]
     Malformed(String),
 }
@@ -55,13 +88,22 @@ pub enum MapProblem {
 /// A map file that cannot be read, naming the file.
 #[derive(Debug, thiserror::Error)]
 pub enum MapFileError {
+    /// The file cannot be read.
     #[error("cannot read the map `{}`: {error}", path.display())]
     Io {
+        /// The map file, as the caller named it.
         path: PathBuf,
+        /// Why reading it failed.
         error: std::io::Error,
     },
+    /// The file was read, but its bytes are no map this build can use.
     #[error("`{}`: {problem}", path.display())]
-    Bad { path: PathBuf, problem: MapProblem },
+    Bad {
+        /// The map file, as the caller named it.
+        path: PathBuf,
+        /// What is wrong with its bytes.
+        problem: MapProblem,
+    },
 }
 
 /// The bytes of a `.cmap` file for `body`.

@@ -9,10 +9,12 @@ pub type CellKey = [i32; 6];
 /// A grid of cubic cells of side `cell` (scaled wrench units, N).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Grid {
+    /// The cell side (scaled N), positive and finite.
     pub cell: f64,
 }
 
 impl Grid {
+    /// A grid of cells of side `cell` (scaled N). Panics unless `cell` is positive and finite.
     pub fn new(cell: f64) -> Self {
         assert!(cell > 0.0 && cell.is_finite(), "cells need a positive size");
         Grid { cell }

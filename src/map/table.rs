@@ -23,12 +23,18 @@ pub struct MapState {
     pub id: u32,
     /// Contact labels as the report writes them (`face / vertex`, `edge x edge`).
     pub contacts: Vec<String>,
+    /// The contact form, e.g. `(S,E)`.
     pub form: String,
+    /// Samples that reached the state: its prior weight among a hit's candidates (counted as at
+    /// least 1).
     pub count: u64,
+    /// Whether it is the goal state.
     pub goal: bool,
     /// Points of this state within `reach` (scaled N) of a sensed wrench explain it: the sensor
     /// radius plus the state's cloud gap.
     pub reach: f64,
+    /// What the controller does in this state: the twist a hit on one of its points returns,
+    /// unless the hit is ambiguous.
     pub command: Command,
     /// What the command satisfies; for `Hold`, the goal's maintained contacts. None for
     /// `Unrecoverable`.
@@ -41,8 +47,11 @@ pub struct MapState {
 /// it, the resolution to use where they conflict.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
+    /// The cell's integer coordinates in the map's grid; [`MapBody::cells`] is sorted by it.
     pub key: CellKey,
+    /// The first of its entries in [`MapBody::cell_points`].
     pub start: u32,
+    /// How many entries: the points whose reach touches the cell.
     pub len: u32,
     /// Index into [`MapBody::resolutions`]; `Some` exactly when the cell is ambiguous.
     pub resolution: Option<u32>,
@@ -63,6 +72,7 @@ pub enum ResolutionMethod {
 pub struct Resolution {
     /// The overlapping states (ids, ascending).
     pub states: Vec<u32>,
+    /// How `velocity` was chosen.
     pub method: ResolutionMethod,
     /// The majority state (for `Majority`), or the state with the most samples (for `Joint`).
     pub state: u32,
@@ -80,11 +90,15 @@ pub struct Resolution {
 /// Where the map came from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MapMeta {
+    /// The task's name.
     pub task: String,
     /// The task's fingerprint (`Task::fingerprint`): a map is matched to its task by it.
     pub task_fingerprint: String,
+    /// The seed of the sampling run the map was built from (`sampling.seed`).
     pub seed: u32,
+    /// The number of samples in that run.
     pub samples: u64,
+    /// Representatives kept per state (`sampling.keep`).
     pub keep: u64,
     /// `L` (m).
     pub length_scale: f64,
@@ -97,6 +111,7 @@ pub struct MapMeta {
 /// Everything a `.cmap` file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MapBody {
+    /// Where the map came from.
     pub meta: MapMeta,
     /// Cell side (scaled N).
     pub cell: f64,
@@ -110,6 +125,8 @@ pub struct MapBody {
     pub cells: Vec<Cell>,
     /// Point indices of all cells, cell by cell.
     pub cell_points: Vec<u32>,
+    /// One per distinct set of states that meet with different commands in some cell;
+    /// [`Cell::resolution`] indexes it.
     pub resolutions: Vec<Resolution>,
 }
 
@@ -273,18 +290,23 @@ impl ComplianceMap {
         }
     }
 
+    /// What the map holds, as its `.cmap` file stores it.
     pub fn body(&self) -> &MapBody {
         &self.body
     }
 
+    /// The body, dropping the query index.
     pub fn into_body(self) -> MapBody {
         self.body
     }
 
+    /// The scaling `[f; m] → [f; m/L]` of the map's wrench space, `L` its
+    /// [`MapMeta::length_scale`].
     pub fn scale(&self) -> Scale {
         self.scale
     }
 
+    /// State `id` (its report id). Panics if the map has no such state.
     pub fn state(&self, id: u32) -> &MapState {
         &self.body.states[id as usize]
     }
@@ -294,6 +316,7 @@ impl ComplianceMap {
         self.body.cells.len()
     }
 
+    /// Occupied cells where states with different commands meet: those with a [`Resolution`].
     pub fn ambiguous_entries(&self) -> usize {
         self.body
             .cells

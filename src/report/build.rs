@@ -10,8 +10,11 @@ use serde::{Deserialize, Serialize};
 /// Componentwise statistics of the contact wrench `w_c = [f; m]` (N, N·m).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WrenchStats {
+    /// The mean over the representatives whose force QP was usable.
     pub mean: [f64; 6],
+    /// The smallest value of each component over them.
     pub min: [f64; 6],
+    /// The largest value of each component over them.
     pub max: [f64; 6],
 }
 

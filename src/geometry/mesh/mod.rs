@@ -1,7 +1,7 @@
 //! Triangle meshes read from STL and OBJ files (DESIGN §3): checked to be closed, oriented
 //! manifolds enclosing a volume, then turned into labelled convex polyhedra — a convex hull with
-//! coplanar triangles merged into planar faces ([`hull`]), or for a non-convex fixed part, convex
-//! pieces from parry's VHACD ([`decompose`]).
+//! coplanar triangles merged into planar faces ([`convex_hull`]), or for a non-convex fixed part,
+//! convex pieces from parry's VHACD ([`decompose`]).
 
 mod decompose;
 mod hull;
@@ -21,24 +21,45 @@ pub const MAX_COORDINATE: f64 = 1e9;
 /// Why a mesh cannot be used. Coordinates in messages are in the file's own units.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MeshError {
+    /// The bytes do not parse as the format.
     #[error("it is not a readable {format} file: {why}")]
-    Unreadable { format: &'static str, why: String },
+    Unreadable {
+        /// `STL` or `OBJ`.
+        format: &'static str,
+        /// The reader's complaint: stl_io's or tobj's, or comply's check of the STL's size.
+        why: String,
+    },
+    /// No triangle is left: the file has none, or each repeats a vertex once equal points are
+    /// welded.
     #[error("it holds no triangles")]
     Empty,
+    /// Point `.0` (its position among the points read) has a NaN or infinite coordinate.
     #[error("vertex {0} has a coordinate that is not a finite number")]
     NonFinite(usize),
+    /// Point `.0` has a coordinate beyond ±[`MAX_COORDINATE`].
     #[error("vertex {0} has a coordinate beyond ±{max:e} (in the file's units)", max = MAX_COORDINATE)]
     TooFar(usize),
+    /// The edge between the two points borders only one triangle: the surface has a hole.
     #[error("it is not closed: the edge from {} to {} borders only one triangle", point(.0), point(.1))]
     NotClosed([f64; 3], [f64; 3]),
+    /// The edge between the two points borders `.2` triangles, more than two.
     #[error("it is not a manifold: the edge from {} to {} borders {} triangles", point(.0), point(.1), .2)]
     NotManifold([f64; 3], [f64; 3], usize),
+    /// Two triangles run the edge between the two points in the same direction: some triangle
+    /// is wound against its neighbours.
     #[error("it is not consistently oriented: two triangles run the edge from {} to {} the same way", point(.0), point(.1))]
     NotOriented([f64; 3], [f64; 3]),
+    /// The volume is NaN or at most `1e-12 e³` (`e` the largest bounding-box side), or a hull
+    /// is asked of fewer than 4 points.
     #[error("it encloses no volume (its points lie in a plane or on a line)")]
     ZeroVolume,
+    /// parry's hull of the points fails, or its merged faces make no polyhedron (a merged face
+    /// that is not one simple polygon, or a [`GeometryError`](crate::geometry::GeometryError));
+    /// the reason.
     #[error("its convex hull cannot be made into a polyhedron: {0}")]
     Hull(String),
+    /// The convex decomposition fails: VHACD yields no piece with a volume or more pieces than
+    /// are left, or parry refuses the mesh for measuring the overshoot; the whole message.
     #[error("{0}")]
     Decomposition(String),
 }

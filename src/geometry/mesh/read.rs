@@ -8,7 +8,9 @@ use std::path::Path;
 /// A mesh file format, chosen by the file's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MeshFormat {
+    /// STL, binary or ASCII (`.stl`).
     Stl,
+    /// Wavefront OBJ (`.obj`).
     Obj,
 }
 
@@ -23,6 +25,7 @@ impl MeshFormat {
         }
     }
 
+    /// The format's name as messages write it: `STL` or `OBJ`.
     pub fn name(self) -> &'static str {
         match self {
             MeshFormat::Stl => "STL",
