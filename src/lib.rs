@@ -21,7 +21,7 @@
 //! # Ok::<(), comply::Error>(())
 //! ```
 //!
-//! The stages are modules of their own: [`task`] → [`sample`] (CPU, or [`gpu`]) →
+//! The stages are modules of their own: [`task`] → [`mod@sample`] (CPU, or [`gpu`]) →
 //! [`contact`] states → [`solve`] → [`map`] → [`sim`], with [`report`] and [`merge`] for the
 //! JSON reports.
 

@@ -21,6 +21,8 @@ pub struct CpuSampler<'t> {
 }
 
 impl<'t> CpuSampler<'t> {
+    /// A sampler of `task` (its seed, keep, tolerance and travel); builds the collision shapes
+    /// once.
     pub fn new(task: &'t Task) -> Self {
         CpuSampler {
             task,
@@ -54,6 +56,7 @@ impl<'t> CpuSampler<'t> {
         }
     }
 
+    /// A classifier of the task's scene at its tolerance δ (one per thread: it keeps scratch).
     pub fn classifier(&self) -> Classifier<'t> {
         Classifier::new(&self.task.scene, self.task.contact.tolerance)
     }

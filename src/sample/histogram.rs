@@ -6,6 +6,7 @@ use rustc_hash::FxHashMap;
 /// One state's tally.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct StateStats {
+    /// Samples that reached this state.
     pub count: u64,
     /// The smallest sample indices that reached this state, ascending, at most `keep`.
     pub representatives: Vec<u64>,
@@ -20,14 +21,19 @@ pub struct StateHistogram {
     pub keep: usize,
     /// Samples recorded, of every outcome.
     pub samples: u64,
+    /// Samples that touched nothing within `motion.travel`.
     pub missed: u64,
+    /// Samples that overlapped a fixed part at their start pose.
     pub start_overlap: u64,
     /// Samples whose touch had more than `MAX_CONTACTS` elementary contacts.
     pub overflow: u64,
+    /// Every distinct state reached, with its tally (unordered: [`StateHistogram::sorted`] gives
+    /// report order).
     pub states: FxHashMap<ContactState, StateStats>,
 }
 
 impl StateHistogram {
+    /// An empty histogram that keeps `keep` representatives per state.
     pub fn new(keep: usize) -> Self {
         StateHistogram {
             keep,
@@ -39,6 +45,8 @@ impl StateHistogram {
         }
     }
 
+    /// Sample `index` reached `state`: counted, and kept as a representative if it is among the
+    /// `keep` smallest indices of the state so far.
     pub fn record_state(&mut self, state: ContactState, index: u64) {
         self.samples += 1;
         let keep = self.keep;
@@ -57,16 +65,19 @@ impl StateHistogram {
         }
     }
 
+    /// A sample touched nothing.
     pub fn record_missed(&mut self) {
         self.samples += 1;
         self.missed += 1;
     }
 
+    /// A sample overlapped a fixed part at its start.
     pub fn record_start_overlap(&mut self) {
         self.samples += 1;
         self.start_overlap += 1;
     }
 
+    /// A sample touched with more elementary contacts than a state holds.
     pub fn record_overflow(&mut self) {
         self.samples += 1;
         self.overflow += 1;

@@ -18,11 +18,14 @@ pub use sweep::{SweepOutcome, Sweeper};
 /// A contiguous range of sample indices `[start, end)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SampleRange {
+    /// The first index.
     pub start: u64,
+    /// One past the last index.
     pub end: u64,
 }
 
 impl SampleRange {
+    /// `[start, end)`. Panics if `end < start`: ranges are computed, never read from input.
     pub fn new(start: u64, end: u64) -> Self {
         assert!(start <= end, "sample range {start}..{end} runs backwards");
         SampleRange { start, end }
@@ -33,10 +36,12 @@ impl SampleRange {
         Self::new(0, n)
     }
 
+    /// How many indices.
     pub fn len(&self) -> u64 {
         self.end - self.start
     }
 
+    /// Whether it holds no index.
     pub fn is_empty(&self) -> bool {
         self.start == self.end
     }

@@ -7,24 +7,39 @@ use super::SampleRange;
 /// Shard `index` of `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Shard {
+    /// `k`, from 0.
     pub index: u64,
+    /// `K`, at least 1.
     pub count: u64,
 }
 
+/// Why a shard's text or range cannot be used; each names the text as given.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ShardError {
+    /// Not two decimal numbers around a `/`.
     #[error("`{0}` is not of the form k/K (shard k of K, k = 0 … K−1), e.g. 0/4")]
     Malformed(String),
     #[error("`{0}`: the shard count K must be at least 1")]
+    /// `K = 0`.
     NoShards(String),
     #[error("`{text}`: the shard index k must be below the shard count K = {count} (k = 0 … {})", count - 1)]
-    IndexTooLarge { text: String, count: u64 },
+    /// `k ≥ K`.
+    IndexTooLarge {
+        /// The shard as written.
+        text: String,
+        /// `K`.
+        count: u64,
+    },
     #[error(
         "`{text}`: {count} shards of {samples} samples would leave shards empty; use at most {samples} shards"
     )]
+    /// More shards than samples: some shard would be empty.
     TooMany {
+        /// The shard as written.
         text: String,
+        /// `K`.
         count: u64,
+        /// The run's samples.
         samples: u64,
     },
 }
@@ -71,6 +86,7 @@ impl Shard {
         Ok(SampleRange::new(at(self.index), at(self.index + 1)))
     }
 
+    /// Whether this is the whole run (`K = 1`).
     pub fn is_whole(&self) -> bool {
         self.count == 1
     }

@@ -10,7 +10,12 @@ use parry3d_f64::shape::Shape;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SweepOutcome {
     /// The first touch at distance `s` (m) along the direction, with fixed piece `piece`.
-    Touch { s: f64, piece: usize },
+    Touch {
+        /// Distance travelled along the unit direction (m).
+        s: f64,
+        /// Index of the fixed piece touched (`Scene::pieces`).
+        piece: usize,
+    },
     /// Nothing touched within the travel.
     Missed,
     /// The part already overlaps a fixed piece at the start.
