@@ -540,3 +540,39 @@ fn states_that_cannot_reach_a_reachable_goal_are_a_warning() {
     );
     assert!(written.iter().all(|p| p.exists()));
 }
+
+/// `--samples 18446744073709551615 --shard 999999999999999999/1000000000000000000`: the last
+/// shard's indices end at `u64::MAX`, where the CPU batch's chunk end wrapped past it and the
+/// sampler panicked with "sample range … runs backwards". `sample` and `build --shard` both run
+/// it now and report the shard's 19 samples.
+#[test]
+fn a_shard_at_the_end_of_the_u64_sample_range_does_not_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let task = tasks_dir().join("block_tracking.toml");
+    let report = dir.path().join("r.json");
+    let flags = [
+        "--samples",
+        "18446744073709551615",
+        "--backend",
+        "cpu",
+        "--shard",
+        "999999999999999999/1000000000000000000",
+        "--report",
+        report.to_str().unwrap(),
+    ];
+    for command in ["sample", "build"] {
+        let mut args = vec![command, task.to_str().unwrap()];
+        args.extend(flags);
+        let out = run(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("panicked"), "{command}: {stderr}");
+        assert_eq!(out.status.code(), Some(0), "{command}: {stderr}");
+        let r: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+        let at = |k: u128| (k * u64::MAX as u128 / 1_000_000_000_000_000_000) as u64;
+        let expected = at(1_000_000_000_000_000_000) - at(999_999_999_999_999_999);
+        assert_eq!(r["samples"].as_u64(), Some(expected), "{command}");
+        assert_eq!(r["ranges"][0][1].as_u64(), Some(u64::MAX), "{command}");
+        std::fs::remove_file(&report).unwrap();
+    }
+}

@@ -93,7 +93,7 @@ impl<'t> CpuSampler<'t> {
                 .into_par_iter()
                 .map(|c| {
                     let s = start + c * CHUNK;
-                    self.chunk(SampleRange::new(s, end.min(s + CHUNK)))
+                    self.chunk(SampleRange::new(s, end.min(s.saturating_add(CHUNK))))
                 })
                 .reduce(
                     || StateHistogram::new(self.task.sampling.keep),
