@@ -2,45 +2,39 @@
 // that what is read back is O(distinct states). Twin of src/sample/histogram.rs; the host side
 // that reads it back is src/gpu/table.rs.
 //
-// Layout, in u32 words: a header of TABLE_HEADER counters, then `capacity` slots of
-// SLOT_WORDS + keep words each:
-//   [0] h1, [1] h2: two 32-bit hashes of the state (0 = free); a slot is claimed by a
-//       compare-exchange of h1 and confirmed by one of h2, so two states share a slot only if
+// Layout, in u32 words (the offsets are the prelude's, from src/gpu/table.rs): a header of
+// HEADER_WORDS counters (HEADER_MISSED, …), then `capacity` slots of SLOT_WORDS + keep words:
+//   [SLOT_H1] h1, [SLOT_H2] h2: two 32-bit hashes of the state (0 = free); a slot is claimed by
+//       a compare-exchange of h1 and confirmed by one of h2, so two states share a slot only if
 //       both hashes collide (about n²/2⁶⁵ for n states);
-//   [2] count;
-//   [3] length, [4..20] the sorted contact ids, written once by the invocation whose
-//       compare-exchange set h2 (the host re-hashes every key and checks it against h1, h2);
-//   [20..20+keep] the `keep` smallest batch-relative sample offsets, stored complemented (!i)
-//       so that the zeroed buffer is empty and atomicMax keeps the smallest offsets: a chain of
-//       atomicMax keeps them in descending order, so once the last is larger than a sample's,
-//       one load rejects it.
+//   [SLOT_COUNT] count;
+//   [SLOT_LENGTH] length, [SLOT_IDS..SLOT_IDS + MAX_CONTACTS] the sorted contact ids, written
+//       once by the invocation whose compare-exchange set h2 (the host re-hashes every key and
+//       checks it against h1, h2);
+//   [SLOT_WORDS..SLOT_WORDS + keep] the `keep` smallest batch-relative sample offsets, stored
+//       complemented (!i) so that the zeroed buffer is empty and atomicMax keeps the smallest
+//       offsets: a chain of atomicMax keeps them in descending order, so once the last is larger
+//       than a sample's, one load rejects it.
 
-const TABLE_HEADER: u32 = 8u;
-const HEADER_MISSED: u32 = 0u;
-const HEADER_START_OVERLAP: u32 = 1u;
-const HEADER_OVERFLOW: u32 = 2u;
-const HEADER_TABLE_FULL: u32 = 3u;
-const SLOT_WORDS: u32 = 20u;
+@group(0) @binding(BINDING_OUTPUT) var<storage, read_write> table: array<atomic<u32>>;
 
-@group(0) @binding(5) var<storage, read_write> table: array<atomic<u32>>;
-
-// The state's hash: twin of `state_hash` in src/gpu/table.rs.
+// The state's hash: twin of `state_hash` in src/gpu/table.rs, its constants (HASH_*) from there.
 fn mix(h: u32, w: u32) -> u32 {
-    var x = (h ^ w) * 0x9e3779b1u;
-    x ^= x >> 15u;
-    x *= 0x85ebca77u;
-    x ^= x >> 13u;
+    var x = (h ^ w) * HASH_MIX_MUL_1;
+    x ^= x >> HASH_MIX_SHIFT_1;
+    x *= HASH_MIX_MUL_2;
+    x ^= x >> HASH_MIX_SHIFT_2;
     return x;
 }
 
 // The two 32-bit hashes (h1, h2), neither 0, of the state in `ids[0..n_contacts]`.
 fn state_hashes() -> vec2<u32> {
     let n = n_contacts;
-    var h1 = mix(0x243f6a88u, n);
-    var h2 = mix(0x85a308d3u, n);
+    var h1 = mix(HASH_SEED_1, n);
+    var h2 = mix(HASH_SEED_2, n);
     for (var i = 0u; i < n; i++) {
         h1 = mix(h1, ids[i]);
-        h2 = mix(h2 ^ 0x13198a2eu, ids[i]);
+        h2 = mix(h2 ^ HASH_SALT_2, ids[i]);
     }
     return vec2<u32>(select(h1, 1u, h1 == 0u), select(h2, 1u, h2 == 0u));
 }
@@ -67,18 +61,18 @@ fn insert_state(offset: u32) {
     let slot_size = SLOT_WORDS + params.keep;
     var slot = h1 % params.capacity;
     for (var probe = 0u; probe < params.capacity; probe++) {
-        let base = TABLE_HEADER + slot * slot_size;
-        let found1 = claim(base, 0u, h1);
+        let base = HEADER_WORDS + slot * slot_size;
+        let found1 = claim(base + SLOT_H1, 0u, h1);
         if found1 == 0u || found1 == h1 {
-            let found2 = claim(base + 1u, 0u, h2);
+            let found2 = claim(base + SLOT_H2, 0u, h2);
             if found2 == 0u || found2 == h2 {
                 if found2 == 0u {
-                    atomicStore(&table[base + 3u], n);
+                    atomicStore(&table[base + SLOT_LENGTH], n);
                     for (var i = 0u; i < n; i++) {
-                        atomicStore(&table[base + 4u + i], ids[i]);
+                        atomicStore(&table[base + SLOT_IDS + i], ids[i]);
                     }
                 }
-                atomicAdd(&table[base + 2u], 1u);
+                atomicAdd(&table[base + SLOT_COUNT], 1u);
                 let reps = base + SLOT_WORDS;
                 var carry = ~offset;
                 if atomicLoad(&table[reps + params.keep - 1u]) < carry {
@@ -98,7 +92,7 @@ fn insert_state(offset: u32) {
     atomicAdd(&table[HEADER_TABLE_FULL], 1u);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x + gid.y * params.row;
     if i >= params.count {

@@ -1,12 +1,8 @@
 // Classification of the touch pose into elementary contacts by the rules of DESIGN §4.
 // Twin of src/contact/classify.rs; contact ids are packed as in src/contact/id.rs:
-// kind (2 bits) | fixed piece (6) | fixed feature (12) | moving feature (12).
-
-const MAX_CONTACTS: u32 = 16u;
-const KIND_FIXED_FACE_MOVING_VERTEX: u32 = 0u;
-const KIND_MOVING_FACE_FIXED_VERTEX: u32 = 1u;
-const KIND_EDGE_EDGE: u32 = 2u;
-const PARALLEL_EDGES: f32 = 1e-3;
+// kind (2 bits) | fixed piece (6) | fixed feature (12) | moving feature (12), with the kinds
+// (KIND_*) and the fields' shifts (ID_*_SHIFT) from the prelude, as are MAX_CONTACTS,
+// PARALLEL_EDGES and the outcome codes (OUTCOME_*, src/gpu/each.rs).
 
 // The contacts found so far; more than MAX_CONTACTS is an overflow (counted, not kept).
 var<private> ids: array<u32, MAX_CONTACTS>;
@@ -14,7 +10,8 @@ var<private> n_contacts: u32;
 
 fn push_contact(kind: u32, piece: u32, fixed: u32, moving: u32) {
     if n_contacts < MAX_CONTACTS {
-        ids[n_contacts] = (kind << 30u) | (piece << 24u) | (fixed << 12u) | moving;
+        ids[n_contacts] = (kind << ID_KIND_SHIFT) | (piece << ID_PIECE_SHIFT)
+            | (fixed << ID_FIXED_SHIFT) | (moving << ID_MOVING_SHIFT);
     }
     n_contacts++;
 }
@@ -151,11 +148,6 @@ fn sort_contacts() {
         ids[j] = x;
     }
 }
-
-const OUTCOME_STATE: u32 = 0u;
-const OUTCOME_MISSED: u32 = 1u;
-const OUTCOME_START_OVERLAP: u32 = 2u;
-const OUTCOME_OVERFLOW: u32 = 3u;
 
 // Sample `index` from scratch: draw, sweep, classify. With OUTCOME_STATE the sorted state is in
 // `ids[0..n_contacts]`; `touch_s` holds the sweep distance.

@@ -1,10 +1,6 @@
 // One sample's start pose and commanded direction. Twin of src/random.rs (`ball3`, `cap`,
-// `orthonormal_basis`) and src/sample/draw.rs (`draw_sample`), in f32.
-
-const TAU: f32 = 6.283185307179586;
-const DRAW_POSITION: u32 = 0u;
-const DRAW_ORIENTATION: u32 = 1u;
-const DRAW_DIRECTION: u32 = 2u;
+// `orthonormal_basis`) and src/sample/draw.rs (`draw_sample`), in f32. TAU and the draw numbers
+// (DRAW_*, `random::draw`) come from the prelude.
 
 fn ball3(u: vec4<u32>, radius: f32) -> vec3<f32> {
     let a = unit(u.x);

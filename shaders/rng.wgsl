@@ -1,14 +1,15 @@
 // Counter-based randomness. Twin of src/random.rs (`pcg4d`, `words`, `unit`, `unit_open`):
-// every output word is bit-identical to the Rust one.
+// every output word is bit-identical to the Rust one. The constants (PCG4D_*, UNIT_*) come from
+// the prelude (src/gpu/shaders.rs).
 
 // pcg4d (Jarzynski & Olano, "Hash Functions for GPU Rendering", JCGT 2020); u32 arithmetic wraps.
 fn pcg4d(input: vec4<u32>) -> vec4<u32> {
-    var v = input * 1664525u + 1013904223u;
+    var v = input * PCG4D_MULTIPLIER + PCG4D_INCREMENT;
     v.x += v.y * v.w;
     v.y += v.z * v.x;
     v.z += v.x * v.y;
     v.w += v.y * v.z;
-    v = v ^ (v >> vec4<u32>(16u));
+    v = v ^ (v >> vec4<u32>(PCG4D_SHIFT));
     v.x += v.y * v.w;
     v.y += v.z * v.x;
     v.z += v.x * v.y;
@@ -23,10 +24,10 @@ fn words(seed: u32, index: vec2<u32>, draw: u32) -> vec4<u32> {
 
 // Uniform in [0, 1) from the top 24 bits: exact in f32.
 fn unit(x: u32) -> f32 {
-    return f32(x >> 8u) * (1.0 / 16777216.0);
+    return f32(x >> UNIT_SHIFT) * UNIT_SCALE;
 }
 
 // Uniform in (0, 1].
 fn unit_open(x: u32) -> f32 {
-    return f32((x >> 8u) + 1u) * (1.0 / 16777216.0);
+    return f32((x >> UNIT_SHIFT) + 1u) * UNIT_SCALE;
 }

@@ -75,12 +75,13 @@ struct Piece {
     poly: Poly,
 }
 
-@group(0) @binding(0) var<uniform> params: Params;
+// Bindings (BINDING_*) from the prelude, as `shaders::binding` in src/gpu/shaders.rs.
+@group(0) @binding(BINDING_PARAMS) var<uniform> params: Params;
 // Vertices (xyz), face sides (in-plane outward normal m, offset c) and unique edge directions.
-@group(0) @binding(1) var<storage, read> points: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> faces: array<Face>;
-@group(0) @binding(3) var<storage, read> edges: array<Edge>;
-@group(0) @binding(4) var<storage, read> pieces: array<Piece>;
+@group(0) @binding(BINDING_POINTS) var<storage, read> points: array<vec4<f32>>;
+@group(0) @binding(BINDING_FACES) var<storage, read> faces: array<Face>;
+@group(0) @binding(BINDING_EDGES) var<storage, read> edges: array<Edge>;
+@group(0) @binding(BINDING_PIECES) var<storage, read> pieces: array<Piece>;
 
 
 // The sample index of invocation `i` of this dispatch, as a u64 (lo, hi).
@@ -97,10 +98,9 @@ fn sample_index(i: u32) -> vec2<u32> {
 // forms equal the packed geometry (`GpuScene::moving_box`), so the results are the same.
 override MOVING_BOX: bool = false;
 
-// The box's edge `e` joins vertices `(a, b)`: `a` and `b` as 4-bit fields of these words, edges
-// 0–7 in the first, 8–11 in the second (edges sorted by vertex pair, vertex bits = signs).
-const BOX_EDGE_A = vec2<u32>(0x32211000u, 0x6544u);
-const BOX_EDGE_B = vec2<u32>(0x76353421u, 0x7765u);
+// The box's edge `e` joins vertices `(a, b)`: `a` and `b` as 4-bit fields of the prelude's
+// BOX_EDGE_A and BOX_EDGE_B (generated from `BOX_EDGES` in src/gpu/layout.rs), edges 0–7 in the
+// first word, 8–11 in the second (edges sorted by vertex pair, vertex bits = signs).
 
 fn box_edge(e: u32) -> vec2<u32> {
     let word = select(0u, 1u, e >= 8u);

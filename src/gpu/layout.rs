@@ -1,6 +1,6 @@
 //! Buffers shared with the shaders: `#[repr(C)]` `Pod` twins of the WGSL structs in
 //! `shaders/scene.wgsl` and `shaders/rng_check.wgsl` (checked against naga's layouter in
-//! tests/gpu_layout.rs), and the packing of a task's geometry into them. No `vec3` in buffers:
+//! tests/gpu_shaders.rs), and the packing of a task's geometry into them. No `vec3` in buffers:
 //! points are `vec4<f32>` with `w` unused or an offset.
 
 use super::error::GpuError;
@@ -127,8 +127,8 @@ pub struct GpuScene {
 }
 
 /// A box's edges as local vertex pairs, in the order src/geometry/boxes.rs gives them (vertex
-/// bit `k` set = coordinate `k` at `+half[k]`; edges sorted by pair). Twin of `BOX_EDGE_A`,
-/// `BOX_EDGE_B` in shaders/scene.wgsl.
+/// bit `k` set = coordinate `k` at `+half[k]`; edges sorted by pair). The shaders' prelude packs
+/// it as `BOX_EDGE_A`, `BOX_EDGE_B` (see `shaders::prelude`).
 pub const BOX_EDGES: [[u32; 2]; 12] = [
     [0, 1],
     [0, 2],

@@ -6,6 +6,7 @@
 //! and `&Queue`), so tests can share one device.
 
 mod device;
+mod each;
 mod error;
 mod layout;
 mod sampler;
@@ -13,10 +14,11 @@ pub mod shaders;
 mod table;
 
 pub use device::{AdapterChoice, Gpu, acquire};
+pub use each::GpuOutcome;
 pub use error::GpuError;
 pub use layout::{
     BOX_EDGES, GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, LLVMPIPE_LOOP_LIMIT,
     RngParams,
 };
-pub use sampler::{GpuOutcome, GpuSampler, MAX_GPU_KEEP, RngDraw, rng_words};
+pub use sampler::{GpuSampler, MAX_GPU_KEEP, RngDraw, rng_words};
 pub use table::TABLE_CAPACITY;

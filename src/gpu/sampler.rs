@@ -1,30 +1,23 @@
 //! Host side of the sampling shaders: buffers, pipelines, batched dispatch.
 
+use super::each::{EACH_WORDS, GpuOutcome, read_outcomes};
 use super::error::GpuError;
 use super::layout::{GpuParams, GpuScene, LLVMPIPE_LOOP_LIMIT, RngParams};
-use super::shaders;
+use super::shaders::{self, binding};
 use super::table::{TABLE_CAPACITY, read_table, table_words};
-use crate::contact::{ContactId, ContactState, MAX_CONTACTS};
 use crate::sample::{SampleRange, StateHistogram};
 use crate::task::Task;
 use wgpu::util::DeviceExt;
 
-const WORKGROUP: u32 = 64;
+/// Invocations per workgroup of every entry point (WGSL `WORKGROUP`).
+pub const WORKGROUP: u32 = 64;
 /// Workgroups per row of a 2-D dispatch (under the 65 535 limit).
 const ROW_GROUPS: u32 = 32_768;
 /// The most representatives per state the GPU table keeps.
 pub const MAX_GPU_KEEP: usize = 256;
-/// Words per sample of the per-sample output (shaders/each.wgsl).
-const EACH_WORDS: usize = 19;
-
-/// One sample's outcome on the GPU (the per-sample check pipeline).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum GpuOutcome {
-    State { state: ContactState, s: f32 },
-    Missed,
-    StartOverlap,
-    Overflow { contacts: u32, s: f32 },
-}
+/// Words per sample of shaders/rng_check.wgsl's output: the four words, then `unit(w.x)` and
+/// `unit_open(w.y)` as f32 bits and two zeros (WGSL `RNG_CHECK_VEC4S` vectors).
+pub const RNG_CHECK_WORDS: usize = 8;
 
 /// A pipeline with its bindings, output buffer and the staging buffer it is read back through.
 struct Pass {
@@ -228,17 +221,23 @@ impl<'a> GpuSampler<'a> {
         output: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
         let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
+            binding: binding::PARAMS,
             resource: self.params_buffer.as_entire_binding(),
         }];
-        for (i, b) in self.geometry.iter().enumerate() {
+        let geometry = [
+            binding::POINTS,
+            binding::FACES,
+            binding::EDGES,
+            binding::PIECES,
+        ];
+        for (&at, b) in geometry.iter().zip(&self.geometry) {
             entries.push(wgpu::BindGroupEntry {
-                binding: 1 + i as u32,
+                binding: at,
                 resource: b.as_entire_binding(),
             });
         }
         entries.push(wgpu::BindGroupEntry {
-            binding: 5,
+            binding: binding::OUTPUT,
             resource: output.as_entire_binding(),
         });
         self.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -284,7 +283,7 @@ impl<'a> GpuSampler<'a> {
 
     /// A pipeline of `source` with an output buffer of `bytes` and its staging twin.
     fn pass(&self, label: &str, source: String, bytes: u64) -> Result<Pass, GpuError> {
-        let constants = [("MOVING_BOX", if self.moving_box { 1.0 } else { 0.0 })];
+        let constants = [(shaders::MOVING_BOX, if self.moving_box { 1.0 } else { 0.0 })];
         let pipeline = pipeline(self.device, label, source, &constants)?;
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let (output, staging) = self.buffers(label, bytes);
@@ -363,25 +362,7 @@ impl<'a> GpuSampler<'a> {
         let bytes = (count.max(1) as usize * EACH_WORDS * 4) as u64;
         let pass = self.pass("outcomes", shaders::each_source(), bytes)?;
         let words = self.dispatch(&pass, range.start, count, false)?;
-        Ok(words
-            .chunks_exact(EACH_WORDS)
-            .take(count as usize)
-            .map(|w| {
-                let s = f32::from_bits(w[2]);
-                match w[0] {
-                    0 => {
-                        let n = (w[1] as usize).min(MAX_CONTACTS);
-                        let state =
-                            ContactState::from_ids(w[3..3 + n].iter().map(|&i| ContactId(i)))
-                                .expect("≤ 16");
-                        GpuOutcome::State { state, s }
-                    }
-                    1 => GpuOutcome::Missed,
-                    2 => GpuOutcome::StartOverlap,
-                    _ => GpuOutcome::Overflow { contacts: w[1], s },
-                }
-            })
-            .collect())
+        Ok(read_outcomes(&words, count as usize))
     }
 }
 
@@ -411,7 +392,7 @@ pub fn rng_words(
         contents: bytemuck::bytes_of(&params),
         usage: wgpu::BufferUsages::UNIFORM,
     });
-    let bytes = count.max(1) as u64 * 32;
+    let bytes = (count.max(1) as usize * RNG_CHECK_WORDS * 4) as u64;
     let output = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("rng words"),
         size: bytes,
@@ -429,11 +410,11 @@ pub fn rng_words(
         layout: &pipeline.get_bind_group_layout(0),
         entries: &[
             wgpu::BindGroupEntry {
-                binding: 0,
+                binding: binding::RNG_PARAMS,
                 resource: uniform.as_entire_binding(),
             },
             wgpu::BindGroupEntry {
-                binding: 1,
+                binding: binding::RNG_OUTPUT,
                 resource: output.as_entire_binding(),
             },
         ],
@@ -449,7 +430,7 @@ pub fn rng_words(
     queue.submit([encoder.finish()]);
     let words = read_words(device, &staging)?;
     Ok(words
-        .chunks_exact(8)
+        .chunks_exact(RNG_CHECK_WORDS)
         .take(count as usize)
         .map(|w| RngDraw {
             words: [w[0], w[1], w[2], w[3]],

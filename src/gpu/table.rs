@@ -7,19 +7,42 @@ use crate::sample::{StateHistogram, StateStats};
 /// Slots of the state table (default): distinct states one batch may reach, with room for
 /// linear probing.
 pub const TABLE_CAPACITY: u32 = 1 << 15;
-pub const HEADER_WORDS: usize = 8;
-pub const SLOT_WORDS: usize = 20;
 
-const MISSED: usize = 0;
-const START_OVERLAP: usize = 1;
-const OVERFLOW: usize = 2;
-const TABLE_FULL: usize = 3;
+/// The header's counters, then `capacity` slots of `SLOT_WORDS + keep` words (WGSL names alike,
+/// from [`super::shaders::prelude`]).
+pub const HEADER_WORDS: usize = 8;
+pub const HEADER_MISSED: usize = 0;
+pub const HEADER_START_OVERLAP: usize = 1;
+pub const HEADER_OVERFLOW: usize = 2;
+/// Samples whose state found no free slot.
+pub const HEADER_TABLE_FULL: usize = 3;
+
+/// A slot: the state's two hashes (h1 = 0: free), its count, its length and sorted ids, then
+/// `keep` complemented representatives from `SLOT_WORDS` on.
+pub const SLOT_H1: usize = 0;
+pub const SLOT_H2: usize = 1;
+pub const SLOT_COUNT: usize = 2;
+pub const SLOT_LENGTH: usize = 3;
+pub const SLOT_IDS: usize = 4;
+pub const SLOT_WORDS: usize = SLOT_IDS + MAX_CONTACTS;
+
+/// The constants of the state hash (WGSL `HASH_*`).
+pub mod hash {
+    pub const MIX_MUL_1: u32 = 0x9e37_79b1;
+    pub const MIX_SHIFT_1: u32 = 15;
+    pub const MIX_MUL_2: u32 = 0x85eb_ca77;
+    pub const MIX_SHIFT_2: u32 = 13;
+    pub const SEED_1: u32 = 0x243f_6a88;
+    pub const SEED_2: u32 = 0x85a3_08d3;
+    /// Xored into h2 before each id, so that h2 is not h1 from another seed alone.
+    pub const SALT_2: u32 = 0x1319_8a2e;
+}
 
 fn mix(h: u32, w: u32) -> u32 {
-    let mut x = (h ^ w).wrapping_mul(0x9e37_79b1);
-    x ^= x >> 15;
-    x = x.wrapping_mul(0x85eb_ca77);
-    x ^= x >> 13;
+    let mut x = (h ^ w).wrapping_mul(hash::MIX_MUL_1);
+    x ^= x >> hash::MIX_SHIFT_1;
+    x = x.wrapping_mul(hash::MIX_MUL_2);
+    x ^= x >> hash::MIX_SHIFT_2;
     x
 }
 
@@ -27,10 +50,10 @@ fn mix(h: u32, w: u32) -> u32 {
 /// shaders/aggregate.wgsl.
 pub fn state_hash(ids: &[u32]) -> [u32; 2] {
     let n = ids.len() as u32;
-    let (mut h1, mut h2) = (mix(0x243f_6a88, n), mix(0x85a3_08d3, n));
+    let (mut h1, mut h2) = (mix(hash::SEED_1, n), mix(hash::SEED_2, n));
     for &id in ids {
         h1 = mix(h1, id);
-        h2 = mix(h2 ^ 0x1319_8a2e, id);
+        h2 = mix(h2 ^ hash::SALT_2, id);
     }
     [h1.max(1), h2.max(1)]
 }
@@ -48,26 +71,27 @@ pub fn read_table(
     base: u64,
     count: u64,
 ) -> Result<StateHistogram, GpuError> {
-    if words[TABLE_FULL] > 0 {
+    if words[HEADER_TABLE_FULL] > 0 {
         return Err(GpuError::TableFull { capacity });
     }
     let mut h = StateHistogram::new(keep);
-    h.missed = words[MISSED] as u64;
-    h.start_overlap = words[START_OVERLAP] as u64;
-    h.overflow = words[OVERFLOW] as u64;
+    h.missed = words[HEADER_MISSED] as u64;
+    h.start_overlap = words[HEADER_START_OVERLAP] as u64;
+    h.overflow = words[HEADER_OVERFLOW] as u64;
     h.samples = h.missed + h.start_overlap + h.overflow;
     let slot_words = SLOT_WORDS + keep;
     for slot in words[HEADER_WORDS..].chunks_exact(slot_words) {
-        if slot[0] == 0 {
+        if slot[SLOT_H1] == 0 {
             continue;
         }
-        let n = slot[3] as usize;
-        if n > MAX_CONTACTS || state_hash(&slot[4..4 + n]) != [slot[0], slot[1]] {
+        let n = slot[SLOT_LENGTH] as usize;
+        let ids = &slot[SLOT_IDS..SLOT_IDS + n.min(MAX_CONTACTS)];
+        if n > MAX_CONTACTS || state_hash(ids) != [slot[SLOT_H1], slot[SLOT_H2]] {
             return Err(GpuError::HashCollision);
         }
-        let ids = slot[4..4 + n].iter().map(|&w| ContactId(w));
+        let ids = ids.iter().map(|&w| ContactId(w));
         let state = ContactState::from_ids(ids).expect("at most MAX_CONTACTS");
-        let count = slot[2] as u64;
+        let count = slot[SLOT_COUNT] as u64;
         let mut representatives: Vec<u64> = slot[SLOT_WORDS..]
             .iter()
             .filter(|&&w| w != 0)
