@@ -5,7 +5,7 @@
 // direction of each (edge vs edge). Along the sweep x(s) = x0 + s·d the projections on an axis
 // overlap for s in one interval; the parts overlap exactly where every interval does, so the
 // first touch is the latest interval start. The CPU twin is src/sample/sweep.rs (parry's time of
-// impact): the two are cross-checked sample by sample in tests/gpu.rs.
+// impact): the two are cross-checked sample by sample in tests/gpu/parity.rs.
 
 // The moving part's pose: rotation and reference point. Its vertices (in its local frame: read
 // from `points`, or computed for a box, see `moving_local_vertex`) are placed on the fly, so

@@ -1,25 +1,19 @@
 //! Mesh parts (DESIGN §3): the shipped box meshes become boxes of 8 vertices, 12 edges and 6
 //! faces with stable labels, and the mesh block-tracking task gives the box task's states under
-//! the mesh labels (features mapped geometrically), sample by sample, on the CPU and the GPU.
-//! A non-convex fixed mesh is decomposed with a stated volume error. The mesh task runs end to
-//! end through the binary: sample, build, simulate without and with the map.
+//! the mesh labels (features mapped geometrically), sample by sample, on the CPU (on the GPU in
+//! tests/gpu/mesh.rs). A non-convex fixed mesh is decomposed with a stated volume error. The mesh
+//! task runs end to end through the binary: sample, build, simulate without and with the map.
 
 mod common;
+mod mesh_support;
 
-use common::{borderline, gpu, map_state, scene_map, task, tasks_dir};
-use comply::contact::{Classifier, ContactState};
+use common::{map_state, scene_map, task, tasks_dir};
 use comply::geometry::mesh::{convex_hull, decompose, read_obj, read_stl};
 use comply::geometry::{FeatureKind, Polyhedron};
-use comply::gpu::{GpuOutcome, GpuSampler};
-use comply::math::{Pose, Pt3, Vec3};
-use comply::sample::{CpuSampler, SampleOutcome, SampleRange, draw_sample};
-use comply::task::Task;
-use rayon::prelude::*;
+use comply::math::{Pt3, Vec3};
+use comply::sample::{SampleRange, draw_sample};
+use mesh_support::{Outcome, cpu_outcomes, disagreements, part};
 use std::process::Command;
-
-fn part(file: &str) -> Vec<u8> {
-    std::fs::read(tasks_dir().join("parts").join(file)).expect("shipped part")
-}
 
 fn hull_mm(mesh: comply::geometry::mesh::TriangleMesh) -> Polyhedron {
     convex_hull(&mesh.scaled_down(1000.0).vertices).unwrap()
@@ -88,69 +82,6 @@ fn mesh_labels_follow_the_documented_order() {
     assert!(peg.find("v8").is_none() && peg.find("e12").is_none() && peg.find("f6").is_none());
 }
 
-/// What became of a sample, with states as box-task ids.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Outcome {
-    State(ContactState),
-    Overflow,
-    Missed,
-    StartOverlap,
-}
-
-fn cpu_outcomes(t: &Task, range: SampleRange) -> Vec<(Outcome, Option<Pose>)> {
-    let sampler = CpuSampler::new(t);
-    (range.start..range.end)
-        .into_par_iter()
-        .map_init(
-            || sampler.classifier(),
-            |c: &mut Classifier, i| match sampler.outcome(i, c) {
-                SampleOutcome::Touch {
-                    pose,
-                    state: Some(s),
-                } => (Outcome::State(s), Some(pose)),
-                SampleOutcome::Touch { pose, state: None } => (Outcome::Overflow, Some(pose)),
-                SampleOutcome::Missed => (Outcome::Missed, None),
-                SampleOutcome::StartOverlap => (Outcome::StartOverlap, None),
-            },
-        )
-        .collect()
-}
-
-/// Counts the samples where `got` differs from the box task's CPU outcomes, asserting that each
-/// is borderline at the box task's touch pose (within `1e-4·δ` of a rule's threshold, or a touch
-/// distance that differs).
-fn disagreements(
-    boxes: &Task,
-    want: &[(Outcome, Option<Pose>)],
-    got: &[(Outcome, Option<f64>)],
-    range: SampleRange,
-    what: &str,
-) -> usize {
-    let sampler = CpuSampler::new(boxes);
-    let mut n = 0;
-    for (k, ((w, pose), (g, s))) in want.iter().zip(got).enumerate() {
-        if w == g {
-            continue;
-        }
-        n += 1;
-        let index = range.start + k as u64;
-        let draw = draw_sample(boxes, index);
-        let s_box = sampler
-            .touch_pose(&draw)
-            .ok()
-            .map(|p| (p.translation.vector - draw.start.translation.vector).norm());
-        let s_gap = match (s_box, s) {
-            (Some(a), Some(b)) => (a - b).abs(),
-            _ => f64::INFINITY,
-        };
-        let ok = s_gap > 1e-4 * boxes.contact.tolerance
-            || pose.is_some_and(|p| borderline(boxes, &p, 1e-4));
-        println!("{what}: sample {index}: box {w:?}, mesh {g:?}");
-        assert!(ok, "{what}: sample {index} disagrees and is not borderline");
-    }
-    n
-}
-
 #[test]
 fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_cpu() {
     let (mesh, boxes) = (task("mesh_block_tracking"), task("block_tracking"));
@@ -180,45 +111,6 @@ fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_cpu() {
         map_state(&goal, &moving, &pieces),
         boxes.goal.as_ref().unwrap().state
     );
-}
-
-#[test]
-fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_gpu() {
-    let Some(g) = gpu() else { return };
-    let (mesh, boxes) = (task("mesh_block_tracking"), task("block_tracking"));
-    let (moving, pieces) = scene_map(&mesh.scene, &boxes.scene);
-    let range = SampleRange::first(100_000);
-    let sampler = GpuSampler::new(&g.device, &g.queue, &mesh).unwrap();
-    let got: Vec<(Outcome, Option<f64>)> = sampler
-        .outcomes(range)
-        .unwrap()
-        .into_iter()
-        .map(|o| match o {
-            GpuOutcome::State { state, s } => (
-                Outcome::State(map_state(&state, &moving, &pieces)),
-                Some(s as f64),
-            ),
-            GpuOutcome::Overflow { s, .. } => (Outcome::Overflow, Some(s as f64)),
-            GpuOutcome::Missed => (Outcome::Missed, None),
-            GpuOutcome::StartOverlap => (Outcome::StartOverlap, None),
-        })
-        .collect();
-    let want = cpu_outcomes(&boxes, range);
-    let d = disagreements(&boxes, &want, &got, range, "gpu");
-    println!("gpu ({}): {d} of {} samples differ", g.label(), range.len());
-    assert!(d as f64 <= 1e-3 * range.len() as f64, "{d} disagreements");
-    // And the aggregated histogram: the same states as the CPU's, counts within the
-    // disagreements.
-    let gh = sampler.run(range, 1 << 22, |_| {}).unwrap();
-    let ch = CpuSampler::new(&mesh).run(range, 1 << 18, |_| {});
-    let mut a: Vec<_> = gh.states.keys().collect();
-    let mut b: Vec<_> = ch.states.keys().collect();
-    a.sort();
-    b.sort();
-    assert_eq!(a, b);
-    for (s, c) in &ch.states {
-        assert!(c.count.abs_diff(gh.states[s].count) as usize <= d.max(1));
-    }
 }
 
 #[test]
@@ -318,178 +210,6 @@ fn a_mesh_of_metres_that_looks_like_millimetres_gets_a_hint() {
     );
     // The shipped task, in millimetres, has no warning.
     assert!(task("mesh_block_tracking").warnings.is_empty());
-}
-
-/// A peg over `slot.obj`, decomposed into convex pieces, with the peg's shape from `shape`.
-fn slot_task(dir: &std::path::Path, shape: &str, z: f64) -> Task {
-    std::fs::create_dir_all(dir.join("parts")).unwrap();
-    for f in ["slot.obj", "peg.obj"] {
-        std::fs::write(dir.join("parts").join(f), part(f)).unwrap();
-    }
-    let text = format!(
-        r#"name = "peg-over-slot"
-[moving]
-name = "peg"
-shape = {shape}
-pose = {{ position = [0.0, 0.0, {z}], rotation = [0.0, 0.0, 0.3] }}
-[[fixed]]
-name = "slot"
-shape = {{ mesh = "parts/slot.obj", units = "mm" }}
-[motion]
-direction = [0.0, 0.0, -1.0]
-travel = 0.04
-[uncertainty]
-position = 0.003
-orientation = 0.08
-velocity = 0.05
-force = 0.5
-[contact]
-tolerance = 0.0005
-applied_force = 10.0
-length_scale = 0.05
-"#
-    );
-    comply::task::parse(&dir.join("slot.toml"), &text).unwrap()
-}
-
-#[test]
-fn a_decomposed_fixed_mesh_and_a_mesh_peg_sample_alike_on_both_backends() {
-    let Some(g) = gpu() else { return };
-    let dir = tempfile::tempdir().unwrap();
-    // The peg as an OBJ hull (generic GPU loops on both sides), wider than the slot: it lands on
-    // the shoulders, the slot's edges and the pieces' shared faces. Then an 18 mm box peg,
-    // turned, that drops into the 20 mm slot and touches its walls and floor.
-    let pegs = [
-        ("{ mesh = \"parts/peg.obj\", units = \"mm\" }", 0.070),
-        ("{ box = [0.018, 0.018, 0.05] }", 0.042),
-    ];
-    for (shape, z) in pegs {
-        let t = slot_task(dir.path(), shape, z);
-        assert!(t.scene.pieces.len() >= 3);
-        assert_eq!(t.warnings.len(), 1, "{:?}", t.warnings);
-        let range = SampleRange::first(30_000);
-        let got: Vec<(Outcome, Option<f64>)> = GpuSampler::new(&g.device, &g.queue, &t)
-            .unwrap()
-            .outcomes(range)
-            .unwrap()
-            .into_iter()
-            .map(|o| match o {
-                GpuOutcome::State { state, s } => (Outcome::State(state), Some(s as f64)),
-                GpuOutcome::Overflow { s, .. } => (Outcome::Overflow, Some(s as f64)),
-                GpuOutcome::Missed => (Outcome::Missed, None),
-                GpuOutcome::StartOverlap => (Outcome::StartOverlap, None),
-            })
-            .collect();
-        let want = cpu_outcomes(&t, range);
-        let touched = want.iter().filter(|(_, p)| p.is_some()).count();
-        assert!(
-            touched > range.len() as usize / 2,
-            "{shape}: {touched} touches"
-        );
-        let d = disagreements(&t, &want, &got, range, shape);
-        println!("slot, peg {shape}: {d} of {} samples differ", range.len());
-        assert!(
-            d as f64 <= 1e-3 * range.len() as f64,
-            "{shape}: {d} disagreements"
-        );
-    }
-}
-
-/// A 64-sided prism (a tessellated cylinder, 18 mm across, 50 mm long) as OBJ, in mm.
-fn cylinder_obj() -> Vec<u8> {
-    let n = 64;
-    let mut s = String::new();
-    for z in [-25.0, 25.0] {
-        for i in 0..n {
-            let a = std::f64::consts::TAU * i as f64 / n as f64;
-            s += &format!("v {} {} {z}\n", 9.0 * a.cos(), 9.0 * a.sin());
-        }
-    }
-    for i in 0..n {
-        let j = (i + 1) % n;
-        s += &format!("f {} {} {} {}\n", i + 1, j + 1, n + j + 1, n + i + 1);
-    }
-    s += &format!(
-        "f {}\n",
-        (1..=n)
-            .rev()
-            .map(|i| i.to_string())
-            .collect::<Vec<_>>()
-            .join(" ")
-    );
-    s += &format!(
-        "f {}\n",
-        (n + 1..=2 * n)
-            .map(|i| i.to_string())
-            .collect::<Vec<_>>()
-            .join(" ")
-    );
-    s.into_bytes()
-}
-
-#[test]
-fn a_scene_too_heavy_for_lavapipe_is_refused_there_and_agrees_elsewhere() {
-    // llvmpipe ends every shader after 65 535 loop iterations in all; a tessellated cylinder over
-    // four decomposed pieces needs more per sample, and was silently mis-swept before this check
-    // (the fourth piece's sweep cut short: 1 in 3 samples wrong).
-    let Some(g) = gpu() else { return };
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::create_dir_all(dir.path().join("parts")).unwrap();
-    std::fs::write(dir.path().join("parts/cylinder.obj"), cylinder_obj()).unwrap();
-    let t = slot_task(
-        dir.path(),
-        "{ mesh = \"parts/cylinder.obj\", units = \"mm\" }",
-        0.042,
-    );
-    let m = &t.scene.moving.shape;
-    assert_eq!(
-        (m.vertices.len(), m.edges.len(), m.faces.len()),
-        (128, 192, 66)
-    );
-    let bound = comply::gpu::GpuScene::new(&t).unwrap().loop_bound;
-    assert!(bound > comply::gpu::LLVMPIPE_LOOP_LIMIT, "{bound}");
-    match GpuSampler::new(&g.device, &g.queue, &t) {
-        Err(comply::gpu::GpuError::Unsupported(why)) => {
-            assert!(
-                g.info.name.contains("llvmpipe"),
-                "refused on {}: {why}",
-                g.label()
-            );
-            assert!(
-                why.contains("65535") && why.contains("--backend cpu"),
-                "{why}"
-            );
-        }
-        Err(e) => panic!("{e}"),
-        Ok(sampler) => {
-            assert!(!g.info.name.contains("llvmpipe"));
-            let range = SampleRange::first(20_000);
-            let got: Vec<(Outcome, Option<f64>)> = sampler
-                .outcomes(range)
-                .unwrap()
-                .into_iter()
-                .map(|o| match o {
-                    GpuOutcome::State { state, s } => (Outcome::State(state), Some(s as f64)),
-                    GpuOutcome::Overflow { s, .. } => (Outcome::Overflow, Some(s as f64)),
-                    GpuOutcome::Missed => (Outcome::Missed, None),
-                    GpuOutcome::StartOverlap => (Outcome::StartOverlap, None),
-                })
-                .collect();
-            let want = cpu_outcomes(&t, range);
-            let d = disagreements(&t, &want, &got, range, "cylinder");
-            assert!(d as f64 <= 1e-3 * range.len() as f64, "{d} disagreements");
-        }
-    }
-    // The shipped tasks stay far below the limit.
-    for name in [
-        "block_tracking",
-        "peg_in_hole",
-        "box_in_corner",
-        "mesh_block_tracking",
-    ] {
-        let b = comply::gpu::GpuScene::new(&task(name)).unwrap().loop_bound;
-        assert!(b < comply::gpu::LLVMPIPE_LOOP_LIMIT / 8, "{name}: {b}");
-    }
 }
 
 #[test]

@@ -105,7 +105,8 @@ fn merged_shards_equal_one_run_byte_for_byte_but_timing() {
 }
 
 #[test]
-fn shards_of_different_splits_and_backends_merge() {
+fn shards_of_different_splits_merge() {
+    // And of different backends: tests/gpu/shards.rs.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let t = task("mesh_block_tracking");
@@ -117,30 +118,6 @@ fn shards_of_different_splits_and_backends_merge() {
     let m = d.join("m.json");
     ok(&merge(&m, &[&c, &a, &b]), "mixed splits");
     assert_eq!(without_timing(&m), without_timing(&one));
-    // A GPU shard (any adapter, lavapipe in CI) merges with CPU shards; the backends are listed.
-    if common::gpu().is_some() {
-        let g = d.join("g.json");
-        let out = run(&[
-            "sample",
-            &t,
-            "--backend",
-            "gpu",
-            "--samples",
-            "3000",
-            "--shard",
-            "1/2",
-            "--report",
-            g.to_str().unwrap(),
-        ]);
-        ok(&out, "gpu shard");
-        let mg = d.join("mg.json");
-        ok(&merge(&mg, &[&g, &a]), "cpu + gpu");
-        let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&mg).unwrap()).unwrap();
-        let backend = r["backend"].as_str().unwrap();
-        assert!(backend.starts_with("cpu + gpu:"), "{backend}");
-        assert_eq!(r["samples"], 3000);
-        assert!(r.get("shards").is_none(), "a whole run lists no shards");
-    }
 }
 
 /// Exit code 2 and one `error: ` line naming each needle; nothing written at `out`.

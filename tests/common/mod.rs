@@ -95,21 +95,42 @@ pub fn task(name: &str) -> Task {
     comply::task::load(&tasks_dir().join(format!("{name}.toml"))).expect("shipped tasks load")
 }
 
-/// The shared wgpu adapter (lavapipe in CI); `None`, with a message, when there is none, unless
-/// `COMPLY_REQUIRE_GPU=1`.
-pub fn gpu() -> Option<&'static Gpu> {
-    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
-    GPU.get_or_init(|| match acquire(AdapterChoice::Any) {
-        Ok(g) => Some(g),
-        Err(e) if std::env::var("COMPLY_REQUIRE_GPU").as_deref() == Ok("1") => {
-            panic!("COMPLY_REQUIRE_GPU=1 but {e}")
-        }
-        Err(e) => {
-            eprintln!("skipping GPU checks: {e}");
-            None
-        }
+/// A test that needs a wgpu adapter, listed by a GPU test target's `main` for [`gpu_main`].
+pub type GpuTest = fn(&Gpu);
+
+/// The shared wgpu adapter (lavapipe in CI), opened by the first test that runs, or why there is
+/// none.
+fn gpu() -> Result<&'static Gpu, &'static str> {
+    static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
+    GPU.get_or_init(|| {
+        let g = acquire(AdapterChoice::Any).map_err(|e| e.to_string())?;
+        eprintln!("GPU tests on {} via {:?}", g.label(), g.info.backend);
+        Ok(g)
     })
     .as_ref()
+    .map_err(String::as_str)
+}
+
+/// The `main` of a GPU test target (`harness = false` in Cargo.toml): runs `tests`, named as
+/// libtest names them, through libtest-mimic on one shared adapter. Without an adapter each is
+/// reported *ignored*, with the reason; with `COMPLY_REQUIRE_GPU=1` each fails instead.
+pub fn gpu_main(tests: &[(&'static str, GpuTest)]) -> std::process::ExitCode {
+    use libtest_mimic::{Arguments, Completion, Trial};
+    let required = std::env::var("COMPLY_REQUIRE_GPU").as_deref() == Ok("1");
+    let trials = tests
+        .iter()
+        .map(|&(name, test)| {
+            Trial::ignorable_test(name, move || match gpu() {
+                Ok(g) => {
+                    test(g);
+                    Ok(Completion::Completed)
+                }
+                Err(why) if required => Err(format!("COMPLY_REQUIRE_GPU=1 but {why}").into()),
+                Err(why) => Ok(Completion::ignored_with(why)),
+            })
+        })
+        .collect();
+    libtest_mimic::run(&Arguments::from_args(), trials).exit_code()
 }
 
 /// Feature indices of one polyhedron mapped to the geometrically same features of another (the

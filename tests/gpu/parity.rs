@@ -1,36 +1,15 @@
-//! The GPU path against the CPU path, on whatever wgpu adapter exists (lavapipe in CI).
-//! Without an adapter these tests print why and pass, unless `COMPLY_REQUIRE_GPU=1`, where a
-//! missing adapter fails them.
+//! The GPU path against the CPU path on the shipped tasks: the generator's words bit for bit,
+//! every sample's state, the aggregated histogram, its independence of batch and dispatch shape,
+//! and a full state table.
 
-mod common;
-
-use common::borderline;
+use crate::common::borderline;
 use comply::contact::{Classifier, ContactLabel, ContactState};
-use comply::gpu::{AdapterChoice, Gpu, GpuOutcome, GpuSampler, acquire, rng_words};
+use comply::gpu::{Gpu, GpuOutcome, GpuSampler, rng_words};
 use comply::random::{unit, unit_open, words};
 use comply::sample::{CpuSampler, SampleOutcome, SampleRange, draw_sample};
 use comply::task::Task;
 use rayon::prelude::*;
 use std::path::Path;
-use std::sync::OnceLock;
-
-fn gpu() -> Option<&'static Gpu> {
-    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
-    GPU.get_or_init(|| match acquire(AdapterChoice::Any) {
-        Ok(g) => {
-            eprintln!("GPU tests on {}", g.label());
-            Some(g)
-        }
-        Err(e) if std::env::var("COMPLY_REQUIRE_GPU").as_deref() == Ok("1") => {
-            panic!("COMPLY_REQUIRE_GPU=1 but {e}")
-        }
-        Err(e) => {
-            eprintln!("skipping GPU tests: {e}");
-            None
-        }
-    })
-    .as_ref()
-}
 
 fn task(name: &str) -> Task {
     let path = format!("{}/tasks/{name}.toml", env!("CARGO_MANIFEST_DIR"));
@@ -44,9 +23,7 @@ const TASKS: [&str; 4] = [
     "peg_in_hole",
 ];
 
-#[test]
-fn a_million_draws_from_the_shader_equal_the_rust_draws_bit_for_bit() {
-    let Some(g) = gpu() else { return };
+pub fn a_million_draws_from_the_shader_equal_the_rust_draws_bit_for_bit(g: &Gpu) {
     // Across the 2³² boundary of the index, so the carry into the high word is exercised.
     let base = (1u64 << 32) - 400_000;
     let n = 1_000_000u32;
@@ -138,9 +115,7 @@ fn compare_per_sample(g: &Gpu, task: &Task, range: SampleRange) -> usize {
     disagreements
 }
 
-#[test]
-fn every_task_classifies_the_same_states_per_sample_as_the_cpu() {
-    let Some(g) = gpu() else { return };
+pub fn every_task_classifies_the_same_states_per_sample_as_the_cpu(g: &Gpu) {
     for name in TASKS {
         let t = task(name);
         let n = 100_000u64;
@@ -153,9 +128,7 @@ fn every_task_classifies_the_same_states_per_sample_as_the_cpu() {
     }
 }
 
-#[test]
-fn the_gpu_histogram_matches_the_cpu_histogram_for_a_million_samples() {
-    let Some(g) = gpu() else { return };
+pub fn the_gpu_histogram_matches_the_cpu_histogram_for_a_million_samples(g: &Gpu) {
     let t = task("block_tracking");
     let range = SampleRange::first(1_000_000);
     let gpu = GpuSampler::new(&g.device, &g.queue, &t)
@@ -189,9 +162,7 @@ fn the_gpu_histogram_matches_the_cpu_histogram_for_a_million_samples() {
     );
 }
 
-#[test]
-fn the_gpu_histogram_does_not_depend_on_batch_size_or_dispatch_shape() {
-    let Some(g) = gpu() else { return };
+pub fn the_gpu_histogram_does_not_depend_on_batch_size_or_dispatch_shape(g: &Gpu) {
     let t = task("box_in_corner");
     let sampler = GpuSampler::new(&g.device, &g.queue, &t).unwrap();
     let range = SampleRange::new(5, 200_005);
@@ -219,9 +190,7 @@ fn the_gpu_histogram_does_not_depend_on_batch_size_or_dispatch_shape() {
     assert_eq!(parts, whole);
 }
 
-#[test]
-fn a_full_state_table_is_an_error_not_a_silent_drop() {
-    let Some(g) = gpu() else { return };
+pub fn a_full_state_table_is_an_error_not_a_silent_drop(g: &Gpu) {
     let t = task("box_in_corner");
     let sampler = GpuSampler::with_capacity(&g.device, &g.queue, &t, 16).unwrap();
     match sampler.run(SampleRange::first(50_000), 1 << 22, |_| {}) {
