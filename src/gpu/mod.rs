@@ -7,6 +7,7 @@
 
 mod backend;
 mod device;
+mod each;
 mod error;
 mod layout;
 mod sampler;
@@ -15,10 +16,11 @@ mod table;
 
 pub use backend::{GPU_BATCH, adapter_label};
 pub use device::{AdapterChoice, Gpu, acquire};
+pub use each::GpuOutcome;
 pub use error::GpuError;
 pub use layout::{
     BOX_EDGES, GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, LLVMPIPE_LOOP_LIMIT,
     RngParams,
 };
-pub use sampler::{GpuOutcome, GpuSampler, MAX_GPU_KEEP, RngDraw, rng_words};
+pub use sampler::{GpuSampler, MAX_GPU_KEEP, RngDraw, rng_words};
 pub use table::TABLE_CAPACITY;
