@@ -24,7 +24,10 @@ use std::time::Instant;
 /// A progress callback: `(what, done, total)` — e.g. `("sampling (cpu)", 262144, 1000000)` —
 /// called from the calling thread as work advances. The default reports nothing.
 #[derive(Clone, Default)]
-pub struct Progress(Option<Arc<dyn Fn(&str, u64, u64) + Send + Sync>>);
+pub struct Progress(Option<Arc<ProgressFn>>);
+
+/// What a [`Progress`] calls: `(what, done, total)`.
+type ProgressFn = dyn Fn(&str, u64, u64) + Send + Sync;
 
 impl Progress {
     /// Calls `f(what, done, total)` as work advances.
@@ -392,7 +395,7 @@ fn check_build_options(task: &Task, options: &BuildOptions) -> Result<()> {
             "a map cell of {c}: the cell size must be a positive number (scaled N)"
         )));
     }
-    if options.cell.is_none() && !(task.uncertainty.force > 0.0) {
+    if options.cell.is_none() && task.uncertainty.force <= 0.0 {
         return Err(task
             .error_at(
                 "uncertainty.force",

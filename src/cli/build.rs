@@ -89,7 +89,7 @@ fn check_flags(args: &BuildArgs, task: &Task) -> anyhow::Result<()> {
             "--cell {c}: the cell size must be a positive number"
         )));
     }
-    if args.cell.is_none() && !(task.uncertainty.force > 0.0) {
+    if args.cell.is_none() && task.uncertainty.force <= 0.0 {
         return Err(bad_flag(format!(
             "{}: `uncertainty.force` is 0, so the map's cell size has no default; give --cell",
             args.task.display()

@@ -174,10 +174,7 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|c| format!("{} ({:.0} %)", c.state, 100.0 * c.weight))
             .collect();
-        say!(
-            "candidates by sample count: {}",
-            listed.join(", ")
-        );
+        say!("candidates by sample count: {}", listed.join(", "));
     }
     say!(
         "ambiguous: {}",

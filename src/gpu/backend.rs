@@ -1,6 +1,7 @@
 //! [`GpuSampler`] as a [`Sampler`]: the same histograms and outcomes as the CPU path.
 
-use super::sampler::{GpuOutcome, GpuSampler};
+use super::each::GpuOutcome;
+use super::sampler::GpuSampler;
 use crate::math::Pose;
 use crate::sample::{SampleOutcome, SampleRange, Sampler, StateHistogram, draw_sample};
 use nalgebra::Translation3;

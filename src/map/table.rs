@@ -214,10 +214,9 @@ pub struct Candidate {
 impl Candidates {
     /// One candidate with weight 1.
     fn one(state: u32) -> Self {
-        let mut c = Candidates::default();
-        c.len = 1;
-        c.items[0] = Candidate { state, weight: 1.0 };
-        c
+        let mut items = [Candidate::default(); MAX_CANDIDATES];
+        items[0] = Candidate { state, weight: 1.0 };
+        Candidates { len: 1, items }
     }
 
     /// The candidates, most likely first.
