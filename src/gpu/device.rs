@@ -11,8 +11,11 @@ pub enum AdapterChoice {
 
 /// An open device with its queue and the adapter's description.
 pub struct Gpu {
+    /// The device, opened with no optional features and the adapter's own limits.
     pub device: wgpu::Device,
+    /// The device's queue.
     pub queue: wgpu::Queue,
+    /// The adapter's name, type and backend, as reported when it was opened.
     pub info: wgpu::AdapterInfo,
 }
 

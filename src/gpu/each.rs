@@ -5,26 +5,48 @@ use crate::contact::{ContactId, ContactState, MAX_CONTACTS};
 
 /// `sample_outcome` in shaders/classify.wgsl: the sorted state is in `ids`.
 pub const OUTCOME_STATE: u32 = 0;
+/// The sweep touched nothing within the travel.
 pub const OUTCOME_MISSED: u32 = 1;
+/// The moving part overlaps a piece at the start pose.
 pub const OUTCOME_START_OVERLAP: u32 = 2;
 /// More than `MAX_CONTACTS` elementary contacts.
 pub const OUTCOME_OVERFLOW: u32 = 3;
 
 /// Per sample of shaders/each.wgsl, in u32 words: the outcome, the contact count, the sweep
 /// distance (f32 bits), then `MAX_CONTACTS` sorted ids (zero past the count).
+///
+/// The outcome code's word (`OUTCOME_*`).
 pub const EACH_OUTCOME: usize = 0;
+/// The word of the number of elementary contacts found (more than `MAX_CONTACTS` on overflow).
 pub const EACH_COUNT: usize = 1;
+/// The word of the sweep distance to the touch (m, f32 bits).
 pub const EACH_S: usize = 2;
+/// The first of the `MAX_CONTACTS` words of sorted contact ids.
 pub const EACH_IDS: usize = 3;
+/// Words per sample.
 pub const EACH_WORDS: usize = EACH_IDS + MAX_CONTACTS;
 
 /// One sample's outcome on the GPU (the per-sample check pipeline).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GpuOutcome {
-    State { state: ContactState, s: f32 },
+    /// The sweep touched, in a state of at most `MAX_CONTACTS` elementary contacts.
+    State {
+        /// The touch's contact state.
+        state: ContactState,
+        /// The sweep distance to the touch along the drawn direction (m, f32).
+        s: f32,
+    },
+    /// The sweep touched nothing within the travel.
     Missed,
+    /// The moving part overlaps a piece at the start pose.
     StartOverlap,
-    Overflow { contacts: u32, s: f32 },
+    /// The sweep touched, with more than `MAX_CONTACTS` elementary contacts.
+    Overflow {
+        /// The elementary contacts found.
+        contacts: u32,
+        /// The sweep distance to the touch along the drawn direction (m, f32).
+        s: f32,
+    },
 }
 
 /// The first `count` samples' outcomes in `words`, `EACH_WORDS` each.

@@ -10,88 +10,184 @@ use crate::task::Task;
 use bytemuck::{Pod, Zeroable};
 
 /// Twin of WGSL `Poly`: a polyhedron's features as ranges of the geometry buffers.
+///
+/// Starts are absolute indices into the buffers of [`GpuScene`], which hold every polyhedron of
+/// the task one after the other. Coordinates are in the polyhedron's own frame: the local frame
+/// for the moving part, world for a fixed piece. 32 bytes, field for field as in WGSL.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuPoly {
+    /// Index in `points` of the first vertex (xyz in m, `w = 0`); WGSL `Poly.vertex_start`.
     pub vertex_start: u32,
+    /// Vertices, in [`Polyhedron::vertices`] order; WGSL `Poly.vertex_count`.
     pub vertex_count: u32,
+    /// Index in `edges` of the first edge; WGSL `Poly.edge_start`.
     pub edge_start: u32,
+    /// Edges, in [`Polyhedron::edges`] order (sorted by vertex pair); WGSL `Poly.edge_count`.
     pub edge_count: u32,
+    /// Index in `faces` of the first face; WGSL `Poly.face_start`.
     pub face_start: u32,
+    /// Faces, in [`Polyhedron::faces`] order; WGSL `Poly.face_count`.
     pub face_count: u32,
+    /// Index in `points` of the first unique edge direction (unit, xyz; `w = 0`); WGSL
+    /// `Poly.dir_start`.
     pub dir_start: u32,
+    /// Edge directions up to sign, one per class of parallel edges (a box has 3): the
+    /// edge–edge axes of the sweep; WGSL `Poly.dir_count`.
     pub dir_count: u32,
 }
 
-/// Twin of WGSL `Params` (uniform).
+/// Twin of WGSL `Params` in shaders/scene.wgsl, the uniform at binding `PARAMS`: the task's
+/// parameters in f32, and the range of samples of one dispatch.
+///
+/// 176 bytes; `moving` at byte 144. [`GpuSampler`](crate::gpu::GpuSampler) fills it once from
+/// the task and rewrites `base_lo`, `base_hi`, `count` and `row` before each dispatch.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuParams {
+    /// The moving part's nominal start position, its local origin in world coordinates (m,
+    /// xyz; `w = 0`); WGSL `Params.nominal_position`.
     pub nominal_position: [f32; 4],
+    /// The nominal start rotation, local frame to world, as a unit quaternion `[i, j, k, w]`
+    /// (vector part first); WGSL `Params.nominal_rotation`.
     pub nominal_rotation: [f32; 4],
+    /// The unit approach direction `d₀` (world axes, xyz; `w = 0`); WGSL `Params.direction`.
     pub direction: [f32; 4],
+    /// `[position radius (m), orientation radius (rad), direction-cap half-angle (rad),
+    /// travel (m)]`: the task's `uncertainty.position`, `.orientation`, `.velocity` and
+    /// `motion.travel`; WGSL `Params.uncertainty`.
     pub uncertainty: [f32; 4],
+    /// The centre of the moving part's local bounding box (m, local frame, xyz), and `w = 1`
+    /// when the part is a box (`Primitive::Box`) so that its projections are taken in closed
+    /// form from that box, `w = 0` to project its vertices; WGSL `Params.moving_center`. Not the
+    /// same test as `MOVING_BOX` (see [`GpuScene::moving_box`]).
     pub moving_center: [f32; 4],
+    /// The half extents of the moving part's local bounding box (m, xyz; `w = 0`); WGSL
+    /// `Params.moving_half`.
     pub moving_half: [f32; 4],
+    /// The generator's seed (`task.sampling.seed`): the first word of every `pcg4d` input;
+    /// WGSL `Params.seed`.
     pub seed: u32,
+    /// The low 32 bits of the dispatch's first sample index; invocation `i` samples index
+    /// `base + i` (u64, with carry). WGSL `Params.base_lo`.
     pub base_lo: u32,
+    /// The high 32 bits of the dispatch's first sample index; WGSL `Params.base_hi`.
     pub base_hi: u32,
+    /// Samples in this dispatch: invocations `i ≥ count` do nothing; WGSL `Params.count`.
     pub count: u32,
+    /// The contact tolerance δ (m, `task.contact.tolerance`); WGSL `Params.delta`.
     pub delta: f32,
+    /// Fixed pieces, the length of the `pieces` buffer; WGSL `Params.piece_count`.
     pub piece_count: u32,
+    /// Slots of the state table (default [`TABLE_CAPACITY`](crate::gpu::TABLE_CAPACITY));
+    /// WGSL `Params.capacity`.
     pub capacity: u32,
+    /// Representatives kept per state-table slot (`task.sampling.keep`, at most
+    /// [`MAX_GPU_KEEP`](crate::gpu::MAX_GPU_KEEP)); WGSL `Params.keep`.
     pub keep: u32,
+    /// Invocations per row of the 2-D dispatch (workgroups per row × `WORKGROUP`): invocation
+    /// `gid` is `i = gid.x + gid.y · row`; WGSL `Params.row`.
     pub row: u32,
+    /// Zero; with `_pad1` and `_pad2` it puts `moving` at byte 144, the 16-byte alignment that
+    /// a struct member of a uniform needs. WGSL `Params._pad0`.
     pub _pad0: u32,
+    /// Zero (see `_pad0`); WGSL `Params._pad1`.
     pub _pad1: u32,
+    /// Zero (see `_pad0`); WGSL `Params._pad2`.
     pub _pad2: u32,
+    /// The moving part's ranges in the geometry buffers, in its local frame
+    /// ([`GpuScene::moving`]); WGSL `Params.moving`.
     pub moving: GpuPoly,
 }
 
 /// Twin of WGSL `Face`: the plane, the sides, and `support`, the polyhedron's lowest projection
 /// on the normal (it spans `[support, offset]` along it).
+///
+/// In the polyhedron's frame (local for the moving part, world for a fixed piece). 32 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuFace {
+    /// `[n, offset]`: the outward unit normal `n` (xyz) and the offset (m, w) of the plane
+    /// `n · x = offset`; WGSL `Face.plane`.
     pub plane: [f32; 4],
+    /// Index in `points` of the face's first side: its in-plane outward unit normal `m` (xyz)
+    /// and offset `c` (m, w); a point `x` is over the face when `m · x ≤ c` for every side.
+    /// WGSL `Face.side_start`.
     pub side_start: u32,
+    /// Sides, one per corner, counter-clockwise seen from outside; WGSL `Face.side_count`.
     pub side_count: u32,
+    /// The least `n · v` (m) over the polyhedron's vertices `v`, computed in f64; WGSL
+    /// `Face.support`.
     pub support: f32,
+    /// Zero: makes the size 32 bytes, the stride WGSL gives `array<Face>` (its `vec4` aligns
+    /// it to 16). WGSL `Face._pad0`.
     pub _pad0: u32,
 }
 
 /// Twin of WGSL `Edge`: absolute vertex and face indices.
+///
+/// Absolute: the polyhedron's `vertex_start` or `face_start` is already added. 16 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuEdge {
+    /// Index in `points` of the lower-numbered end; WGSL `Edge.a`.
     pub a: u32,
+    /// Index in `points` of the other end; WGSL `Edge.b`.
     pub b: u32,
+    /// Index in `faces` of the lower-numbered face meeting at the edge; WGSL `Edge.f0` (no
+    /// shader reads it yet).
     pub f0: u32,
+    /// Index in `faces` of the other face meeting at the edge; WGSL `Edge.f1` (no shader reads
+    /// it yet).
     pub f1: u32,
 }
 
 /// Twin of WGSL `Piece`: bounds, a box's half axes (`w = 1`; all zero for other shapes), and
 /// the polyhedron.
+///
+/// One fixed piece, in world coordinates. 112 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuPiece {
+    /// The lower corner of the piece's bounds (m, world axes, xyz; `w = 0`); WGSL
+    /// `Piece.aabb_min`.
     pub aabb_min: [f32; 4],
+    /// The upper corner of the piece's bounds (m, world axes, xyz; `w = 0`); WGSL
+    /// `Piece.aabb_max`.
     pub aabb_max: [f32; 4],
+    /// For a box: its local axes in world coordinates, each scaled by half the box's size
+    /// along it (m, xyz), `w = 1`; the box is centred on its bounds. All zero for a convex
+    /// piece, whose projections are taken over its vertices. WGSL `Piece.half_axes`.
     pub half_axes: [[f32; 4]; 3],
+    /// The piece's ranges in the geometry buffers (world frame); WGSL `Piece.poly`.
     pub poly: GpuPoly,
 }
 
 /// Twin of WGSL `RngParams` (shaders/rng_check.wgsl).
+///
+/// The uniform at binding `RNG_PARAMS` of the generator check
+/// ([`rng_words`](crate::gpu::rng_words)). 32 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct RngParams {
+    /// The generator's seed, the first word of every `pcg4d` input; WGSL `RngParams.seed`.
     pub seed: u32,
+    /// The low 32 bits of the first sample index; invocation `i` draws for index `base + i`
+    /// (u64, with carry). WGSL `RngParams.base_lo`.
     pub base_lo: u32,
+    /// The high 32 bits of the first sample index; WGSL `RngParams.base_hi`.
     pub base_hi: u32,
+    /// Samples to draw for: invocations `i ≥ count` do nothing; WGSL `RngParams.count`.
     pub count: u32,
+    /// The draw number, the last word of the `pcg4d` input (`random::draw`); WGSL
+    /// `RngParams.draw`.
     pub draw: u32,
+    /// Invocations per row of the 2-D dispatch: invocation `gid` is `i = gid.x + gid.y · row`;
+    /// WGSL `RngParams.row`.
     pub row: u32,
+    /// Zero: with `_pad1`, pads the struct to 32 bytes as in WGSL; WGSL `RngParams._pad0`.
     pub _pad0: u32,
+    /// Zero (see `_pad0`); WGSL `RngParams._pad1`.
     pub _pad1: u32,
 }
 
@@ -106,16 +202,29 @@ pub const LLVMPIPE_LOOP_LIMIT: u64 = 65_535;
 
 /// A task's geometry packed for the shaders: the moving part in its local frame, the fixed
 /// pieces in world coordinates.
+///
+/// Every buffer holds the moving part first, then the fixed pieces in `task.scene.pieces` order;
+/// per polyhedron, `points` holds its vertices, then each face's sides, then its edge directions.
 #[derive(Clone, Debug, Default)]
 pub struct GpuScene {
+    /// WGSL `points` (binding `POINTS`): vertices (m, `w = 0`), face sides (in-plane outward
+    /// unit normal in xyz, offset in m in w) and unique edge directions (unit, `w = 0`), each in
+    /// its polyhedron's frame.
     pub points: Vec<[f32; 4]>,
+    /// WGSL `faces` (binding `FACES`): every polyhedron's faces.
     pub faces: Vec<GpuFace>,
+    /// WGSL `edges` (binding `EDGES`): every polyhedron's edges.
     pub edges: Vec<GpuEdge>,
+    /// WGSL `pieces` (binding `PIECES`): one per fixed piece, its index being the piece field of
+    /// a contact id.
     pub pieces: Vec<GpuPiece>,
+    /// The moving part's ranges (local frame), as `Params.moving` carries them.
     pub moving: GpuPoly,
-    /// The moving part's local bounding box: centre and half extents (m), as `Params` carries
-    /// them.
+    /// The centre of the moving part's local bounding box (m, local frame), as
+    /// `Params.moving_center.xyz` carries it.
     pub moving_center: [f32; 3],
+    /// The half extents of the moving part's local bounding box (m), as `Params.moving_half.xyz`
+    /// carries them.
     pub moving_half: [f32; 3],
     /// Whether the shaders may compute the moving part's features in closed form (WGSL
     /// `MOVING_BOX`): it is a box centred on its local origin whose packed vertices, edges, faces,
@@ -172,6 +281,9 @@ fn v4(v: &Vec3, w: f64) -> [f32; 4] {
 }
 
 impl GpuScene {
+    /// Packs `task`'s geometry, decides [`GpuScene::moving_box`] and bounds the loop
+    /// iterations per sample ([`GpuScene::loop_bound`]). Fails with
+    /// [`GpuError::Unsupported`] when the moving part has more than 4096 vertices.
     pub fn new(task: &Task) -> Result<Self, GpuError> {
         let scene = &task.scene;
         let n = scene.moving.shape.vertices.len();

@@ -31,7 +31,10 @@ struct Pass {
 /// `unit_open(words[1])` as f32.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RngDraw {
+    /// WGSL `words(seed, index, draw)`: `pcg4d` of `[seed, index lo, index hi, draw]`, to equal
+    /// `random::words` bit for bit.
     pub words: [u32; 4],
+    /// `bitcast<u32>` of WGSL `unit(words[0])` and `unit_open(words[1])`.
     pub unit_bits: [u32; 2],
 }
 

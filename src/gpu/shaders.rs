@@ -10,13 +10,24 @@ use crate::contact::{ContactId, ContactKind, MAX_CONTACTS, PARALLEL_EDGES};
 use crate::random;
 use std::fmt::Write;
 
+/// shaders/rng.wgsl: the counter-based generator (`pcg4d`, `words`, `unit`, `unit_open`), twin
+/// of src/random.rs.
 pub const RNG: &str = include_str!("../../shaders/rng.wgsl");
+/// shaders/draw.wgsl: a sample's start pose and direction, twin of src/sample/draw.rs.
 pub const DRAW: &str = include_str!("../../shaders/draw.wgsl");
+/// shaders/scene.wgsl: `Params`, the geometry structs and bindings, and the moving part's
+/// features.
 pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
+/// shaders/sweep.wgsl: the sweep to the first touch by separating axes.
 pub const SWEEP: &str = include_str!("../../shaders/sweep.wgsl");
+/// shaders/classify.wgsl: the touch pose's elementary contacts and `sample_outcome`, twin of
+/// src/contact/classify.rs.
 pub const CLASSIFY: &str = include_str!("../../shaders/classify.wgsl");
+/// shaders/aggregate.wgsl: the entry point that counts states in the hash table.
 pub const AGGREGATE: &str = include_str!("../../shaders/aggregate.wgsl");
+/// shaders/each.wgsl: the entry point that writes every sample's outcome.
 pub const EACH: &str = include_str!("../../shaders/each.wgsl");
+/// shaders/rng_check.wgsl: the entry point that writes the generator's raw words.
 pub const RNG_CHECK: &str = include_str!("../../shaders/rng_check.wgsl");
 
 /// The name of the pipeline-overridable constant (`override MOVING_BOX: bool` in
@@ -25,15 +36,23 @@ pub const MOVING_BOX: &str = "MOVING_BOX";
 
 /// Bindings of group 0 in the sampling pipelines (shaders/scene.wgsl, aggregate.wgsl, each.wgsl).
 pub mod binding {
+    /// The uniform `params` ([`GpuParams`](crate::gpu::GpuParams)).
     pub const PARAMS: u32 = 0;
+    /// `points`, [`GpuScene::points`](crate::gpu::GpuScene::points).
     pub const POINTS: u32 = 1;
+    /// `faces`, [`GpuScene::faces`](crate::gpu::GpuScene::faces).
     pub const FACES: u32 = 2;
+    /// `edges`, [`GpuScene::edges`](crate::gpu::GpuScene::edges).
     pub const EDGES: u32 = 3;
+    /// `pieces`, [`GpuScene::pieces`](crate::gpu::GpuScene::pieces).
     pub const PIECES: u32 = 4;
     /// The state table or the per-sample outcomes.
     pub const OUTPUT: u32 = 5;
     /// shaders/rng_check.wgsl's uniform and output.
+    ///
+    /// The uniform `rng` ([`RngParams`](crate::gpu::RngParams)).
     pub const RNG_PARAMS: u32 = 0;
+    /// The output `out`: `RNG_CHECK_VEC4S` `vec4<u32>` per sample.
     pub const RNG_OUTPUT: u32 = 1;
 }
 
@@ -42,6 +61,7 @@ pub mod binding {
 pub mod pcg4d {
     /// The LCG step `v · MULTIPLIER + INCREMENT` applied to each word first.
     pub const MULTIPLIER: u32 = 1_664_525;
+    /// The LCG step's increment (see [`MULTIPLIER`]).
     pub const INCREMENT: u32 = 1_013_904_223;
     /// The xor-shift between the two mixing rounds.
     pub const SHIFT: u32 = 16;
@@ -54,9 +74,11 @@ pub mod pcg4d {
 /// A WGSL constant's value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Value {
+    /// Written as a `u32` literal: `const NAME: u32 = 5u;`.
     U32(u32),
     /// Written as the f64 literal; WGSL rounds it to f32 as `as f32` does.
     F32(f64),
+    /// Written `const NAME = vec2<u32>(…);` in hexadecimal.
     Vec2U32([u32; 2]),
 }
 

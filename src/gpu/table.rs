@@ -10,29 +10,47 @@ pub const TABLE_CAPACITY: u32 = 1 << 15;
 
 /// The header's counters, then `capacity` slots of `SLOT_WORDS + keep` words (WGSL names alike,
 /// from [`super::shaders::prelude`]).
+///
+/// The header's length in words, the unused ones zero.
 pub const HEADER_WORDS: usize = 8;
+/// Samples whose sweep touched nothing.
 pub const HEADER_MISSED: usize = 0;
+/// Samples that overlap a piece at the start pose.
 pub const HEADER_START_OVERLAP: usize = 1;
+/// Samples with more than `MAX_CONTACTS` elementary contacts.
 pub const HEADER_OVERFLOW: usize = 2;
 /// Samples whose state found no free slot.
 pub const HEADER_TABLE_FULL: usize = 3;
 
 /// A slot: the state's two hashes (h1 = 0: free), its count, its length and sorted ids, then
 /// `keep` complemented representatives from `SLOT_WORDS` on.
+///
+/// The first hash, claimed by compare-exchange; 0 marks a free slot.
 pub const SLOT_H1: usize = 0;
+/// The second hash, confirmed by compare-exchange after h1.
 pub const SLOT_H2: usize = 1;
+/// Samples in the state.
 pub const SLOT_COUNT: usize = 2;
+/// Elementary contacts in the state.
 pub const SLOT_LENGTH: usize = 3;
+/// The first of the `MAX_CONTACTS` words of sorted contact ids.
 pub const SLOT_IDS: usize = 4;
+/// Words of a slot before its representatives: `SLOT_WORDS + keep` per slot.
 pub const SLOT_WORDS: usize = SLOT_IDS + MAX_CONTACTS;
 
 /// The constants of the state hash (WGSL `HASH_*`).
 pub mod hash {
+    /// The multiplier of `mix`'s first round.
     pub const MIX_MUL_1: u32 = 0x9e37_79b1;
+    /// The xor-shift of `mix`'s first round.
     pub const MIX_SHIFT_1: u32 = 15;
+    /// The multiplier of `mix`'s second round.
     pub const MIX_MUL_2: u32 = 0x85eb_ca77;
+    /// The xor-shift of `mix`'s second round.
     pub const MIX_SHIFT_2: u32 = 13;
+    /// h1's seed, mixed with the state's length first.
     pub const SEED_1: u32 = 0x243f_6a88;
+    /// h2's seed, mixed with the state's length first.
     pub const SEED_2: u32 = 0x85a3_08d3;
     /// Xored into h2 before each id, so that h2 is not h1 from another seed alone.
     pub const SALT_2: u32 = 0x1319_8a2e;
