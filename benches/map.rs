@@ -100,26 +100,18 @@ fn sized(target: usize) -> ComplianceMap {
 
 fn real() -> ComplianceMap {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tasks/block_tracking.toml");
-    let task = comply::task::load(&path).expect("shipped tasks are valid");
-    let h = comply::sample::CpuSampler::new(&task).run(
-        comply::sample::SampleRange::first(100_000),
-        1 << 18,
-        |_| {},
-    );
-    let inputs = comply::report::state_inputs(&task, &h);
-    let syn = comply::solve::synthesise(
-        &task,
-        task.goal.as_ref().unwrap(),
-        inputs,
-        &comply::solve::SolveSettings::default(),
-    );
-    build_map(
-        MapMeta::of(&task, h.samples),
-        comply::map::state_clouds(&task, &syn),
-        &MapSettings::new(task.uncertainty.force, 1e-6),
-    )
-    .expect("the map fits its budget")
-    .0
+    let task = comply::Task::load(path).expect("shipped tasks are valid");
+    let sampling = comply::SampleOptions {
+        samples: Some(100_000),
+        backend: comply::Backend::Cpu,
+        ..Default::default()
+    };
+    let options = comply::BuildOptions {
+        margin: 1e-6,
+        sampling,
+        ..Default::default()
+    };
+    comply::build(&task, &options).expect("block_tracking builds").map
 }
 
 /// Sensed wrenches inside the map's regions: a representative plus a sensor error.
