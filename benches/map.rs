@@ -111,7 +111,9 @@ fn real() -> ComplianceMap {
         sampling,
         ..Default::default()
     };
-    comply::build(&task, &options).expect("block_tracking builds").map
+    comply::build(&task, &options)
+        .expect("block_tracking builds")
+        .map
 }
 
 /// Sensed wrenches inside the map's regions: a representative plus a sensor error.

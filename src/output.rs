@@ -17,34 +17,86 @@ pub struct OutputError {
     pub error: std::io::Error,
 }
 
-/// Writes `bytes` to `path` atomically: into `.<name>.<pid>.tmp` in the same folder, synced to
-/// disk, then renamed over `path`. On failure the temporary file is removed and `path` keeps its
-/// old contents (or stays absent). A path without a file name (`/`, `..`) is refused.
+/// How an output path is written.
+enum Target {
+    /// A regular file, or none yet: replaced atomically, at this path (a symbolic link's target,
+    /// so the link stays a link).
+    Replace(PathBuf),
+    /// Something else that exists — a device such as `/dev/null`, a FIFO: written in place, since
+    /// a rename would put a regular file where it was.
+    InPlace,
+}
+
+/// Where writing `path` goes. A folder is refused.
+fn target(path: &Path) -> std::io::Result<Target> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => Err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "it is a folder",
+        )),
+        Ok(m) if m.is_file() => Ok(Target::Replace(std::fs::canonicalize(path)?)),
+        Ok(_) => Ok(Target::InPlace),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            // A dangling link is written as its target, relative to the link's folder.
+            match std::fs::read_link(path) {
+                Ok(to) => Ok(Target::Replace(folder_of(path).join(to))),
+                Err(_) => Ok(Target::Replace(path.to_path_buf())),
+            }
+        }
+        Err(e) => Err(e),
+    }
+}
+
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
+/// The longest file name (bytes) Linux and macOS file systems take.
+const NAME_MAX: usize = 255;
+
+/// A temporary name in `dir` whose length does not depend on the target's (a legal 250-byte file
+/// name must not fail for its temporary's sake), unique in this process.
+fn temporary_in(dir: &Path) -> PathBuf {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    dir.join(format!(".comply-{}-{n}.tmp", std::process::id()))
+}
+
+/// Writes `bytes` to `path`. A regular file (or a new one) is written atomically: into a
+/// temporary file in the same folder, synced to disk, then renamed over `path` — through a
+/// symbolic link to its target. On failure the temporary file is removed and `path` keeps its
+/// old contents (or stays absent). A device or FIFO is written in place. A path without a file
+/// name (`/`, `..`) or naming a folder is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let fail = |error| OutputError {
         path: path.to_path_buf(),
         error,
     };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path.file_name().ok_or_else(|| {
-        fail(std::io::Error::new(
+    if path.file_name().is_none() {
+        return Err(fail(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
             "not a file name",
-        ))
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
+        )));
+    }
+    let dest = match target(path).map_err(fail)? {
+        Target::InPlace => {
+            return std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .and_then(|mut f| f.write_all(bytes).and_then(|()| f.flush()))
+                .map_err(fail);
+        }
+        Target::Replace(dest) => dest,
+    };
+    let tmp = temporary_in(folder_of(&dest));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, &dest)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -52,24 +104,75 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     result.map_err(fail)
 }
 
-/// Fails early, before any work, if `path` cannot be created: its folder is missing or not
-/// writable, or it names a folder.
+/// Writes several outputs of one command all or none: every regular file's bytes go into its
+/// temporary first, and only when all are written and synced are they renamed into place
+/// (devices are written last, in place). On failure no regular output is changed.
+pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
+    let mut staged: Vec<(PathBuf, PathBuf, &Path)> = Vec::new();
+    let mut in_place: Vec<(&Path, &[u8])> = Vec::new();
+    let cleanup = |staged: &[(PathBuf, PathBuf, &Path)]| {
+        for (tmp, _, _) in staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+    };
+    for &(path, bytes) in files {
+        let fail = |error| OutputError {
+            path: path.to_path_buf(),
+            error,
+        };
+        let dest = match target(path) {
+            Ok(Target::Replace(dest)) => dest,
+            Ok(Target::InPlace) => {
+                in_place.push((path, bytes));
+                continue;
+            }
+            Err(e) => {
+                cleanup(&staged);
+                return Err(fail(e));
+            }
+        };
+        let tmp = temporary_in(folder_of(&dest));
+        let written = std::fs::File::create(&tmp).and_then(|mut f| {
+            f.write_all(bytes)?;
+            f.sync_all()
+        });
+        staged.push((tmp, dest, path));
+        if let Err(e) = written {
+            cleanup(&staged);
+            return Err(fail(e));
+        }
+    }
+    for (k, (tmp, dest, path)) in staged.iter().enumerate() {
+        if let Err(error) = std::fs::rename(tmp, dest) {
+            cleanup(&staged[k..]);
+            return Err(OutputError {
+                path: path.to_path_buf(),
+                error,
+            });
+        }
+    }
+    in_place
+        .into_iter()
+        .try_for_each(|(path, bytes)| write_atomic(path, bytes))
+}
+
+/// Fails early, before any work, if `path` cannot be written: it names a folder, or its folder
+/// (a link's target's folder) is missing or not writable. A device or FIFO is taken as it is.
 pub fn check_writable(path: &Path) -> Result<(), OutputError> {
     let fail = |error| OutputError {
         path: path.to_path_buf(),
         error,
     };
-    if path.is_dir() {
+    let Target::Replace(dest) = target(path).map_err(fail)? else {
+        return Ok(());
+    };
+    if dest.file_name().is_some_and(|n| n.len() > NAME_MAX) {
         return Err(fail(std::io::Error::new(
-            std::io::ErrorKind::IsADirectory,
-            "it is a folder",
+            std::io::ErrorKind::InvalidFilename,
+            format!("its file name is longer than {NAME_MAX} bytes"),
         )));
     }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let probe = dir.join(format!(".comply-probe.{}.tmp", std::process::id()));
+    let probe = temporary_in(folder_of(&dest));
     std::fs::File::create(&probe).map_err(fail)?;
     let _ = std::fs::remove_file(&probe);
     Ok(())

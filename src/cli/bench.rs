@@ -141,7 +141,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         backends: results,
     };
     if args.json {
-        say!("{}", serde_json::to_string_pretty(&report)?);
+        super::answer(&serde_json::to_string_pretty(&report)?)?;
     } else {
         say!(
             "bench {}: {} samples, seed {}",

@@ -118,6 +118,20 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
         return shard_only(&args, &task, shard);
     }
     let out = args.out.clone().unwrap_or_else(|| default_out(&args.task));
+    let inputs: Vec<(&str, &Path)> = [("the task file", Some(args.task.as_path()))]
+        .into_iter()
+        .chain([("--from-report", args.from_report.as_deref())])
+        .filter_map(|(what, p)| Some((what, p?)))
+        .collect();
+    let outputs: Vec<(&str, &Path)> = [
+        ("--out", Some(out.as_path())),
+        ("--report", args.report.as_deref()),
+        ("--dot", args.dot.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(what, p)| Some((what, p?)))
+    .collect();
+    super::check_distinct(&inputs, &outputs)?;
     for path in [Some(&out), args.report.as_ref(), args.dot.as_ref()]
         .into_iter()
         .flatten()
@@ -142,19 +156,29 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
     super::note(&built.notes);
     super::warn(&built.warnings);
 
-    built.map.write(&out)?;
-    print_summary(&task, &built.report);
-    say!(
-        "map: {} ({} bytes)",
-        out.display(),
-        std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0)
+    // The map, the report and the graph are written all or none.
+    let map_bytes = comply::map::encode(built.map.body());
+    let report_bytes = args
+        .report
+        .as_ref()
+        .map(|_| serde_json::to_vec_pretty(&built.report))
+        .transpose()
+        .map_err(|e| comply::Error::Internal(format!("serialising the report: {e}")))?;
+    let dot_text = args.dot.as_ref().map(|_| built.dot());
+    let mut files: Vec<(&Path, &[u8])> = vec![(&out, &map_bytes)];
+    files.extend(args.report.as_deref().zip(report_bytes.as_deref()));
+    files.extend(
+        args.dot
+            .as_deref()
+            .zip(dot_text.as_deref().map(str::as_bytes)),
     );
+    comply::output::write_all_atomic(&files).map_err(comply::Error::from)?;
+    print_summary(&task, &built.report);
+    say!("map: {} ({} bytes)", out.display(), map_bytes.len());
     if let Some(path) = &args.report {
-        super::write_json(path, &built.report)?;
         say!("report: {}", path.display());
     }
     if let Some(path) = &args.dot {
-        super::write_file(path, built.dot().as_bytes())?;
         say!("graph: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)

@@ -149,7 +149,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
                 })
                 .collect(),
         };
-        say!("{}", serde_json::to_string_pretty(&out)?);
+        super::answer(&serde_json::to_string_pretty(&out)?)?;
         return Ok(ExitCode::SUCCESS);
     }
     let m = &body.meta;

@@ -16,6 +16,12 @@ pub struct MergeArgs {
 }
 
 pub fn run(args: MergeArgs) -> anyhow::Result<ExitCode> {
+    let inputs: Vec<(&str, &std::path::Path)> = args
+        .reports
+        .iter()
+        .map(|p| ("a report to merge", p.as_path()))
+        .collect();
+    super::check_distinct(&inputs, &[("--out", &args.out)])?;
     super::check_writable(&args.out)?;
     let inputs = args
         .reports

@@ -1,5 +1,20 @@
 //! Flags → validated settings → work. Bad input exits 2, internal failure 1.
 
+/// Prints `text` and a newline as a command's answer (`query --json`): a closed pipe is fine
+/// (the reader had enough), any other failure — a full disk behind a redirection — is an error.
+pub fn answer(text: &str) -> Result<(), comply::Error> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(comply::output::OutputError {
+            path: "standard output".into(),
+            error: e,
+        }
+        .into()),
+        _ => Ok(()),
+    }
+}
+
 /// `println!` that ignores a closed stdout (`comply sample … | head -1`): the summary is a
 /// courtesy, and a closed pipe must neither panic nor stop the run before its outputs are written.
 macro_rules! say {
@@ -129,6 +144,52 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
 /// Fails before any work if `path` cannot be written (see `comply::output::check_writable`).
 pub fn check_writable(path: &std::path::Path) -> Result<(), comply::Error> {
     Ok(comply::output::check_writable(path)?)
+}
+
+/// What a path names, for telling whether two name one file: the canonical path of an existing
+/// regular file (links and `..` resolved), or of a new file's folder joined with its name; `None`
+/// for a device or FIFO, which several outputs may share.
+fn identity(path: &std::path::Path) -> Option<std::path::PathBuf> {
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => None,
+        Ok(_) => std::fs::canonicalize(path).ok(),
+        Err(_) => {
+            let dir = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => std::path::Path::new("."),
+            };
+            Some(std::fs::canonicalize(dir).ok()?.join(path.file_name()?))
+        }
+    }
+}
+
+/// Refuses, before any work, an output that names an input (`--report` the task file) or
+/// another output (`--out` and `--report` one file): one would overwrite the other. Each path
+/// comes with the flag or argument that gave it.
+pub fn check_distinct(
+    inputs: &[(&str, &std::path::Path)],
+    outputs: &[(&str, &std::path::Path)],
+) -> Result<(), comply::Error> {
+    for (k, (flag, out)) in outputs.iter().enumerate() {
+        let Some(id) = identity(out) else { continue };
+        let clash = inputs
+            .iter()
+            .map(|(what, p)| (*what, *p, true))
+            .chain(outputs[..k].iter().map(|(what, p)| (*what, *p, false)))
+            .find(|(_, p, _)| identity(p).as_ref() == Some(&id));
+        if let Some((what, _, input)) = clash {
+            return Err(comply::Error::bad_input(format!(
+                "{flag} `{}` names the same file as {what}{}: give each output its own file",
+                out.display(),
+                if input {
+                    ", which is read"
+                } else {
+                    ", which is written too"
+                }
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Writes `bytes` to `path` atomically.

@@ -116,7 +116,7 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
     let map = ComplianceMap::read(&args.map)?;
     let hit = map.query(&wrench);
     if args.json {
-        say!("{}", serde_json::to_string(&to_json(&map, hit.as_ref()))?);
+        super::answer(&serde_json::to_string(&to_json(&map, hit.as_ref()))?)?;
         return Ok(ExitCode::SUCCESS);
     }
     let Some(h) = hit else {

@@ -33,6 +33,13 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         beside.is_file().then_some(beside)
     });
     let graph_out = dot.as_ref().map(|_| graph_path(&args.out, format));
+    let inputs: Vec<(&str, &Path)> = std::iter::once(("the report", args.report.as_path()))
+        .chain(dot.as_deref().map(|d| ("the graph", d)))
+        .collect();
+    let outputs: Vec<(&str, &Path)> = std::iter::once(("--out", args.out.as_path()))
+        .chain(graph_out.as_deref().map(|g| ("the drawn graph", g)))
+        .collect();
+    super::check_distinct(&inputs, &outputs)?;
     for path in std::iter::once(&args.out).chain(graph_out.as_ref()) {
         super::check_writable(path)?;
     }

@@ -92,6 +92,7 @@ pub fn sample_and_report(
     report: Option<&Path>,
 ) -> anyhow::Result<()> {
     if let Some(out) = report {
+        super::check_distinct(&[("the task file", &task.file)], &[("--report", out)])?;
         super::check_writable(out)?;
     }
     let bars = Bars::new();

@@ -45,6 +45,18 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             args.task.display()
         )));
     }
+    let inputs: Vec<(&str, &std::path::Path)> = std::iter::once(("the task file", &*args.task))
+        .chain(args.map.as_deref().map(|m| ("--map", m)))
+        .collect();
+    let outputs: Vec<(&str, &std::path::Path)> = [
+        ("--trace", args.trace.as_deref()),
+        ("--plot", args.plot.as_deref()),
+        ("--report", args.report.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(what, p)| Some((what, p?)))
+    .collect();
+    super::check_distinct(&inputs, &outputs)?;
     for out in [&args.trace, &args.plot, &args.report]
         .into_iter()
         .flatten()
