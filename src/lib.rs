@@ -31,6 +31,7 @@ pub mod contact;
 mod error;
 pub mod geometry;
 pub mod gpu;
+pub mod input;
 pub mod map;
 pub mod math;
 pub mod merge;

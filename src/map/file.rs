@@ -181,10 +181,12 @@ pub fn decode(bytes: &[u8]) -> Result<MapBody, MapProblem> {
 
 /// Reads and indexes the map at `path`.
 pub fn read_map(path: &Path) -> Result<ComplianceMap, MapFileError> {
-    let bytes = std::fs::read(path).map_err(|error| MapFileError::Io {
-        path: path.to_path_buf(),
-        error,
-    })?;
+    let bytes = crate::input::read_bounded(path, crate::input::MAX_MAP_BYTES, "a map").map_err(
+        |error| MapFileError::Io {
+            path: path.to_path_buf(),
+            error,
+        },
+    )?;
     let body = decode(&bytes).map_err(|problem| MapFileError::Bad {
         path: path.to_path_buf(),
         problem,

@@ -12,7 +12,7 @@ impl Report {
     /// The report at `path`, refused unless it is `comply-report/1` JSON.
     pub fn read(path: &Path) -> crate::Result<Report> {
         let name = path.display();
-        let bytes = std::fs::read(path)
+        let bytes = crate::input::read_bounded(path, crate::input::MAX_REPORT_BYTES, "a report")
             .map_err(|e| Error::bad_input(format!("cannot read the report `{name}`: {e}")))?;
         Report::from_json(&bytes, &name.to_string())
     }

@@ -113,7 +113,8 @@ impl Checker<'_> {
                 ),
             );
         };
-        let bytes = match std::fs::read(&path) {
+        let bytes = match crate::input::read_bounded(&path, crate::input::MAX_MESH_BYTES, "a mesh")
+        {
             Ok(b) => b,
             Err(e) => return self.err(m.span(), &mkey, format!("cannot read `{shown}`: {e}")),
         };
