@@ -60,7 +60,7 @@ fn force_qp(
     index: u64,
 ) -> Option<ForceQp> {
     let scale = Scale::new(task.contact.length_scale);
-    let draw = draw_sample(task, index);
+    let draw = draw_sample(task, task.sampling.seed, index);
     let pose: Pose = sampler.touch_pose(&draw).ok()?;
     let reference = Pt3::from(pose.translation.vector);
     Some(ForceQp {

@@ -100,7 +100,7 @@ fn compare_per_sample(g: &Gpu, task: &Task, range: SampleRange) -> usize {
             continue;
         }
         disagreements += 1;
-        let draw = draw_sample(task, index);
+        let draw = draw_sample(task, task.sampling.seed, index);
         let cpu_s = cpu_sampler
             .touch_pose(&draw)
             .ok()

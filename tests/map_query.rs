@@ -64,7 +64,7 @@ fn held_out_wrenches_of_block_tracking_get_twists_that_satisfy_their_states_cons
             .ids()
             .map(|c| scale.wrench(&evaluate(&task.scene, c, &pose).h(&reference)))
             .collect();
-        let direction = draw_sample(&task, index).direction;
+        let direction = draw_sample(&task, task.sampling.seed, index).direction;
         let force = solve_force(
             &columns,
             &applied_wrench(&task, &direction),

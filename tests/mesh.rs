@@ -134,7 +134,7 @@ fn disagreements(
         }
         n += 1;
         let index = range.start + k as u64;
-        let draw = draw_sample(boxes, index);
+        let draw = draw_sample(boxes, boxes.sampling.seed, index);
         let s_box = sampler
             .touch_pose(&draw)
             .ok()
@@ -165,7 +165,10 @@ fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_cpu() {
                 Outcome::State(s) => Outcome::State(map_state(&s, &moving, &pieces)),
                 other => other,
             };
-            let start = draw_sample(&mesh, i).start.translation.vector;
+            let start = draw_sample(&mesh, mesh.sampling.seed, i)
+                .start
+                .translation
+                .vector;
             (o, pose.map(|p| (p.translation.vector - start).norm()))
         })
         .collect();

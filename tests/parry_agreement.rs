@@ -483,7 +483,7 @@ fn run_case(task: &Task, samples: u64, ours_delta: f64, print: bool) -> Outcome 
         several_agree: 0,
     };
     for i in 0..samples {
-        let draw = draw_sample(task, i);
+        let draw = draw_sample(task, task.sampling.seed, i);
         let Ok(pose) = sampler.touch_pose(&draw) else {
             continue;
         };

@@ -125,7 +125,7 @@ proptest! {
         let n = 300;
         let mut disagreements = 0;
         for i in first..first + n {
-            let d = draw_sample(task, i);
+            let d = draw_sample(task, task.sampling.seed, i);
             let moved_draw = SampleDraw { start: t * d.start, direction: t.rotation * d.direction };
             let (x, y) = (outcome(task, &a, &mut ca, &d), outcome(&other, &b, &mut cb, &moved_draw));
             let same = match (&x, &y) {
@@ -306,7 +306,7 @@ fn a_corner_beyond_the_bounds_by_more_than_delta_is_classified_in_every_frame() 
     let other = moved(task, &t);
     let (a, b) = (CpuSampler::new(task), CpuSampler::new(&other));
     let (mut ca, mut cb) = (a.classifier(), b.classifier());
-    let d = draw_sample(task, 349_575);
+    let d = draw_sample(task, task.sampling.seed, 349_575);
     let moved_draw = SampleDraw {
         start: t * d.start,
         direction: t.rotation * d.direction,

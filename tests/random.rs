@@ -128,7 +128,7 @@ fn sample_draws_follow_the_task_uncertainty() {
     let mut angle = Vec::new();
     let mut cos = Vec::new();
     for i in 0..n {
-        let d = draw_sample(&task, i);
+        let d = draw_sample(&task, task.sampling.seed, i);
         dp.push(
             ((d.start.translation.vector - task.scene.moving.pose.translation.vector).norm()
                 / u.position)
@@ -147,15 +147,27 @@ fn sample_draws_follow_the_task_uncertainty() {
 fn draws_are_reproducible_from_seed_and_index() {
     let task = tracking_task();
     for i in [0, 1, 12_345, u32::MAX as u64 + 7, u64::MAX] {
-        assert_eq!(draw_sample(&task, i), draw_sample(&task, i));
+        assert_eq!(
+            draw_sample(&task, task.sampling.seed, i),
+            draw_sample(&task, task.sampling.seed, i)
+        );
         assert_eq!(sensor_error(&task, i), sensor_error(&task, i));
     }
-    assert_ne!(draw_sample(&task, 1), draw_sample(&task, 2));
+    assert_ne!(
+        draw_sample(&task, task.sampling.seed, 1),
+        draw_sample(&task, task.sampling.seed, 2)
+    );
     let mut other = task.clone();
     other.sampling.seed += 1;
-    assert_ne!(draw_sample(&task, 1), draw_sample(&other, 1));
+    assert_ne!(
+        draw_sample(&task, task.sampling.seed, 1),
+        draw_sample(&other, other.sampling.seed, 1)
+    );
     // Indices that differ only above bit 32 are different samples.
-    assert_ne!(draw_sample(&task, 5), draw_sample(&task, 5 + (1 << 32)));
+    assert_ne!(
+        draw_sample(&task, task.sampling.seed, 5),
+        draw_sample(&task, task.sampling.seed, 5 + (1 << 32))
+    );
     let t2 = parse(
         Path::new("same.toml"),
         &std::fs::read_to_string(concat!(
@@ -165,5 +177,8 @@ fn draws_are_reproducible_from_seed_and_index() {
         .unwrap(),
     )
     .unwrap();
-    assert_eq!(draw_sample(&task, 99), draw_sample(&t2, 99));
+    assert_eq!(
+        draw_sample(&task, task.sampling.seed, 99),
+        draw_sample(&t2, t2.sampling.seed, 99)
+    );
 }

@@ -247,7 +247,7 @@ fn the_infeasibility_screen_never_contradicts_clarabel() {
         .filter_map(|s| s.representatives.first())
         .map(|&i| {
             sampler
-                .touch_pose(&comply::sample::draw_sample(&task, i))
+                .touch_pose(&comply::sample::draw_sample(&task, task.sampling.seed, i))
                 .unwrap()
         })
         .collect();

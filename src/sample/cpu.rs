@@ -51,7 +51,7 @@ impl<'t> CpuSampler<'t> {
 
     /// Sample `index` from scratch: draw, sweep, classify.
     pub fn outcome(&self, index: u64, classifier: &mut Classifier) -> SampleOutcome {
-        let draw = draw_sample(self.task, index);
+        let draw = draw_sample(self.task, self.task.sampling.seed, index);
         match self.touch_pose(&draw) {
             Ok(pose) => {
                 let contacts = classifier.classify(&pose);

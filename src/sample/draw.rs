@@ -14,8 +14,9 @@ pub struct SampleDraw {
     pub direction: Vec3,
 }
 
-pub fn draw_sample(task: &Task, index: u64) -> SampleDraw {
-    let seed = task.sampling.seed;
+/// The draws of sample `index` under `seed` (for sampling, `task.sampling.seed`; the simulator
+/// draws its trials' starts under its own seed).
+pub fn draw_sample(task: &Task, seed: u32, index: u64) -> SampleDraw {
     let u = &task.uncertainty;
     let dp = ball3(words(seed, index, draw::POSITION), u.position);
     let omega = ball3(words(seed, index, draw::ORIENTATION), u.orientation);

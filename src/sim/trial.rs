@@ -213,9 +213,7 @@ pub fn run_trial(
     let delta = task.contact.tolerance;
     let reach = 4.0 * delta;
     let stiffness = Stiffness(Vector6::from_row_slice(&sim.stiffness));
-    let mut seeded = task.clone();
-    seeded.sampling.seed = seed;
-    let draw = draw_sample(&seeded, trial);
+    let draw = draw_sample(task, seed, trial);
     let approach = draw.direction;
     let d0 = task.motion.direction;
     let l = task.contact.length_scale;

@@ -219,7 +219,7 @@ fn signature(
     method: ForceMethod,
     scale: Scale,
 ) -> Option<(Pose, bool, Signature)> {
-    let draw = draw_sample(task, index);
+    let draw = draw_sample(task, task.sampling.seed, index);
     let pose = sampler.touch_pose(&draw).ok()?;
     let matches = ContactState::from_ids(classifier.classify(&pose).iter().map(|c| c.id))
         .is_some_and(|s| s == *state);
