@@ -9,4 +9,6 @@ mod trial;
 pub use campaign::{FORMAT, LISTED_FAILURES, Quantiles, SimReport, run_campaign};
 pub use physics::{Settled, SimError, Stiffness, displaced, displacement, settle};
 pub use policy::MapPolicy;
-pub use trial::{Answer, Failure, Motion, Nominal, Policy, TraceRow, TrialResult, run_trial};
+pub use trial::{
+    Answer, Failure, MotionCommand, Nominal, Policy, TraceRow, TrialResult, run_trial,
+};

@@ -1,6 +1,6 @@
 //! The compliance map as the simulator's policy.
 
-use super::trial::{Answer, Motion, Policy};
+use super::trial::{Answer, MotionCommand, Policy};
 use crate::map::ComplianceMap;
 use crate::math::{Vec3, Wrench};
 use crate::task::Task;
@@ -56,7 +56,7 @@ impl Policy for MapPolicy {
             self.map.query(sensed)
         }?;
         Some(match hit.velocity {
-            Some(twist) => Answer::Move(Motion {
+            Some(twist) => Answer::Move(MotionCommand {
                 twist,
                 expect: Some(hit.signature),
                 state: Some(hit.state),

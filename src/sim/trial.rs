@@ -15,14 +15,15 @@ use nalgebra::{Translation3, UnitQuaternion, Vector6};
 /// What a policy answers for a sensed wrench in contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Answer {
-    Move(Motion),
+    Move(MotionCommand),
     /// The wrench belongs to a state with no feasible path to the goal.
     Unrecoverable,
 }
 
-/// A commanded motion in contact.
+/// A commanded motion in contact: what a [`Policy`] answers (not the nominal approach,
+/// [`crate::task::Approach`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Motion {
+pub struct MotionCommand {
     /// `[v; ω]` with `‖S v‖ = 1` (S = diag(1, 1, 1, L, L, L)); zero holds still.
     pub twist: Twist,
     /// The contact wrench `[f; m]` the policy expects in this state at the applied force (a map's
@@ -35,9 +36,9 @@ pub struct Motion {
     pub next: Option<u32>,
 }
 
-impl Motion {
+impl MotionCommand {
     pub fn twist(twist: Twist) -> Self {
-        Motion {
+        MotionCommand {
             twist,
             expect: None,
             state: None,
@@ -109,7 +110,7 @@ impl Nominal {
 
 impl Policy for Nominal {
     fn answer(&self, _: &Wrench) -> Option<Answer> {
-        Some(Answer::Move(Motion::twist(self.twist)))
+        Some(Answer::Move(MotionCommand::twist(self.twist)))
     }
 }
 
@@ -242,8 +243,8 @@ pub fn run_trial(
     let mut was_tracking = false;
     let mut never_tracked = false;
     let mut held_at_edge = false;
-    let mut last: Option<Motion> = None;
-    let mut dwell: Option<(Motion, f64)> = None;
+    let mut last: Option<MotionCommand> = None;
+    let mut dwell: Option<(MotionCommand, f64)> = None;
     let mut arrived: Option<u32> = None;
     let mut pressed_since: Option<f64> = None;
     // Long enough for a point at L from the reference point to move 2δ under a unit twist.
@@ -364,7 +365,7 @@ pub fn run_trial(
                 last.map(Answer::Move)
             } else if low {
                 // Until the regulation has brought the push-back near f_ref, only press.
-                Some(Answer::Move(Motion::twist(Vector6::zeros())))
+                Some(Answer::Move(MotionCommand::twist(Vector6::zeros())))
             } else {
                 let asked = policy.answer(&sensed);
                 // Sliding off the goal face passes through contacts no approach ever makes (the
@@ -392,7 +393,7 @@ pub fn run_trial(
                 }
                 match (asked, dwell) {
                     (Some(Answer::Move(m)), Some((p, until))) if t < until => {
-                        Some(Answer::Move(Motion {
+                        Some(Answer::Move(MotionCommand {
                             twist: p.twist,
                             ..m
                         }))

@@ -20,7 +20,8 @@ use crate::math::Vec3;
 pub struct Task {
     pub name: String,
     pub scene: Scene,
-    pub motion: Motion,
+    /// The `[motion]` table: the nominal approach.
+    pub motion: Approach,
     pub uncertainty: Uncertainty,
     pub contact: ContactSettings,
     pub goal: Option<Goal>,
@@ -65,9 +66,10 @@ pub struct SimSettings {
     pub goal: GoalCondition,
 }
 
-/// The nominal motion of the moving part.
+/// The nominal approach of the moving part (`[motion]`): the free motion that ends in the first
+/// touch, as opposed to the commanded motions in contact ([`crate::sim::MotionCommand`]).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Motion {
+pub struct Approach {
     /// Unit approach direction `d₀`, world axes.
     pub direction: Vec3,
     /// The farthest the sweep goes (m).

@@ -5,7 +5,7 @@ use super::file::*;
 use super::fingerprint;
 use super::shape::Role;
 use super::{
-    ContactSettings, Goal, GoalCondition, Motion, Sampling, SimSettings, Task, Uncertainty,
+    Approach, ContactSettings, Goal, GoalCondition, Sampling, SimSettings, Task, Uncertainty,
 };
 use crate::contact::{ContactState, MAX_CONTACTS, parse_contact_label};
 use crate::geometry::{FixedPiece, MovingPart, Scene};
@@ -345,7 +345,7 @@ impl Checker<'_> {
         }
         let scene = Scene { moving, pieces };
 
-        let motion = Motion {
+        let motion = Approach {
             direction: self.unit_vector(&f.motion.direction, "motion.direction")?,
             travel: self.number(&f.motion.travel, "motion.travel", 0.0, true, f64::INFINITY)?,
         };
