@@ -8,8 +8,7 @@
 use crate::contact::{Classifier, Contact, ContactKind};
 use crate::geometry::{Face, Scene, Side};
 use crate::math::{Pose, Pt3, Twist, Vec3, Wrench};
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use crate::solve::conic::{Cone, ConicProblem, ConicStatus, Sparse, Tolerances, solve_conic};
 use nalgebra::{Translation3, UnitQuaternion, Vector6};
 
 /// The diagonal stiffness `K` of the controller: `[kx, ky, kz]` in N/m for the reference point's
@@ -160,6 +159,13 @@ fn separating(scene: &Scene, pose: &Pose, contacts: &[Contact], delta: f64) -> V
         .collect()
 }
 
+/// The stiffness QP's stopping tolerances, tighter than clarabel's defaults (`1e-8`).
+const QP_TOLERANCES: Tolerances = Tolerances {
+    gap_abs: 1e-12,
+    gap_rel: 1e-10,
+    feas: 1e-10,
+};
+
 /// `min ½ ΔᵀKΔ` s.t. `gᵢ + hᵢᵀ(Δ − Δ_lin) ≥ 0`; returns Δ and the multipliers.
 fn solve_qp(
     k: &Stiffness,
@@ -171,50 +177,34 @@ fn solve_qp(
     if m == 0 {
         return Ok((Vector6::zeros(), Vec::new()));
     }
-    let p = CscMatrix::new_from_triplets(
-        6,
-        6,
-        (0..6).collect(),
-        (0..6).collect(),
-        k.0.iter().copied().collect(),
-    );
-    let q = vec![0.0; 6];
-    let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+    let mut p = Sparse::new(6, 6);
+    for (j, kj) in k.0.iter().enumerate() {
+        p.put(j, j, *kj);
+    }
+    let mut a = Sparse::new(m, 6);
     for (i, hi) in h.iter().enumerate() {
         for j in 0..6 {
-            if hi[j] != 0.0 {
-                rows.push(i);
-                cols.push(j);
-                vals.push(-hi[j]);
-            }
+            a.put(i, j, -hi[j]);
         }
     }
-    let a = CscMatrix::new_from_triplets(m, 6, rows, cols, vals);
     let b: Vec<f64> = contacts
         .iter()
         .zip(h)
         .map(|(c, hi)| c.gap - hi.dot(lin))
         .collect();
-    let settings = DefaultSettings {
-        verbose: false,
-        max_threads: 1,
-        tol_gap_abs: 1e-12,
-        tol_gap_rel: 1e-10,
-        tol_feas: 1e-10,
-        ..Default::default()
+    let problem = ConicProblem {
+        p,
+        q: vec![0.0; 6],
+        a,
+        b,
+        cones: vec![Cone::Nonnegative(m)],
     };
-    let cones = [NonnegativeConeT(m)];
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-        .map_err(|e| SimError::Solver(format!("setup: {e}")))?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let x = &solver.solution.x;
-            Ok((
-                Vector6::from_iterator(x.iter().copied()),
-                solver.solution.z.clone(),
-            ))
+    let solved = solve_conic(&problem, QP_TOLERANCES);
+    match solved.status {
+        ConicStatus::Solved | ConicStatus::AlmostSolved => {
+            Ok((Vector6::from_iterator(solved.x.iter().copied()), solved.z))
         }
-        other => Err(SimError::Solver(format!("{other:?}"))),
+        ConicStatus::Rejected(e) => Err(SimError::Solver(format!("setup: {e}"))),
+        ConicStatus::Unsolved(other) => Err(SimError::Solver(format!("{other:?}"))),
     }
 }

@@ -13,11 +13,8 @@
 //! Two solvers: clarabel (the reference) and a Lawson–Hanson NNLS ([`super::nnls`]) whose answer
 //! is accepted only when it passes a KKT certificate, else clarabel decides.
 
+use super::conic::{Cone, ConicProblem, ConicStatus, Sparse, Tolerances, solve_conic};
 use super::nnls::{kkt_certified, nnls};
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
-};
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
 
@@ -111,6 +108,13 @@ fn solution(
     }
 }
 
+/// The force QP's stopping tolerances, tighter than clarabel's defaults (`1e-8`).
+const QP_TOLERANCES: Tolerances = Tolerances {
+    gap_abs: 1e-10,
+    gap_rel: 1e-10,
+    feas: 1e-10,
+};
+
 /// The QP with clarabel, lifted to keep it well conditioned whatever `Ŵ`'s rank:
 /// variables `(x, r)`, minimise `½‖r‖²` subject to `r − Ŵx = ŵ_e` (zero cone) and `x ≥ 0`
 /// (nonnegative cone).
@@ -126,55 +130,43 @@ pub fn solve_force_clarabel(columns: &[Vector6<f64>], applied: &Vector6<f64>) ->
         );
     }
     let n = k + 6;
-    let p = CscMatrix::new_from_triplets(n, n, (k..n).collect(), (k..n).collect(), vec![1.0; 6]);
-    let q = vec![0.0; n];
-    let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+    let mut p = Sparse::new(n, n);
+    for i in k..n {
+        p.put(i, i, 1.0);
+    }
+    let mut a = Sparse::new(6 + k, n);
     for (j, h) in columns.iter().enumerate() {
         for i in 0..6 {
-            if h[i] != 0.0 {
-                rows.push(i);
-                cols.push(j);
-                vals.push(-h[i]);
-            }
+            a.put(i, j, -h[i]);
         }
-        rows.push(6 + j);
-        cols.push(j);
-        vals.push(-1.0);
+        a.put(6 + j, j, -1.0);
     }
     for i in 0..6 {
-        rows.push(i);
-        cols.push(k + i);
-        vals.push(1.0);
+        a.put(i, k + i, 1.0);
     }
-    let a = CscMatrix::new_from_triplets(6 + k, n, rows, cols, vals);
     let mut b: Vec<f64> = applied.iter().copied().collect();
     b.extend(std::iter::repeat_n(0.0, k));
-    let cones = [ZeroConeT(6), NonnegativeConeT(k)];
-    let settings = DefaultSettings {
-        verbose: false,
-        tol_gap_abs: 1e-10,
-        tol_gap_rel: 1e-10,
-        tol_feas: 1e-10,
-        max_threads: 1,
-        ..Default::default()
+    let problem = ConicProblem {
+        p,
+        q: vec![0.0; n],
+        a,
+        b,
+        cones: vec![Cone::Zero(6), Cone::Nonnegative(k)],
     };
-    let failed = |why: String| ForceSolution {
-        x: vec![0.0; k],
-        wrench: Vector6::zeros(),
-        residual: *applied,
-        status: ForceStatus::Failed(why),
-        solver: ForceSolver::Clarabel,
+    let solved = solve_conic(&problem, QP_TOLERANCES);
+    let status = match &solved.status {
+        ConicStatus::Solved => ForceStatus::Solved,
+        ConicStatus::AlmostSolved => ForceStatus::Inaccurate,
+        failed => {
+            return ForceSolution {
+                x: vec![0.0; k],
+                wrench: Vector6::zeros(),
+                residual: *applied,
+                status: ForceStatus::Failed(failed.failure().expect("not usable")),
+                solver: ForceSolver::Clarabel,
+            };
+        }
     };
-    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
-        Ok(s) => s,
-        Err(e) => return failed(format!("clarabel setup: {e}")),
-    };
-    solver.solve();
-    let status = match solver.solution.status {
-        SolverStatus::Solved => ForceStatus::Solved,
-        SolverStatus::AlmostSolved => ForceStatus::Inaccurate,
-        other => return failed(format!("clarabel: {other:?}")),
-    };
-    let x = solver.solution.x[..k].iter().map(|v| v.max(0.0)).collect();
+    let x = solved.x[..k].iter().map(|v| v.max(0.0)).collect();
     solution(columns, applied, x, status, ForceSolver::Clarabel)
 }

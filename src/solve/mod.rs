@@ -1,6 +1,7 @@
 //! Solving what the samples found (DESIGN §6, §7): each state's force signature, the motion
 //! SOCPs, the transition graph and every state's corrective command.
 
+pub(crate) mod conic;
 mod dot;
 mod force;
 mod graph;

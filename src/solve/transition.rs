@@ -21,15 +21,11 @@
 //! of a large task are impossible; a cheap certificate ([`infeasibility_certificate`]) proves
 //! many of them so without clarabel, which decides all the others.
 
+use super::conic::{Cone, ConicProblem, Sparse, Tolerances, solve_conic};
 use super::scale::Scale;
 use crate::contact::{ContactId, ContactState, evaluate};
 use crate::geometry::Scene;
 use crate::math::{Pose, Pt3, Twist, Vec3};
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT, SolverStatus,
-    ZeroConeT,
-};
 use nalgebra::{DMatrix, Vector6};
 use serde::{Deserialize, Serialize};
 
@@ -322,57 +318,45 @@ fn solve_socp(
     let (nm, np) = (maintain.len(), push.len());
     // Variables (v̂, t); minimise −t.
     let n = 7;
-    let p = CscMatrix::<f64>::zeros((n, n));
     let mut q = vec![0.0; n];
     q[6] = -1.0;
-    let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
-    let mut put = |r: usize, c: usize, v: f64| {
-        if v != 0.0 {
-            rows.push(r);
-            cols.push(c);
-            vals.push(v);
-        }
-    };
+    let m = nm + np + 7;
+    let mut a = Sparse::new(m, n);
     for (i, h) in maintain.iter().enumerate() {
         for j in 0..6 {
-            put(i, j, h[j]);
+            a.put(i, j, h[j]);
         }
     }
     for (i, g) in push.iter().enumerate() {
         for j in 0..6 {
-            put(nm + i, j, -g[j]);
+            a.put(nm + i, j, -g[j]);
         }
-        put(nm + i, 6, 1.0);
+        a.put(nm + i, 6, 1.0);
     }
     // s = b − A x = (1, v̂) in the second-order cone.
     for j in 0..6 {
-        put(nm + np + 1 + j, j, -1.0);
+        a.put(nm + np + 1 + j, j, -1.0);
     }
-    let m = nm + np + 7;
-    let a = CscMatrix::new_from_triplets(m, n, rows, cols, vals);
     let mut b = vec![0.0; m];
     b[nm + np] = 1.0;
     let mut cones = Vec::with_capacity(3);
     if nm > 0 {
-        cones.push(ZeroConeT(nm));
+        cones.push(Cone::Zero(nm));
     }
-    cones.push(NonnegativeConeT(np));
-    cones.push(SecondOrderConeT(7));
-    let settings = DefaultSettings {
-        verbose: false,
-        max_threads: 1,
-        ..Default::default()
+    cones.push(Cone::Nonnegative(np));
+    cones.push(Cone::SecondOrder(7));
+    let problem = ConicProblem {
+        p: Sparse::new(n, n),
+        q,
+        a,
+        b,
+        cones,
     };
-    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
-        Ok(s) => s,
-        Err(e) => return fail(format!("clarabel setup: {e}")),
-    };
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        other => return fail(format!("clarabel: {other:?}")),
+    let solved = solve_conic(&problem, Tolerances::default());
+    if let Some(why) = solved.status.failure() {
+        return fail(why);
     }
-    let x = &solver.solution.x;
+    let x = &solved.x;
     // Project exactly onto the maintained rows' null space, then onto ‖v̂‖ = 1.
     let mut v = Vector6::from_fn(|j, _| x[j]);
     for h in maintain {
