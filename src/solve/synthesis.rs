@@ -337,6 +337,11 @@ fn layered(
 
 /// Solves every state of a sampling run. `states` are the report's states in id order; the goal
 /// is added (with count 0) when absent.
+///
+/// The stages: `add_goal`; each state's force signatures (`sign_state`) and representative pose
+/// (`representative_poses`); the transition SOCPs (`solve_transitions`) and the goal's tracking
+/// SOCP (`solve_tracking`); the graph of the feasible ones (`transition_graph`) and its routes;
+/// and each state's command (`goal_command`, `route_command`).
 pub fn synthesise(
     task: &Task,
     goal: &Goal,
@@ -346,141 +351,31 @@ pub fn synthesise(
     for (k, s) in states.iter().enumerate() {
         assert_eq!(s.id, k, "state ids must be 0, 1, … in order");
     }
-    let goal_index = match states.iter().position(|s| s.state == goal.state) {
-        Some(g) => g,
-        None => {
-            states.push(StateInput {
-                id: states.len(),
-                state: goal.state,
-                count: 0,
-                representatives: Vec::new(),
-            });
-            states.len() - 1
-        }
-    };
+    let goal_index = add_goal(&mut states, goal);
     let scale = Scale::new(task.contact.length_scale);
     let sampler = CpuSampler::new(task);
     let mut counts = SolveCounts::default();
 
     // Force signatures, one state per job.
     let started = Instant::now();
-    struct Signed {
-        signatures: Vec<Signature>,
-        skipped: usize,
-        mismatched: usize,
-        failed: usize,
-        pose: Option<(Pose, u64)>,
-        force_s: f64,
-        counts: SolveCounts,
-    }
     let signed: Vec<Signed> = states
         .par_iter()
-        .map(|s| {
-            let t = Instant::now();
-            let mut classifier = sampler.classifier();
-            let mut out = Signed {
-                signatures: Vec::with_capacity(s.representatives.len()),
-                skipped: 0,
-                mismatched: 0,
-                failed: 0,
-                pose: None,
-                force_s: 0.0,
-                counts: SolveCounts::default(),
-            };
-            let mut fallback_pose = None;
-            for &index in &s.representatives {
-                let Some((pose, matches, sig)) = signature(
-                    task,
-                    &sampler,
-                    &mut classifier,
-                    &s.state,
-                    index,
-                    settings.force,
-                    scale,
-                ) else {
-                    out.skipped += 1;
-                    continue;
-                };
-                if matches {
-                    out.pose = out.pose.or(Some((pose, index)));
-                } else {
-                    out.mismatched += 1;
-                    fallback_pose = fallback_pose.or(Some((pose, index)));
-                }
-                match (&sig.force.status, sig.force.solver) {
-                    (ForceStatus::Failed(_), _) => out.counts.force_failed += 1,
-                    (ForceStatus::Inaccurate, _) => out.counts.force_inaccurate += 1,
-                    _ => {}
-                }
-                match sig.force.solver {
-                    ForceSolver::Nnls => out.counts.force_nnls += 1,
-                    ForceSolver::Clarabel => out.counts.force_clarabel += 1,
-                }
-                if sig.force.status.is_usable() {
-                    out.signatures.push(sig);
-                } else {
-                    out.failed += 1;
-                }
-            }
-            out.pose = out.pose.or(fallback_pose);
-            out.force_s = t.elapsed().as_secs_f64();
-            out
-        })
+        .map(|s| sign_state(task, &sampler, s, settings.force, scale))
         .collect();
     let force_s = started.elapsed().as_secs_f64();
-    let nominal = nominal_pose(task, &sampler);
-    let poses: Vec<(Pose, PoseSource)> = signed
-        .iter()
-        .map(|s| match s.pose {
-            Some((p, i)) => (p, PoseSource::Representative(i)),
-            None => nominal,
-        })
-        .collect();
+    let poses = representative_poses(task, &sampler, &signed);
 
     // Transitions, the goal's tracking motion.
     let started = Instant::now();
-    let n = states.len();
-    let (solved, transition_s_of_sources) = if n <= settings.complete_graph_nodes {
-        let sources: Vec<usize> = (0..n).filter(|&i| i != goal_index).collect();
-        let all: Vec<usize> = (0..n).collect();
-        let (solved, secs) = solve_from(task, &states, &poses, &sources, &all, scale, settings);
-        (solved, secs)
-    } else {
-        layered(task, &states, &poses, goal_index, scale, settings)
-    };
-    let mut transition_s_of = transition_s_of_sources;
+    let (solved, mut transition_s_of) =
+        solve_transitions(task, &states, &poses, goal_index, scale, settings);
     let track_started = Instant::now();
-    let track = goal.track.map(|u| {
-        let c = MotionConstraints::tracking(&task.scene, &poses[goal_index].0, &goal.state, &u);
-        (solve_motion(&c, scale, settings.margin), c)
-    });
+    let track = solve_tracking(task, goal, &poses[goal_index].0, scale, settings.margin);
     transition_s_of[goal_index] = track_started.elapsed().as_secs_f64();
     let transition_s = started.elapsed().as_secs_f64();
-    counts.socps = solved.len() as u64 + u64::from(track.is_some());
-    counts.socp_screened = solved.iter().filter(|s| s.2.screened).count() as u64;
-    counts.socp_failed = solved
-        .iter()
-        .map(|s| &s.2)
-        .chain(track.as_ref().map(|t| &t.0))
-        .filter(|s| matches!(s.status, MotionStatus::Failed(_)))
-        .count() as u64;
-    let arcs: Vec<Arc> = solved
-        .into_iter()
-        .filter(|(_, _, s, _)| s.is_feasible())
-        .map(|(from, to, s, constraints)| Arc {
-            from,
-            to,
-            margin: s.margin,
-            twist: s.twist,
-            constraints,
-        })
-        .collect();
-    counts.arcs = arcs.len() as u64;
-    let graph = TransitionGraph {
-        nodes: n,
-        goal: goal_index,
-        arcs,
-    };
+    counts.count_motions(&solved, track.as_ref());
+    let graph = transition_graph(states.len(), goal_index, solved);
+    counts.arcs = graph.arcs.len() as u64;
     let routes = graph.routes();
 
     let solutions = states
@@ -489,42 +384,11 @@ pub fn synthesise(
         .zip(poses)
         .enumerate()
         .map(|(i, ((input, signed), (pose, pose_source)))| {
-            let c = &signed.counts;
-            counts.force_nnls += c.force_nnls;
-            counts.force_clarabel += c.force_clarabel;
-            counts.force_inaccurate += c.force_inaccurate;
-            counts.force_failed += c.force_failed;
+            counts.add_forces(&signed.counts);
             let (command, constraints) = if i == goal_index {
-                match &track {
-                    Some((s, c)) if s.is_feasible() => (
-                        Command::Track {
-                            velocity: s.twist.into(),
-                            margin: s.margin,
-                        },
-                        Some(c.clone()),
-                    ),
-                    // Hold: its constraints are the goal's contacts, maintained (for a joint
-                    // resolution with overlapping states).
-                    _ => (
-                        Command::Hold,
-                        Some(MotionConstraints::holding(&task.scene, &pose, &goal.state)),
-                    ),
-                }
+                goal_command(task, goal, &pose, track.as_ref())
             } else {
-                match routes[i] {
-                    Some(r) => {
-                        let arc = &graph.arcs[r.arc];
-                        (
-                            Command::Transition {
-                                next: r.next,
-                                velocity: arc.twist.into(),
-                                margin: arc.margin,
-                            },
-                            Some(arc.constraints.clone()),
-                        )
-                    }
-                    None => (Command::Unrecoverable, None),
-                }
+                route_command(&graph, routes[i])
             };
             StateSolution {
                 id: input.id,
@@ -554,6 +418,243 @@ pub fn synthesise(
             transition_s,
         },
         scale,
+    }
+}
+
+/// The goal's index in `states`; when no sample reached the goal, it is appended with count 0
+/// and no representatives.
+fn add_goal(states: &mut Vec<StateInput>, goal: &Goal) -> usize {
+    if let Some(g) = states.iter().position(|s| s.state == goal.state) {
+        return g;
+    }
+    states.push(StateInput {
+        id: states.len(),
+        state: goal.state,
+        count: 0,
+        representatives: Vec::new(),
+    });
+    states.len() - 1
+}
+
+/// What [`sign_state`] found for one state.
+struct Signed {
+    /// The usable force signatures, by representative.
+    signatures: Vec<Signature>,
+    skipped: usize,
+    mismatched: usize,
+    failed: usize,
+    /// The touch pose the state's motions are solved at, and the representative it is of.
+    pose: Option<(Pose, u64)>,
+    force_s: f64,
+    /// The force-QP counts (`force_*`) of this state.
+    counts: SolveCounts,
+}
+
+/// One state's force signatures: the force QP of each representative that regenerates a touch,
+/// and the state's pose — the touch pose of the first representative whose CPU classification
+/// is the state, else of the first that touches at all (none when no representative touches).
+fn sign_state(
+    task: &Task,
+    sampler: &CpuSampler,
+    input: &StateInput,
+    method: ForceMethod,
+    scale: Scale,
+) -> Signed {
+    let t = Instant::now();
+    let mut classifier = sampler.classifier();
+    let mut out = Signed {
+        signatures: Vec::with_capacity(input.representatives.len()),
+        skipped: 0,
+        mismatched: 0,
+        failed: 0,
+        pose: None,
+        force_s: 0.0,
+        counts: SolveCounts::default(),
+    };
+    let mut fallback_pose = None;
+    for &index in &input.representatives {
+        let Some((pose, matches, sig)) = signature(
+            task,
+            sampler,
+            &mut classifier,
+            &input.state,
+            index,
+            method,
+            scale,
+        ) else {
+            out.skipped += 1;
+            continue;
+        };
+        if matches {
+            out.pose = out.pose.or(Some((pose, index)));
+        } else {
+            out.mismatched += 1;
+            fallback_pose = fallback_pose.or(Some((pose, index)));
+        }
+        out.counts.count_force(&sig.force);
+        if sig.force.status.is_usable() {
+            out.signatures.push(sig);
+        } else {
+            out.failed += 1;
+        }
+    }
+    out.pose = out.pose.or(fallback_pose);
+    out.force_s = t.elapsed().as_secs_f64();
+    out
+}
+
+/// Each state's representative pose, where its `h` vectors are evaluated: the pose
+/// [`sign_state`] found, else (no representative touched) the nominal approach's.
+fn representative_poses(
+    task: &Task,
+    sampler: &CpuSampler,
+    signed: &[Signed],
+) -> Vec<(Pose, PoseSource)> {
+    let nominal = nominal_pose(task, sampler);
+    signed
+        .iter()
+        .map(|s| match s.pose {
+            Some((p, i)) => (p, PoseSource::Representative(i)),
+            None => nominal,
+        })
+        .collect()
+}
+
+/// The transition SOCPs, with each source's wall time (indexed by node): every ordered pair's
+/// out of the states other than the goal for graphs of at most
+/// `settings.complete_graph_nodes` nodes, else the arcs a shortest route can use ([`layered`]).
+fn solve_transitions(
+    task: &Task,
+    states: &[StateInput],
+    poses: &[(Pose, PoseSource)],
+    goal: usize,
+    scale: Scale,
+    settings: &SolveSettings,
+) -> (Solved, Vec<f64>) {
+    let n = states.len();
+    if n <= settings.complete_graph_nodes {
+        let sources: Vec<usize> = (0..n).filter(|&i| i != goal).collect();
+        let all: Vec<usize> = (0..n).collect();
+        solve_from(task, states, poses, &sources, &all, scale, settings)
+    } else {
+        layered(task, states, poses, goal, scale, settings)
+    }
+}
+
+/// The goal's tracking SOCP at its representative pose `pose`: a twist along `goal.track` that
+/// keeps the goal's contacts; none without a tracking direction.
+fn solve_tracking(
+    task: &Task,
+    goal: &Goal,
+    pose: &Pose,
+    scale: Scale,
+    margin: f64,
+) -> Option<(MotionSolution, MotionConstraints)> {
+    goal.track.map(|u| {
+        let c = MotionConstraints::tracking(&task.scene, pose, &goal.state, &u);
+        (solve_motion(&c, scale, margin), c)
+    })
+}
+
+/// The graph of the feasible transitions in `solved`: node `i` is state `i`.
+fn transition_graph(nodes: usize, goal: usize, solved: Solved) -> TransitionGraph {
+    let arcs = solved
+        .into_iter()
+        .filter(|(_, _, s, _)| s.is_feasible())
+        .map(|(from, to, s, constraints)| Arc {
+            from,
+            to,
+            margin: s.margin,
+            twist: s.twist,
+            constraints,
+        })
+        .collect();
+    TransitionGraph { nodes, goal, arcs }
+}
+
+/// The goal's command and the constraints it satisfies: track when the tracking SOCP is
+/// feasible, else hold, whose constraints are the goal's contacts, maintained (for a joint
+/// resolution with overlapping states).
+fn goal_command(
+    task: &Task,
+    goal: &Goal,
+    pose: &Pose,
+    track: Option<&(MotionSolution, MotionConstraints)>,
+) -> (Command, Option<MotionConstraints>) {
+    match track {
+        Some((s, c)) if s.is_feasible() => (
+            Command::Track {
+                velocity: s.twist.into(),
+                margin: s.margin,
+            },
+            Some(c.clone()),
+        ),
+        _ => (
+            Command::Hold,
+            Some(MotionConstraints::holding(&task.scene, pose, &goal.state)),
+        ),
+    }
+}
+
+/// Another state's command and the constraints it satisfies: the first arc of its route to the
+/// goal, or unrecoverable without a route.
+fn route_command(
+    graph: &TransitionGraph,
+    route: Option<Route>,
+) -> (Command, Option<MotionConstraints>) {
+    match route {
+        Some(r) => {
+            let arc = &graph.arcs[r.arc];
+            (
+                Command::Transition {
+                    next: r.next,
+                    velocity: arc.twist.into(),
+                    margin: arc.margin,
+                },
+                Some(arc.constraints.clone()),
+            )
+        }
+        None => (Command::Unrecoverable, None),
+    }
+}
+
+impl SolveCounts {
+    /// Counts one force QP: by solver, and whether it was inaccurate or failed.
+    fn count_force(&mut self, force: &ForceSolution) {
+        match force.status {
+            ForceStatus::Failed(_) => self.force_failed += 1,
+            ForceStatus::Inaccurate => self.force_inaccurate += 1,
+            ForceStatus::Solved => {}
+        }
+        match force.solver {
+            ForceSolver::Nnls => self.force_nnls += 1,
+            ForceSolver::Clarabel => self.force_clarabel += 1,
+        }
+    }
+
+    /// Adds the force-QP counts of `other`.
+    fn add_forces(&mut self, other: &SolveCounts) {
+        self.force_nnls += other.force_nnls;
+        self.force_clarabel += other.force_clarabel;
+        self.force_inaccurate += other.force_inaccurate;
+        self.force_failed += other.force_failed;
+    }
+
+    /// Counts the motion SOCPs: the transitions and the goal's tracking, those the screen
+    /// decided and those that failed.
+    fn count_motions(
+        &mut self,
+        solved: &Solved,
+        track: Option<&(MotionSolution, MotionConstraints)>,
+    ) {
+        self.socps = solved.len() as u64 + u64::from(track.is_some());
+        self.socp_screened = solved.iter().filter(|s| s.2.screened).count() as u64;
+        self.socp_failed = solved
+            .iter()
+            .map(|s| &s.2)
+            .chain(track.map(|t| &t.0))
+            .filter(|s| matches!(s.status, MotionStatus::Failed(_)))
+            .count() as u64;
     }
 }
 
