@@ -94,7 +94,7 @@ pub struct GoalFile {
     pub track: Option<S<[S<f64>; 3]>>,
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SimFile {
     pub period: Option<S<f64>>,

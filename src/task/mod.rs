@@ -4,6 +4,9 @@
 mod error;
 mod file;
 mod fingerprint;
+mod goal;
+mod parts;
+mod settings;
 mod shape;
 mod validate;
 

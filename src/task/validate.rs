@@ -1,17 +1,15 @@
-//! Loading and validating a task file into a [`Task`].
+//! Loading and validating a task file into a [`Task`]: the entry points, errors placed at
+//! their key, and the [`Checker`] with its checks of single values. Each table has its own file:
+//! `parts.rs` (`[moving]`, `[[fixed]]`), `shape.rs` (shape tables), `goal.rs` (`[goal]`) and
+//! `settings.rs` (`[motion]`, `[uncertainty]`, `[contact]`, `[sampling]`, `[sim]`).
 
 use super::error::{TaskError, enclosing_table};
-use super::file::*;
+use super::file::{PoseFile, S, TaskFile};
 use super::fingerprint;
-use super::shape::Role;
-use super::{
-    Approach, ContactSettings, Goal, GoalCondition, Sampling, SimSettings, Task, Uncertainty,
-};
-use crate::contact::{ContactState, MAX_CONTACTS, parse_contact_label};
-use crate::geometry::{FixedPiece, MovingPart, Scene};
+use super::{Sampling, Task};
 use crate::math::{Pose, Vec3, pose_from};
 use std::cell::RefCell;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::path::Path;
 
 /// Reads and validates the task file at `path`.
@@ -134,6 +132,8 @@ fn key_at(source: &str, offset: usize) -> Option<String> {
     (!key.is_empty() && !key.starts_with('[')).then_some(key)
 }
 
+/// Validates one task file's text: each table's checks are its methods (one file per table), and
+/// every error points at the value's span in `source`.
 pub(super) struct Checker<'a> {
     pub(super) path: &'a Path,
     pub(super) source: &'a str,
@@ -147,6 +147,7 @@ pub(super) struct Checker<'a> {
 pub(super) type R<T> = Result<T, TaskError>;
 
 impl Checker<'_> {
+    /// The error `message` at `key`, whose value spans `span`.
     pub(super) fn err<T>(
         &self,
         span: std::ops::Range<usize>,
@@ -195,7 +196,7 @@ impl Checker<'_> {
         Ok(out)
     }
 
-    fn unit_vector(&self, v: &S<[S<f64>; 3]>, key: &str) -> R<Vec3> {
+    pub(super) fn unit_vector(&self, v: &S<[S<f64>; 3]>, key: &str) -> R<Vec3> {
         let x = self.vector(v, key)?;
         if x.norm() <= 1e-12 {
             return self.err(v.span(), key, "must be a nonzero direction");
@@ -215,7 +216,7 @@ impl Checker<'_> {
         Ok(n.to_string())
     }
 
-    fn pose(&self, p: &PoseFile, key: &str) -> R<Pose> {
+    pub(super) fn pose(&self, p: &PoseFile, key: &str) -> R<Pose> {
         let position = match &p.position {
             Some(v) => self.vector(v, &format!("{key}.position"))?,
             None => Vec3::zeros(),
@@ -227,160 +228,17 @@ impl Checker<'_> {
         Ok(pose_from(position, rotation))
     }
 
+    /// The task: its name, then each table in file order (the first problem found is the one
+    /// reported).
     fn task(&self, f: &TaskFile) -> R<Task> {
         let name = f.name.get_ref().trim().to_string();
         if name.is_empty() {
             return self.err(f.name.span(), "name", "must not be empty");
         }
-        let moving_name = self.name(&f.moving.name, "moving.name")?;
-        let (primitive, shape) = self
-            .shape(
-                &f.moving.shape,
-                "moving.shape",
-                Role::Moving(&moving_name),
-                1,
-            )?
-            .pieces
-            .pop()
-            .expect("a moving shape is one convex piece");
-        let moving = MovingPart {
-            name: moving_name.clone(),
-            primitive,
-            shape,
-            pose: self.pose(&f.moving.pose, "moving.pose")?,
-        };
-
-        if f.fixed.get_ref().is_empty() {
-            return self.err(f.fixed.span(), "fixed", "at least one fixed part is needed");
-        }
-        let mut names = HashSet::from([moving_name]);
-        let mut pieces = Vec::new();
-        for (i, part) in f.fixed.get_ref().iter().enumerate() {
-            let key = format!("fixed[{i}]");
-            let part_name = self.name(&part.name, &format!("{key}.name"))?;
-            if !names.insert(part_name.clone()) {
-                return self.err(
-                    part.name.span(),
-                    &format!("{key}.name"),
-                    format!("the part name `{part_name}` is used twice"),
-                );
-            }
-            let part_pose = self.pose(&part.pose, &format!("{key}.pose"))?;
-            match (&part.shape, &part.pieces) {
-                (Some(s), None) => {
-                    let budget = Scene::MAX_PIECES.saturating_sub(pieces.len());
-                    let made =
-                        self.shape(s, &format!("{key}.shape"), Role::Fixed(&part_name), budget)?;
-                    if !made.decomposed {
-                        let (primitive, local) = made.pieces.into_iter().next().expect("one");
-                        pieces.push(FixedPiece::new(part_name, primitive, &local, part_pose));
-                    } else {
-                        // A decomposed mesh: pieces `part.hull0`, `part.hull1`, …
-                        for (j, (primitive, local)) in made.pieces.into_iter().enumerate() {
-                            pieces.push(FixedPiece::new(
-                                format!("{part_name}.hull{j}"),
-                                primitive,
-                                &local,
-                                part_pose,
-                            ));
-                        }
-                    }
-                }
-                (None, Some(list)) => {
-                    if list.get_ref().is_empty() {
-                        return self.err(
-                            list.span(),
-                            &format!("{key}.pieces"),
-                            "must list at least one piece",
-                        );
-                    }
-                    let mut piece_names = HashSet::new();
-                    for (j, piece) in list.get_ref().iter().enumerate() {
-                        let pkey = format!("{key}.pieces[{j}]");
-                        let piece_name = self.name(&piece.name, &format!("{pkey}.name"))?;
-                        if !piece_names.insert(piece_name.clone()) {
-                            return self.err(
-                                piece.name.span(),
-                                &format!("{pkey}.name"),
-                                format!(
-                                    "the piece name `{piece_name}` is used twice in `{part_name}`"
-                                ),
-                            );
-                        }
-                        let (primitive, local) = self
-                            .shape(&piece.shape, &format!("{pkey}.shape"), Role::Piece, 1)?
-                            .pieces
-                            .pop()
-                            .expect("a piece's shape is one convex piece");
-                        let pose = part_pose * self.pose(&piece.pose, &format!("{pkey}.pose"))?;
-                        pieces.push(FixedPiece::new(
-                            format!("{part_name}.{piece_name}"),
-                            primitive,
-                            &local,
-                            pose,
-                        ));
-                    }
-                }
-                _ => {
-                    return self.err(
-                        part.name.span(),
-                        &key,
-                        format!(
-                            "fixed part `{part_name}` needs exactly one of `shape` and `pieces`"
-                        ),
-                    );
-                }
-            }
-        }
-        if pieces.len() > Scene::MAX_PIECES {
-            return self.err(
-                f.fixed.span(),
-                "fixed",
-                format!(
-                    "{} convex pieces; at most {} are supported",
-                    pieces.len(),
-                    Scene::MAX_PIECES
-                ),
-            );
-        }
-        let scene = Scene { moving, pieces };
-
-        let motion = Approach {
-            direction: self.unit_vector(&f.motion.direction, "motion.direction")?,
-            travel: self.number(&f.motion.travel, "motion.travel", 0.0, true, f64::INFINITY)?,
-        };
-        let u = &f.uncertainty;
-        let inf = f64::INFINITY;
-        let uncertainty = Uncertainty {
-            position: self.number(&u.position, "uncertainty.position", 0.0, false, inf)?,
-            orientation: self.number(
-                &u.orientation,
-                "uncertainty.orientation",
-                0.0,
-                false,
-                std::f64::consts::PI,
-            )?,
-            velocity: self.number(
-                &u.velocity,
-                "uncertainty.velocity",
-                0.0,
-                false,
-                std::f64::consts::FRAC_PI_2,
-            )?,
-            force: self.number(&u.force, "uncertainty.force", 0.0, false, inf)?,
-        };
-        let c = &f.contact;
-        let contact = ContactSettings {
-            tolerance: self.number(&c.tolerance, "contact.tolerance", 0.0, true, inf)?,
-            applied_force: self.number(
-                &c.applied_force,
-                "contact.applied_force",
-                0.0,
-                true,
-                inf,
-            )?,
-            length_scale: self.number(&c.length_scale, "contact.length_scale", 0.0, true, inf)?,
-        };
+        let scene = self.scene(f)?;
+        let motion = self.approach(&f.motion)?;
+        let uncertainty = self.uncertainty(&f.uncertainty)?;
+        let contact = self.contact(&f.contact)?;
         let goal = f.goal.as_ref().map(|g| self.goal(g, &scene)).transpose()?;
         let sampling = match &f.sampling {
             None => Sampling::default(),
@@ -398,135 +256,6 @@ impl Checker<'_> {
             sim,
             fingerprint: String::new(),
             warnings: Vec::new(),
-        })
-    }
-
-    fn sim(
-        &self,
-        s: Option<&SimFile>,
-        contact: &ContactSettings,
-        goal: Option<&Goal>,
-    ) -> R<SimSettings> {
-        let inf = f64::INFINITY;
-        let value = |v: &Option<S<f64>>, key: &str, default: f64, open: bool| -> R<f64> {
-            match v {
-                Some(x) => self.number(x, key, 0.0, open, inf),
-                None => Ok(default),
-            }
-        };
-        let none = SimFile {
-            period: None,
-            speed: None,
-            f_ref: None,
-            k_f: None,
-            stiffness: None,
-            max_force: None,
-            time_limit: None,
-            goal: None,
-        };
-        let s = s.unwrap_or(&none);
-        let f_ref = value(&s.f_ref, "sim.f_ref", contact.applied_force, true)?;
-        let mut stiffness = [2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0];
-        if let Some(k) = &s.stiffness {
-            for (i, c) in k.get_ref().iter().enumerate() {
-                stiffness[i] = self.number(c, &format!("sim.stiffness[{i}]"), 0.0, true, inf)?;
-            }
-        }
-        let tracks = goal.is_some_and(|g| g.track.is_some());
-        let condition = match &s.goal {
-            None if tracks => GoalCondition::Track,
-            None => GoalCondition::Insert,
-            Some(g) => match g.get_ref().as_str() {
-                "track" if tracks => GoalCondition::Track,
-                "track" => {
-                    return self.err(
-                        g.span(),
-                        "sim.goal",
-                        "`track` needs `goal.track`, the direction to track",
-                    );
-                }
-                "insert" => GoalCondition::Insert,
-                other => {
-                    return self.err(
-                        g.span(),
-                        "sim.goal",
-                        format!("must be `track` or `insert`, got `{other}`"),
-                    );
-                }
-            },
-        };
-        Ok(SimSettings {
-            period: value(&s.period, "sim.period", 0.028, true)?,
-            speed: value(&s.speed, "sim.speed", 0.01, true)?,
-            f_ref,
-            k_f: value(&s.k_f, "sim.k_f", 0.0005, false)?,
-            stiffness,
-            max_force: value(&s.max_force, "sim.max_force", 5.0 * f_ref, true)?,
-            time_limit: value(&s.time_limit, "sim.time_limit", 20.0, true)?,
-            goal: condition,
-        })
-    }
-
-    fn goal(&self, g: &GoalFile, scene: &Scene) -> R<Goal> {
-        let list = g.contacts.get_ref();
-        if list.is_empty() {
-            return self.err(
-                g.contacts.span(),
-                "goal.contacts",
-                "must list at least one contact",
-            );
-        }
-        if list.len() > MAX_CONTACTS {
-            return self.err(
-                g.contacts.span(),
-                "goal.contacts",
-                format!("at most {MAX_CONTACTS} contacts"),
-            );
-        }
-        let mut ids = Vec::new();
-        for (i, label) in list.iter().enumerate() {
-            match parse_contact_label(scene, label.get_ref()) {
-                Ok(id) => ids.push(id),
-                Err(e) => {
-                    return self.err(label.span(), &format!("goal.contacts[{i}]"), e.to_string());
-                }
-            }
-        }
-        let track = g
-            .track
-            .as_ref()
-            .map(|t| self.unit_vector(t, "goal.track"))
-            .transpose()?;
-        Ok(Goal {
-            labels: list.iter().map(|l| l.get_ref().clone()).collect(),
-            state: ContactState::from_ids(ids).expect("at most MAX_CONTACTS checked above"),
-            track,
-        })
-    }
-
-    fn sampling(&self, s: &SamplingFile) -> R<Sampling> {
-        let d = Sampling::default();
-        let int = |v: &Option<S<i64>>, key: &str, lo: i64, hi: i64, default: i64| -> R<i64> {
-            match v {
-                None => Ok(default),
-                Some(x) if (lo..=hi).contains(x.get_ref()) => Ok(*x.get_ref()),
-                Some(x) => self.err(
-                    x.span(),
-                    key,
-                    format!("must be an integer in [{lo}, {hi}], got {}", x.get_ref()),
-                ),
-            }
-        };
-        Ok(Sampling {
-            samples: int(
-                &s.samples,
-                "sampling.samples",
-                1,
-                i64::MAX,
-                d.samples as i64,
-            )? as u64,
-            seed: int(&s.seed, "sampling.seed", 0, u32::MAX as i64, d.seed as i64)? as u32,
-            keep: int(&s.keep, "sampling.keep", 1, 4096, d.keep as i64)? as usize,
         })
     }
 }

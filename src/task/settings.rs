@@ -1,0 +1,140 @@
+//! `[motion]`, `[uncertainty]`, `[contact]`, `[sampling]` and `[sim]`: the task file's numeric
+//! settings, each checked against its range.
+
+use super::file::{ContactFile, MotionFile, S, SamplingFile, SimFile, UncertaintyFile};
+use super::validate::{Checker, R};
+use super::{Approach, ContactSettings, Goal, GoalCondition, Sampling, SimSettings, Uncertainty};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+const INF: f64 = f64::INFINITY;
+
+impl Checker<'_> {
+    /// `[motion]`: a nonzero direction (normalised) and a positive travel.
+    pub(super) fn approach(&self, m: &MotionFile) -> R<Approach> {
+        Ok(Approach {
+            direction: self.unit_vector(&m.direction, "motion.direction")?,
+            travel: self.number(&m.travel, "motion.travel", 0.0, true, INF)?,
+        })
+    }
+
+    /// `[uncertainty]`: radii ≥ 0; the orientation ball at most π, the direction cap at most
+    /// π/2.
+    pub(super) fn uncertainty(&self, u: &UncertaintyFile) -> R<Uncertainty> {
+        Ok(Uncertainty {
+            position: self.number(&u.position, "uncertainty.position", 0.0, false, INF)?,
+            orientation: self.number(&u.orientation, "uncertainty.orientation", 0.0, false, PI)?,
+            velocity: self.number(&u.velocity, "uncertainty.velocity", 0.0, false, FRAC_PI_2)?,
+            force: self.number(&u.force, "uncertainty.force", 0.0, false, INF)?,
+        })
+    }
+
+    /// `[contact]`: every value positive.
+    pub(super) fn contact(&self, c: &ContactFile) -> R<ContactSettings> {
+        Ok(ContactSettings {
+            tolerance: self.number(&c.tolerance, "contact.tolerance", 0.0, true, INF)?,
+            applied_force: self.number(
+                &c.applied_force,
+                "contact.applied_force",
+                0.0,
+                true,
+                INF,
+            )?,
+            length_scale: self.number(&c.length_scale, "contact.length_scale", 0.0, true, INF)?,
+        })
+    }
+
+    /// `[sampling]`: integers in range, each defaulting to [`Sampling::default`]'s.
+    pub(super) fn sampling(&self, s: &SamplingFile) -> R<Sampling> {
+        let d = Sampling::default();
+        let int = |v: &Option<S<i64>>, key: &str, lo: i64, hi: i64, default: i64| -> R<i64> {
+            match v {
+                None => Ok(default),
+                Some(x) if (lo..=hi).contains(x.get_ref()) => Ok(*x.get_ref()),
+                Some(x) => self.err(
+                    x.span(),
+                    key,
+                    format!("must be an integer in [{lo}, {hi}], got {}", x.get_ref()),
+                ),
+            }
+        };
+        Ok(Sampling {
+            samples: int(
+                &s.samples,
+                "sampling.samples",
+                1,
+                i64::MAX,
+                d.samples as i64,
+            )? as u64,
+            seed: int(&s.seed, "sampling.seed", 0, u32::MAX as i64, d.seed as i64)? as u32,
+            keep: int(&s.keep, "sampling.keep", 1, 4096, d.keep as i64)? as usize,
+        })
+    }
+
+    /// `[sim]` (every key optional): `f_ref` defaults to `contact.applied_force`, `max_force` to
+    /// 5 `f_ref`; the goal condition to `track` when the goal has a tracking direction.
+    pub(super) fn sim(
+        &self,
+        s: Option<&SimFile>,
+        contact: &ContactSettings,
+        goal: Option<&Goal>,
+    ) -> R<SimSettings> {
+        let value = |v: &Option<S<f64>>, key: &str, default: f64, open: bool| -> R<f64> {
+            match v {
+                Some(x) => self.number(x, key, 0.0, open, INF),
+                None => Ok(default),
+            }
+        };
+        let none = SimFile::default();
+        let s = s.unwrap_or(&none);
+        let f_ref = value(&s.f_ref, "sim.f_ref", contact.applied_force, true)?;
+        let stiffness = self.stiffness(s.stiffness.as_ref())?;
+        let tracks = goal.is_some_and(|g| g.track.is_some());
+        let goal = self.goal_condition(s.goal.as_ref(), tracks)?;
+        Ok(SimSettings {
+            period: value(&s.period, "sim.period", 0.028, true)?,
+            speed: value(&s.speed, "sim.speed", 0.01, true)?,
+            f_ref,
+            k_f: value(&s.k_f, "sim.k_f", 0.0005, false)?,
+            stiffness,
+            max_force: value(&s.max_force, "sim.max_force", 5.0 * f_ref, true)?,
+            time_limit: value(&s.time_limit, "sim.time_limit", 20.0, true)?,
+            goal,
+        })
+    }
+
+    /// `sim.stiffness`: six positive values (default `[2000, 2000, 2000, 20, 20, 20]`).
+    fn stiffness(&self, k: Option<&S<[S<f64>; 6]>>) -> R<[f64; 6]> {
+        let mut stiffness = [2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0];
+        if let Some(k) = k {
+            for (i, c) in k.get_ref().iter().enumerate() {
+                stiffness[i] = self.number(c, &format!("sim.stiffness[{i}]"), 0.0, true, INF)?;
+            }
+        }
+        Ok(stiffness)
+    }
+
+    /// `sim.goal`: `track` (only when the goal `tracks`, and then the default) or `insert`.
+    fn goal_condition(&self, g: Option<&S<String>>, tracks: bool) -> R<GoalCondition> {
+        let Some(g) = g else {
+            return Ok(if tracks {
+                GoalCondition::Track
+            } else {
+                GoalCondition::Insert
+            });
+        };
+        match g.get_ref().as_str() {
+            "track" if tracks => Ok(GoalCondition::Track),
+            "track" => self.err(
+                g.span(),
+                "sim.goal",
+                "`track` needs `goal.track`, the direction to track",
+            ),
+            "insert" => Ok(GoalCondition::Insert),
+            other => self.err(
+                g.span(),
+                "sim.goal",
+                format!("must be `track` or `insert`, got `{other}`"),
+            ),
+        }
+    }
+}
