@@ -52,8 +52,17 @@ fn inconsistent(file: &str, why: impl Into<String>) -> MergeError {
     }
 }
 
-/// Checks that one report is a self-consistent sampling report.
+/// Checks that one report is a self-consistent sampling report: a `comply-report/1` with the
+/// keys merging needs, whose ranges, counts and representatives agree.
 fn check(input: &Input) -> Result<(), MergeError> {
+    check_header(input)?;
+    check_ranges(input)?;
+    check_counts(input)?;
+    check_representatives(input)
+}
+
+/// The format, and the keys that older reports lack.
+fn check_header(input: &Input) -> Result<(), MergeError> {
     let (f, r) = (input.name.as_str(), &input.report);
     let not = |why: &str| MergeError::NotAReport {
         file: f.to_string(),
@@ -67,6 +76,12 @@ fn check(input: &Input) -> Result<(), MergeError> {
             "it has no `task_fingerprint`, `total_samples`, `ranges` or `keep` (written by an older comply? sample it again)",
         ));
     }
+    Ok(())
+}
+
+/// The ranges: ascending, disjoint, within the run, and holding `samples` samples.
+fn check_ranges(input: &Input) -> Result<(), MergeError> {
+    let (f, r) = (input.name.as_str(), &input.report);
     let mut held = 0u64;
     let mut last_end = 0u64;
     for (i, &[a, b]) in r.ranges.iter().enumerate() {
@@ -91,6 +106,12 @@ fn check(input: &Input) -> Result<(), MergeError> {
             ),
         ));
     }
+    Ok(())
+}
+
+/// Every sample is counted once: in a state, or as missed, start-overlap or overflow.
+fn check_counts(input: &Input) -> Result<(), MergeError> {
+    let (f, r) = (input.name.as_str(), &input.report);
     let counted: u64 =
         r.states.iter().map(|s| s.count).sum::<u64>() + r.missed + r.start_overlap + r.overflow;
     if counted != r.samples {
@@ -102,6 +123,12 @@ fn check(input: &Input) -> Result<(), MergeError> {
             ),
         ));
     }
+    Ok(())
+}
+
+/// Each state's representatives are `min(count, keep)` ascending samples within the ranges.
+fn check_representatives(input: &Input) -> Result<(), MergeError> {
+    let (f, r) = (input.name.as_str(), &input.report);
     for s in &r.states {
         let reps = &s.representatives;
         let inside = |i: &u64| r.ranges.iter().any(|&[a, b]| a <= *i && *i < b);
@@ -127,47 +154,61 @@ pub fn merge(inputs: &[Input]) -> Result<Report, MergeError> {
     for i in inputs {
         check(i)?;
     }
-    let r0 = &first.report;
     for i in &inputs[1..] {
-        let r = &i.report;
-        let differ = |how: String| MergeError::Different {
-            file: i.name.clone(),
-            other: first.name.clone(),
-            how,
-        };
-        if r.task != r0.task {
-            return Err(differ(format!(
-                "are of different tasks (`{}` and `{}`)",
-                r.task, r0.task
-            )));
-        }
-        if r.task_fingerprint != r0.task_fingerprint {
-            return Err(differ(format!(
-                "come from different task files or meshes (task fingerprints {} and {})",
-                r.task_fingerprint, r0.task_fingerprint
-            )));
-        }
-        if r.seed != r0.seed {
-            return Err(differ(format!(
-                "were sampled with different seeds ({} and {})",
-                r.seed, r0.seed
-            )));
-        }
-        if r.total_samples != r0.total_samples {
-            return Err(differ(format!(
-                "are shards of runs of different sizes ({} and {} samples)",
-                r.total_samples, r0.total_samples
-            )));
-        }
-        if r.keep != r0.keep {
-            return Err(differ(format!(
-                "keep different numbers of representatives ({} and {})",
-                r.keep, r0.keep
-            )));
-        }
+        check_same_run(first, i)?;
     }
+    let ranges = disjoint_ranges(inputs)?;
+    let states = merged_states(inputs, first.report.keep)?;
+    let mut out = merged_header(inputs);
+    out.assemble(shard_names(inputs), ranges, states);
+    Ok(out)
+}
 
-    // Disjoint ranges: sorted by start, each must end before the next begins.
+/// `input` is a shard of the run `first` is: the same task (name and fingerprint), seed, total
+/// sample count and `keep`.
+fn check_same_run(first: &Input, input: &Input) -> Result<(), MergeError> {
+    let (r0, r) = (&first.report, &input.report);
+    let differ = |how: String| MergeError::Different {
+        file: input.name.clone(),
+        other: first.name.clone(),
+        how,
+    };
+    if r.task != r0.task {
+        return Err(differ(format!(
+            "are of different tasks (`{}` and `{}`)",
+            r.task, r0.task
+        )));
+    }
+    if r.task_fingerprint != r0.task_fingerprint {
+        return Err(differ(format!(
+            "come from different task files or meshes (task fingerprints {} and {})",
+            r.task_fingerprint, r0.task_fingerprint
+        )));
+    }
+    if r.seed != r0.seed {
+        return Err(differ(format!(
+            "were sampled with different seeds ({} and {})",
+            r.seed, r0.seed
+        )));
+    }
+    if r.total_samples != r0.total_samples {
+        return Err(differ(format!(
+            "are shards of runs of different sizes ({} and {} samples)",
+            r.total_samples, r0.total_samples
+        )));
+    }
+    if r.keep != r0.keep {
+        return Err(differ(format!(
+            "keep different numbers of representatives ({} and {})",
+            r.keep, r0.keep
+        )));
+    }
+    Ok(())
+}
+
+/// All the inputs' ranges, ascending and coalesced; an error names two inputs whose ranges
+/// overlap (sorted by start, each range must end before the next begins).
+fn disjoint_ranges(inputs: &[Input]) -> Result<Vec<[u64; 2]>, MergeError> {
     let mut ranges: Vec<([u64; 2], usize)> = inputs
         .iter()
         .enumerate()
@@ -192,9 +233,12 @@ pub fn merge(inputs: &[Input]) -> Result<Report, MergeError> {
             _ => coalesced.push([a, b]),
         }
     }
+    Ok(coalesced)
+}
 
-    // States by their contacts (the same labels in the same order: same fingerprint).
-    let keep = r0.keep;
+/// The inputs' states, one per set of contacts (the same labels in the same order: the inputs
+/// share a fingerprint): counts added, the `keep` smallest representatives kept.
+fn merged_states(inputs: &[Input], keep: usize) -> Result<Vec<StateEntry>, MergeError> {
     let mut states: BTreeMap<String, StateEntry> = BTreeMap::new();
     for i in inputs {
         for s in &i.report.states {
@@ -229,15 +273,11 @@ pub fn merge(inputs: &[Input]) -> Result<Report, MergeError> {
             }
         }
     }
+    Ok(states.into_values().collect())
+}
 
-    let mut backends: Vec<&str> = inputs.iter().map(|i| i.report.backend.as_str()).collect();
-    backends.sort_unstable();
-    backends.dedup();
-    let threads = inputs
-        .iter()
-        .map(|i| i.report.threads)
-        .reduce(|a, b| if a == b { a } else { None })
-        .flatten();
+/// The shards the inputs hold (`k/K`), by `K` then `k`, each once.
+fn shard_names(inputs: &[Input]) -> Vec<String> {
     let mut shards: Vec<(u64, u64)> = inputs
         .iter()
         .flat_map(|i| i.report.shards.iter())
@@ -248,8 +288,23 @@ pub fn merge(inputs: &[Input]) -> Result<Report, MergeError> {
         .collect();
     shards.sort_unstable();
     shards.dedup();
+    shards.iter().map(|(n, k)| format!("{k}/{n}")).collect()
+}
+
+/// The merged report's header: the first input's run, every input's backend (each once, joined
+/// by ` + `), the thread count when all agree, and the sample counts and sampling time added.
+fn merged_header(inputs: &[Input]) -> Report {
+    let r0 = &inputs[0].report;
+    let mut backends: Vec<&str> = inputs.iter().map(|i| i.report.backend.as_str()).collect();
+    backends.sort_unstable();
+    backends.dedup();
+    let threads = inputs
+        .iter()
+        .map(|i| i.report.threads)
+        .reduce(|a, b| if a == b { a } else { None })
+        .flatten();
     let sum = |f: fn(&Report) -> u64| inputs.iter().map(|i| f(&i.report)).sum::<u64>();
-    let mut out = Report {
+    Report {
         format: FORMAT.to_string(),
         task: r0.task.clone(),
         task_fingerprint: r0.task_fingerprint.clone(),
@@ -260,7 +315,7 @@ pub fn merge(inputs: &[Input]) -> Result<Report, MergeError> {
         shards: Vec::new(),
         ranges: Vec::new(),
         seed: r0.seed,
-        keep,
+        keep: r0.keep,
         missed: sum(|r| r.missed),
         start_overlap: sum(|r| r.start_overlap),
         overflow: sum(|r| r.overflow),
@@ -269,13 +324,7 @@ pub fn merge(inputs: &[Input]) -> Result<Report, MergeError> {
             ..Default::default()
         },
         ..Default::default()
-    };
-    out.assemble(
-        shards.iter().map(|(n, k)| format!("{k}/{n}")).collect(),
-        coalesced,
-        states.into_values().collect(),
-    );
-    Ok(out)
+    }
 }
 
 /// Whether a report holds every sample of its run.
