@@ -5,6 +5,7 @@
 //!
 //! `cargo bench --bench map` prints the percentile table first.
 
+use comply::contact::StateId;
 use comply::map::{ComplianceMap, MapMeta, MapSettings, StateCloud, build_map};
 use comply::solve::{Command, MotionConstraints, Role, Row};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -46,13 +47,13 @@ fn synthetic(states: usize, per_state: usize, side: f64, seed: u64) -> Complianc
             let centre = Vector6::from_fn(|_, _| rng.next() * side);
             let d = rng.gauss6().normalize();
             StateCloud {
-                id: s as u32,
+                id: StateId::from_index(s),
                 contacts: vec![format!("c{s}")],
                 form: "(S,V)".into(),
                 count: 1 + (rng.next() * 1000.0) as u64,
                 goal: s == 0,
                 command: Command::Transition {
-                    next: 0,
+                    next: StateId(0),
                     velocity: d.into(),
                     margin: 0.5,
                 },

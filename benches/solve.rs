@@ -90,7 +90,7 @@ fn problems(name: &'static str) -> Problems {
     // The representative poses, as the solve stage picks them.
     let synthesis = synthesise(&task, &goal, inputs, &SolveSettings::default());
     let states = &synthesis.states;
-    let goal_index = synthesis.goal();
+    let goal_index = synthesis.goal().index();
     let constraints = |i: usize, j: usize| {
         MotionConstraints::transition(
             &task.scene,

@@ -1,6 +1,6 @@
 //! The report (DESIGN §11, `format = "comply-report/1"`).
 
-use crate::contact::{ContactLabel, ContactState, form};
+use crate::contact::{ContactLabel, ContactState, StateId, form};
 use crate::sample::{SampleRange, Shard, StateHistogram, report_order};
 use crate::solve::StateInput;
 use crate::task::Task;
@@ -50,10 +50,10 @@ pub struct Report {
     pub timing: Timing,
     /// `comply build`: the id of the goal state.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub goal: Option<usize>,
+    pub goal: Option<StateId>,
     /// `comply build`: ids of the states with no feasible path to the goal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub unrecoverable: Option<Vec<usize>>,
+    pub unrecoverable: Option<Vec<StateId>>,
     /// `comply build`: the map's size and ambiguity.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub map: Option<MapSummary>,
@@ -67,7 +67,7 @@ pub struct Report {
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StateReport {
-    pub id: usize,
+    pub id: StateId,
     pub count: u64,
     /// `count / samples`.
     pub fraction: f64,
@@ -91,7 +91,7 @@ pub struct StateReport {
         deserialize_with = "double_option",
         skip_serializing_if = "Option::is_none"
     )]
-    pub next: Option<Option<usize>>,
+    pub next: Option<Option<StateId>>,
     /// `comply build`: the margin `t*` of the chosen transition (for the goal, `uᵀv` of the
     /// tracking twist); null when there is none.
     #[serde(
@@ -279,7 +279,7 @@ impl Report {
             .into_iter()
             .enumerate()
             .map(|(id, e)| StateReport {
-                id,
+                id: StateId::from_index(id),
                 count: e.count,
                 fraction: e.count as f64 / total,
                 contacts: e.contacts,
@@ -332,7 +332,7 @@ pub fn state_inputs(task: &Task, histogram: &StateHistogram) -> Vec<StateInput> 
         .into_iter()
         .enumerate()
         .map(|(id, (state, count, representatives))| StateInput {
-            id,
+            id: StateId::from_index(id),
             state,
             count,
             representatives,

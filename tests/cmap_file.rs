@@ -174,7 +174,7 @@ fn load_and_query(bytes: &[u8]) -> bool {
     let map = ComplianceMap::new(body);
     for q in &probes {
         if let Some(hit) = map.query_scaled(q) {
-            assert!((hit.state as usize) < map.body().states.len());
+            assert!(hit.state.index() < map.body().states.len());
         }
     }
     true

@@ -4,7 +4,7 @@
 
 mod common;
 
-use comply::contact::{ContactState, evaluate};
+use comply::contact::{ContactState, StateId, evaluate};
 use comply::map::{ComplianceMap, MapMeta, MapSettings, ResolutionMethod, StateCloud, build_map};
 use comply::math::{Pt3, Twist};
 use comply::sample::{CpuSampler, SampleOutcome, draw_sample, sensor_error};
@@ -21,7 +21,7 @@ fn held_out_wrenches_of_block_tracking_get_twists_that_satisfy_their_states_cons
     let (syn, map, _) = common::build(&task, built);
     let scale = map.scale();
     let id_of: FxHashMap<ContactState, usize> =
-        syn.states.iter().map(|s| (s.state, s.id)).collect();
+        syn.states.iter().map(|s| (s.state, s.id.index())).collect();
 
     // The test must be able to fail: another state's twist rarely satisfies a state's
     // constraints. (Some do, legitimately: rotating about the −x edge to lift the +x side, as the
@@ -83,10 +83,10 @@ fn held_out_wrenches_of_block_tracking_get_twists_that_satisfy_their_states_cons
             }
             Some(h) => {
                 outside += u64::from(!h.inside);
-                right_state += u64::from(h.state as usize == id);
+                right_state += u64::from(h.state.index() == id);
                 match (&s.constraints, h.velocity) {
                     (Some(c), Some(v)) if s.command.kind() != "hold" => c.satisfied_by(&v, 1e-6),
-                    _ => h.state as usize == id,
+                    _ => h.state.index() == id,
                 }
             }
         };
@@ -125,13 +125,13 @@ fn row(role: Role, contact: Option<u32>, h: [f64; 6]) -> Row {
 
 fn cloud(id: u32, count: u64, at: [f64; 6], velocity: [f64; 6], rows: Vec<Row>) -> StateCloud {
     StateCloud {
-        id,
+        id: StateId(id),
         contacts: vec![format!("c{id}")],
         form: "(S,V)".into(),
         count,
         goal: false,
         command: Command::Transition {
-            next: 0,
+            next: StateId(0),
             velocity,
             margin: 1.0,
         },
@@ -164,17 +164,17 @@ fn a_query_finds_its_state_reports_the_distance_and_says_when_it_extrapolates() 
     let h = q(a).unwrap();
     assert_eq!(
         (h.state, h.distance, h.inside, h.ambiguous),
-        (0, 0.0, true, false)
+        (StateId(0), 0.0, true, false)
     );
     assert_eq!(h.velocity, Some(Twist::from(X)));
     let near = [0.1, 0.2, 9.0, -1.6, 2.0, 0.0];
     let h = q(near).unwrap();
-    assert_eq!((h.state, h.inside), (1, true));
+    assert_eq!((h.state, h.inside), (StateId(1), true));
     assert!((h.distance - 0.4).abs() < 1e-12);
     // Outside both reaches, but in the neighbourhood of b's cells: b, marked outside.
     let beyond = [0.1, 0.2, 9.0, -2.8, 2.0, 0.0];
     let h = q(beyond).unwrap();
-    assert_eq!((h.state, h.inside), (1, false));
+    assert_eq!((h.state, h.inside), (StateId(1), false));
     assert!((h.distance - 0.8).abs() < 1e-12);
     // Free space: nothing near.
     assert!(q([0.0; 6]).is_none());
@@ -186,7 +186,7 @@ fn a_query_finds_its_state_reports_the_distance_and_says_when_it_extrapolates() 
     }
     // World units in, scaled inside: m/L with L = 0.05.
     let world = Vector6::new(0.1, 0.2, 9.0, 1.0 * 0.05, 2.0 * 0.05, 0.0);
-    assert_eq!(map.query(&world).unwrap().state, 0);
+    assert_eq!(map.query(&world).unwrap().state, StateId(0));
 }
 
 #[test]
@@ -205,7 +205,7 @@ fn overlapping_states_are_resolved_jointly_where_one_twist_serves_both() {
     let v = h.velocity.unwrap();
     assert!(v[0] > 0.7 && v[1] > 0.7, "serves +x and +y: {v:?}");
     for s in 0..2 {
-        let c = map.state(s).constraints.as_ref().unwrap();
+        let c = map.state(StateId(s)).constraints.as_ref().unwrap();
         assert!(c.satisfied_by(&v, 1e-9));
     }
 }
@@ -224,26 +224,30 @@ fn conflicting_overlaps_fall_back_to_the_majority_flagged() {
     let h = map.query_scaled(&Vector6::from(at)).unwrap();
     assert!(h.ambiguous);
     assert_eq!(h.resolution, Some(ResolutionMethod::Majority));
-    assert_eq!(h.state, 0, "the state with the most samples");
+    assert_eq!(h.state, StateId(0), "the state with the most samples");
     let r = &map.body().resolutions[0];
-    assert_eq!(r.served, vec![0, 3], "the majority's coalition");
+    assert_eq!(
+        r.served,
+        vec![StateId(0), StateId(3)],
+        "the majority's coalition"
+    );
     let v = h.velocity.unwrap();
     assert!(
-        map.state(0)
+        map.state(StateId(0))
             .constraints
             .as_ref()
             .unwrap()
             .satisfied_by(&v, 1e-9)
     );
     assert!(
-        map.state(3)
+        map.state(StateId(3))
             .constraints
             .as_ref()
             .unwrap()
             .satisfied_by(&v, 1e-9)
     );
     assert!(
-        !map.state(2)
+        !map.state(StateId(2))
             .constraints
             .as_ref()
             .unwrap()
@@ -301,7 +305,7 @@ fn both_query_paths_agree_with_their_brute_force_definitions() {
             );
             c.points = (0..n).map(|_| centre + rng.vector(0.3)).collect();
             c.command = Command::Transition {
-                next: 0,
+                next: StateId(0),
                 velocity: rng.vector(1.0).normalize().into(),
                 margin: 1.0,
             };
@@ -310,7 +314,7 @@ fn both_query_paths_agree_with_their_brute_force_definitions() {
         .collect();
     let (map, _) = map_of(clouds);
     let body = map.body();
-    let reach = |p: usize| body.states[body.point_states[p] as usize].reach;
+    let reach = |p: usize| body.states[body.point_states[p].index()].reach;
     let (mut inside, mut outside, mut none) = (0, 0, 0);
     for i in 0..20_000 {
         let q = if i % 2 == 0 {

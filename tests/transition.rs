@@ -193,7 +193,7 @@ fn block_tracking_tracks_along_x_holding_both_line_contact_vertices_and_routes_e
         comply::report::state_inputs(&task, &h),
         &SolveSettings::default(),
     );
-    let g = &syn.states[syn.goal()];
+    let g = &syn.states[syn.goal().index()];
     assert!(g.goal && g.state == goal.state);
     let Command::Track { velocity, margin } = &g.command else {
         panic!("the goal tracks: {:?}", g.command)
@@ -220,7 +220,7 @@ fn block_tracking_tracks_along_x_holding_both_line_contact_vertices_and_routes_e
         else {
             panic!("state {} is not routed: {:?}", s.id, s.command)
         };
-        assert!(*next < syn.states.len() && *margin > DEFAULT_MARGIN);
+        assert!(next.index() < syn.states.len() && *margin > DEFAULT_MARGIN);
         let check = s
             .constraints
             .as_ref()

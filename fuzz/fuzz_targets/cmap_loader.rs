@@ -40,7 +40,7 @@ fn exercise(bytes: &[u8]) {
     let _ = (map.entries(), map.ambiguous_entries());
     for q in &probes {
         if let Some(hit) = map.query_scaled(q) {
-            assert!((hit.state as usize) < map.body().states.len());
+            assert!(hit.state.index() < map.body().states.len());
         }
         let _ = map.query(q);
     }

@@ -298,7 +298,7 @@ fn from_report(
 /// A goal that no sample reached and no sampled state can reach is the task's to fix: the map
 /// would steer nowhere. States that cannot reach a reachable goal are a warning.
 fn check_reachable(task_path: &Path, synthesis: &Synthesis) -> anyhow::Result<()> {
-    let goal = &synthesis.states[synthesis.goal()];
+    let goal = &synthesis.states[synthesis.goal().index()];
     let sampled: Vec<_> = synthesis
         .states
         .iter()

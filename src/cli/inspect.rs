@@ -1,6 +1,7 @@
 //! `comply inspect M.cmap [--json]`: what a map holds — task, seed, samples, entries, states and
 //! their commands, ambiguity and its resolutions.
 
+use comply::contact::StateId;
 use comply::map::{FORMAT_VERSION, MapBody, ResolutionMethod, read_map};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -36,13 +37,13 @@ struct InspectJson<'a> {
 
 #[derive(Serialize)]
 struct StateJson<'a> {
-    id: u32,
+    id: StateId,
     count: u64,
     form: &'a str,
     contacts: &'a [String],
     goal: bool,
     command: &'static str,
-    next: Option<usize>,
+    next: Option<StateId>,
     margin: Option<f64>,
     velocity: Option<[f64; 6]>,
     reach: f64,
@@ -53,12 +54,12 @@ struct StateJson<'a> {
 
 #[derive(Serialize)]
 struct ResolutionJson<'a> {
-    states: &'a [u32],
+    states: &'a [StateId],
     method: &'static str,
-    state: u32,
+    state: StateId,
     velocity: Option<[f64; 6]>,
     joint_margin: Option<f64>,
-    served: &'a [u32],
+    served: &'a [StateId],
     /// Cells resolved this way.
     entries: usize,
 }
@@ -67,10 +68,10 @@ fn per_state(body: &MapBody) -> (Vec<usize>, Vec<usize>) {
     let n = body.states.len();
     let mut points = vec![0; n];
     for &s in &body.point_states {
-        points[s as usize] += 1;
+        points[s.index()] += 1;
     }
     let mut entries = vec![0; n];
-    let mut seen: Vec<u32> = Vec::new();
+    let mut seen: Vec<StateId> = Vec::new();
     for c in &body.cells {
         seen.clear();
         seen.extend(
@@ -81,7 +82,7 @@ fn per_state(body: &MapBody) -> (Vec<usize>, Vec<usize>) {
         seen.sort_unstable();
         seen.dedup();
         for &s in &seen {
-            entries[s as usize] += 1;
+            entries[s.index()] += 1;
         }
     }
     (points, entries)
@@ -130,8 +131,8 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
                     margin: s.command.margin(),
                     velocity: s.command.velocity().map(Into::into),
                     reach: s.reach,
-                    points: points[s.id as usize],
-                    entries: entries[s.id as usize],
+                    points: points[s.id.index()],
+                    entries: entries[s.id.index()],
                 })
                 .collect(),
             resolutions: body
@@ -195,7 +196,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
             s.command.next().map_or("-".into(), |n| n.to_string()),
             s.command.margin().map_or("-".into(), |t| format!("{t:.4}")),
             s.reach,
-            entries[s.id as usize],
+            entries[s.id.index()],
             s.contacts.join(", "),
             if s.goal { "   <- goal" } else { "" }
         );

@@ -1,6 +1,7 @@
 //! `comply query M.cmap --wrench fx,fy,fz,mx,my,mz [--json]`
 
 use super::BadInput;
+use comply::contact::StateId;
 use comply::map::{ComplianceMap, Hit, ResolutionMethod, read_map};
 use comply::math::Wrench;
 use serde::Serialize;
@@ -46,7 +47,7 @@ fn parse_wrench(text: &str) -> Result<Wrench, BadInput> {
 struct QueryJson {
     /// `[v; ω]` (m/s, rad/s), `‖S v‖ = 1`; null when there is no entry or no command.
     velocity: Option<[f64; 6]>,
-    state: Option<u32>,
+    state: Option<StateId>,
     /// Scaled distance (N) to the state's nearest representative contact wrench.
     distance: Option<f64>,
     ambiguous: bool,
@@ -56,7 +57,7 @@ struct QueryJson {
     resolution: Option<&'static str>,
     /// The state's command: `transition`, `track`, `hold` or `unrecoverable`.
     command: Option<&'static str>,
-    next: Option<usize>,
+    next: Option<StateId>,
 }
 
 fn method_name(m: ResolutionMethod) -> &'static str {

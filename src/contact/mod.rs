@@ -12,4 +12,4 @@ pub use evaluate::evaluate;
 pub use form::form;
 pub use id::{ContactId, ContactKind};
 pub use label::{ContactLabel, LabelledContactError, parse_contact_label};
-pub use state::{ContactState, MAX_CONTACTS};
+pub use state::{ContactState, MAX_CONTACTS, StateId};

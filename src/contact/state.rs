@@ -1,6 +1,8 @@
-//! Contact states: canonical sets of elementary contacts.
+//! Contact states: canonical sets of elementary contacts, and the ids a run numbers them by.
 
 use super::id::ContactId;
+use serde::{Deserialize, Serialize};
+use std::fmt;
 
 /// The most elementary contacts a state holds; a pose with more is an overflow (DESIGN §4).
 pub const MAX_CONTACTS: usize = 16;
@@ -64,6 +66,58 @@ impl ContactState {
     }
 }
 
+/// A contact state's id in a run: its position in the report's state list (by descending count,
+/// the goal last when no sample reached it), and the same number in the solve stage, the map
+/// and the simulator. A state id is a `u32` on disk — serialised as the bare number, so reports
+/// and `.cmap` files read the same as with a plain integer — and a type of its own in the code,
+/// so that it cannot be mixed up with the map's other `u32`s (point, cell, class and resolution
+/// indices).
+#[derive(Clone, Copy, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct StateId(pub u32);
+
+impl StateId {
+    /// The state at position `index` of the state list.
+    ///
+    /// # Panics
+    /// When `index` does not fit a `u32` (no run has 2³² states).
+    pub fn from_index(index: usize) -> Self {
+        StateId(u32::try_from(index).expect("a state id fits in a u32"))
+    }
+
+    /// The state's position in the state list (and in every list indexed like it).
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl From<u32> for StateId {
+    fn from(id: u32) -> Self {
+        StateId(id)
+    }
+}
+
+impl From<StateId> for u32 {
+    fn from(id: StateId) -> Self {
+        id.0
+    }
+}
+
+/// The bare number, with the formatter's width and alignment (`{:>4}` pads it like an integer).
+impl fmt::Display for StateId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(&self.0, f)
+    }
+}
+
+/// The bare number too, so that lists of ids read `[0, 3]` in messages (`comply inspect` prints
+/// a resolution's states with `{:?}`), as they did when ids were plain integers.
+impl fmt::Debug for StateId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(&self.0, f)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,5 +139,23 @@ mod tests {
         let ids = (0..17).map(|i| ContactId::new(ContactKind::EdgeEdge, 0, i, 0));
         assert!(ContactState::from_ids(ids.clone().take(16)).is_some());
         assert!(ContactState::from_ids(ids).is_none());
+    }
+
+    #[test]
+    fn a_state_id_reads_and_writes_as_its_number() {
+        let id = StateId(300);
+        assert_eq!(serde_json::to_string(&id).unwrap(), "300");
+        assert_eq!(serde_json::from_str::<StateId>("300").unwrap(), id);
+        assert_eq!(
+            postcard::to_allocvec(&id).unwrap(),
+            postcard::to_allocvec(&300u32).unwrap()
+        );
+        assert_eq!(
+            postcard::to_allocvec(&Some(vec![id])).unwrap(),
+            postcard::to_allocvec(&Some(vec![300usize])).unwrap()
+        );
+        assert_eq!(format!("[{id:>5}]"), "[  300]");
+        assert_eq!(format!("{:?}", vec![StateId(0), id]), "[0, 300]");
+        assert_eq!(StateId::from_index(7).index(), 7);
     }
 }

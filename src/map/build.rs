@@ -18,6 +18,7 @@
 
 use super::grid::{CellKey, Grid};
 use super::table::{Cell, ComplianceMap, MapBody, MapMeta, MapState, Resolution, ResolutionMethod};
+use crate::contact::StateId;
 use crate::solve::{Command, MotionConstraints, Scale, solve_motion};
 use nalgebra::Vector6;
 use rayon::prelude::*;
@@ -27,7 +28,7 @@ use serde::{Deserialize, Serialize};
 /// One state's input to the map.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateCloud {
-    pub id: u32,
+    pub id: StateId,
     pub contacts: Vec<String>,
     pub form: String,
     pub count: u64,
@@ -123,7 +124,7 @@ fn merged(points: &[Vector6<f64>], tolerance: f64) -> Vec<Vector6<f64>> {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Overlap {
     /// State ids, the rows' and columns' order.
-    pub states: Vec<u32>,
+    pub states: Vec<StateId>,
     /// `cells[i][j]`: cells reached by both `i` and `j`; the diagonal, the cells of `i`.
     pub cells: Vec<Vec<u64>>,
     /// `ambiguous[i][j]`: of those, cells where states with different commands meet.
@@ -159,16 +160,16 @@ fn cloud_gap(points: &[Vector6<f64>]) -> f64 {
     gap
 }
 
-fn resolve(states: &[u32], clouds: &[StateCloud], scale: Scale, margin: f64) -> Resolution {
-    let count = |s: u32| clouds[s as usize].count;
+fn resolve(states: &[StateId], clouds: &[StateCloud], scale: Scale, margin: f64) -> Resolution {
+    let count = |s: StateId| clouds[s.index()].count;
     // By descending count, ties by id: the first is the majority.
     let mut by_count = states.to_vec();
     by_count.sort_by(|&a, &b| count(b).cmp(&count(a)).then(a.cmp(&b)));
     let majority = by_count[0];
-    let constraints = |s: u32| clouds[s as usize].constraints.as_ref();
+    let constraints = |s: StateId| clouds[s.index()].constraints.as_ref();
     // `None`: a state without constraints (unrecoverable); `Some(None)`: opposite roles for one
     // contact, infeasible without a solve.
-    let joint = |set: &[u32]| -> Option<Option<crate::solve::MotionSolution>> {
+    let joint = |set: &[StateId]| -> Option<Option<crate::solve::MotionSolution>> {
         let parts: Option<Vec<&MotionConstraints>> = set.iter().map(|&s| constraints(s)).collect();
         parts.map(|p| MotionConstraints::joint(p).map(|c| solve_motion(&c, scale, margin)))
     };
@@ -189,7 +190,7 @@ fn resolve(states: &[u32], clouds: &[StateCloud], scale: Scale, margin: f64) -> 
     // The majority's coalition: add states by descending count while one twist still serves
     // them all; with nobody to add, the majority's own command.
     let mut served = vec![majority];
-    let mut velocity = clouds[majority as usize].command.velocity().map(Into::into);
+    let mut velocity = clouds[majority.index()].command.velocity().map(Into::into);
     if constraints(majority).is_some() {
         for &s in &by_count[1..] {
             served.push(s);
@@ -220,7 +221,7 @@ pub fn build_map(
     settings: &MapSettings,
 ) -> Result<(ComplianceMap, Overlap), MapTooLarge> {
     for (i, c) in clouds.iter().enumerate() {
-        assert_eq!(c.id as usize, i, "clouds must be in id order");
+        assert_eq!(c.id.index(), i, "clouds must be in id order");
     }
     let scale = Scale::new(meta.length_scale);
     let n = clouds.len();
@@ -251,7 +252,7 @@ pub fn build_map(
         }
         let estimate: f64 = point_states
             .iter()
-            .map(|&s| cells_touched(reaches[s as usize], cell))
+            .map(|&s| cells_touched(reaches[s.index()], cell))
             .sum();
         if estimate <= settings.max_listings as f64 {
             break (points, point_states, reaches);
@@ -272,7 +273,7 @@ pub fn build_map(
         .par_iter()
         .enumerate()
         .fold(Vec::new, |mut v, (i, p)| {
-            grid.cells_within(p, reaches[point_states[i] as usize], |k| {
+            grid.cells_within(p, reaches[point_states[i].index()], |k| {
                 v.push((k, i as u32))
             });
             v
@@ -285,11 +286,11 @@ pub fn build_map(
 
     let mut cells = Vec::new();
     let mut cell_points = Vec::with_capacity(pairs.len());
-    let mut sets: FxHashMap<Vec<u32>, u32> = FxHashMap::default();
-    let mut set_list: Vec<Vec<u32>> = Vec::new();
+    let mut sets: FxHashMap<Vec<StateId>, u32> = FxHashMap::default();
+    let mut set_list: Vec<Vec<StateId>> = Vec::new();
     let mut overlap_cells = vec![vec![0u64; n]; n];
     let mut overlap_ambiguous = vec![vec![0u64; n]; n];
-    let mut present: Vec<u32> = Vec::new();
+    let mut present: Vec<StateId> = Vec::new();
     for group in pairs.chunk_by(|a, b| a.0 == b.0) {
         let start = cell_points.len() as u32;
         present.clear();
@@ -301,12 +302,12 @@ pub fn build_map(
         present.dedup();
         let ambiguous = present
             .iter()
-            .any(|&s| classes[s as usize] != classes[present[0] as usize]);
+            .any(|&s| classes[s.index()] != classes[present[0].index()]);
         for &a in &present {
             for &b in &present {
-                overlap_cells[a as usize][b as usize] += 1;
+                overlap_cells[a.index()][b.index()] += 1;
                 if ambiguous {
-                    overlap_ambiguous[a as usize][b as usize] += 1;
+                    overlap_ambiguous[a.index()][b.index()] += 1;
                 }
             }
         }
@@ -354,7 +355,7 @@ pub fn build_map(
         resolutions,
     };
     let overlap = Overlap {
-        states: (0..n as u32).collect(),
+        states: (0..n).map(StateId::from_index).collect(),
         cells: overlap_cells,
         ambiguous: overlap_ambiguous,
     };

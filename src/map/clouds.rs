@@ -13,7 +13,7 @@ pub fn state_clouds(task: &Task, synthesis: &Synthesis) -> Vec<StateCloud> {
         .states
         .iter()
         .map(|s| StateCloud {
-            id: s.id as u32,
+            id: s.id,
             contacts: s
                 .state
                 .ids()

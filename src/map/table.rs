@@ -10,6 +10,7 @@
 //! lookups.
 
 use super::grid::{CellKey, Grid};
+use crate::contact::StateId;
 use crate::math::{Twist, Wrench};
 use crate::solve::{Command, MotionConstraints, Scale};
 use nalgebra::Vector6;
@@ -20,7 +21,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MapState {
     /// The report id.
-    pub id: u32,
+    pub id: StateId,
     /// Contact labels as the report writes them (`face / vertex`, `edge x edge`).
     pub contacts: Vec<String>,
     pub form: String,
@@ -62,10 +63,10 @@ pub enum ResolutionMethod {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Resolution {
     /// The overlapping states (ids, ascending).
-    pub states: Vec<u32>,
+    pub states: Vec<StateId>,
     pub method: ResolutionMethod,
     /// The majority state (for `Majority`), or the state with the most samples (for `Joint`).
-    pub state: u32,
+    pub state: StateId,
     /// The twist (`‖S v‖ = 1`) for the states in `served`; none if the majority state is
     /// unrecoverable.
     pub velocity: Option<[f64; 6]>,
@@ -74,7 +75,7 @@ pub struct Resolution {
     /// constraints (it is unrecoverable) or two states ask opposite things of one contact.
     pub joint_margin: Option<f64>,
     /// The states whose motion constraints `velocity` satisfies: all of them for `Joint`.
-    pub served: Vec<u32>,
+    pub served: Vec<StateId>,
 }
 
 /// Where the map came from.
@@ -103,7 +104,7 @@ pub struct MapBody {
     /// Representative contact wrenches `ŵ_c`, scaled `[f; m/L]`.
     pub points: Vec<[f64; 6]>,
     /// The state of each point.
-    pub point_states: Vec<u32>,
+    pub point_states: Vec<StateId>,
     /// Sorted by key.
     pub cells: Vec<Cell>,
     /// Point indices of all cells, cell by cell.
@@ -115,7 +116,7 @@ pub struct MapBody {
 #[derive(Clone, Copy, Debug)]
 struct Point {
     w: Vector6<f64>,
-    state: u32,
+    state: StateId,
     class: u32,
     reach: f64,
 }
@@ -149,7 +150,7 @@ fn coarse_of(key: &CellKey, side: i32) -> CellKey {
 pub struct Hit {
     /// The state whose region holds the wrench nearest; for an ambiguous wrench resolved by the
     /// majority, the majority state.
-    pub state: u32,
+    pub state: StateId,
     /// `[v; ω]`, `‖S v‖ = 1`; zero for `Hold`, none for an unrecoverable state.
     pub velocity: Option<Twist>,
     /// Scaled distance (N) from the sensed wrench to the nearest representative contact wrench of
@@ -183,7 +184,7 @@ impl ComplianceMap {
             .iter()
             .zip(&body.point_states)
             .map(|(w, &s)| {
-                let st = &body.states[s as usize];
+                let st = &body.states[s.index()];
                 Point {
                     w: Vector6::from(*w),
                     state: s,
@@ -233,8 +234,8 @@ impl ComplianceMap {
         self.scale
     }
 
-    pub fn state(&self, id: u32) -> &MapState {
-        &self.body.states[id as usize]
+    pub fn state(&self, id: StateId) -> &MapState {
+        &self.body.states[id.index()]
     }
 
     /// Entries: occupied cells.
@@ -255,10 +256,10 @@ impl ComplianceMap {
         &self.body.cell_points[c.start as usize..(c.start + c.len) as usize]
     }
 
-    fn hit_of_state(&self, state: u32, distance: f64, point: u32, inside: bool) -> Hit {
+    fn hit_of_state(&self, state: StateId, distance: f64, point: u32, inside: bool) -> Hit {
         Hit {
             state,
-            velocity: self.body.states[state as usize].command.velocity(),
+            velocity: self.body.states[state.index()].command.velocity(),
             distance,
             signature: self.scale.unscale_wrench(&self.points[point as usize].w),
             inside,
@@ -279,7 +280,8 @@ impl ComplianceMap {
         let key = self.grid.key(q);
         if let Some(&ci) = self.index.get(&key) {
             // The cell lists every point whose reach touches it: all that can explain q.
-            let mut best = (f64::INFINITY, u32::MAX, u32::MAX, u32::MAX);
+            // (distance, state, class, point); no point yet while the point is `u32::MAX`.
+            let mut best = (f64::INFINITY, StateId(u32::MAX), u32::MAX, u32::MAX);
             let mut other_class = false;
             for &p in self.candidates(ci) {
                 let pt = &self.points[p as usize];
@@ -287,14 +289,14 @@ impl ComplianceMap {
                 if d > pt.reach {
                     continue;
                 }
-                if best.1 != u32::MAX && pt.class != best.2 {
+                if best.3 != u32::MAX && pt.class != best.2 {
                     other_class = true;
                 }
                 if d < best.0 {
                     best = (d, pt.state, pt.class, p);
                 }
             }
-            if best.1 != u32::MAX {
+            if best.3 != u32::MAX {
                 let cell = &self.body.cells[ci as usize];
                 if let (true, Some(r)) = (other_class, cell.resolution) {
                     let r = &self.body.resolutions[r as usize];
@@ -326,7 +328,8 @@ impl ComplianceMap {
         let c = self.grid.cell;
         let block_lo: [f64; 6] = std::array::from_fn(|k| (key[k] as f64 - 1.0) * c);
         let block_hi: [f64; 6] = std::array::from_fn(|k| (key[k] as f64 + 2.0) * c);
-        let mut best = (f64::INFINITY, u32::MAX, u32::MAX);
+        // (distance, state, point); no point yet while the point is `u32::MAX`.
+        let mut best = (f64::INFINITY, StateId(u32::MAX), u32::MAX);
         for n in 0..64u32 {
             if (0..6).any(|k| n >> k & 1 == 1 && hi[k] == lo[k]) {
                 continue;
@@ -353,7 +356,7 @@ impl ComplianceMap {
                 }
             }
         }
-        (best.1 != u32::MAX).then(|| self.hit_of_state(best.1, best.0, best.2, false))
+        (best.2 != u32::MAX).then(|| self.hit_of_state(best.1, best.0, best.2, false))
     }
 }
 
@@ -368,10 +371,10 @@ impl MapBody {
             return Err("the length scale is not positive".into());
         }
         for (i, s) in self.states.iter().enumerate() {
-            if s.id as usize != i {
+            if s.id.index() != i {
                 return Err(format!("state {i} has id {}", s.id));
             }
-            if s.command.next().is_some_and(|j| j >= n) {
+            if s.command.next().is_some_and(|j| j.index() >= n) {
                 return Err(format!("state {i}'s next state is out of range"));
             }
             if !s.reach.is_finite() || s.reach < 0.0 {
@@ -381,7 +384,7 @@ impl MapBody {
         if self.point_states.len() != self.points.len() {
             return Err("points and their states differ in number".into());
         }
-        if self.point_states.iter().any(|&s| s as usize >= n) {
+        if self.point_states.iter().any(|&s| s.index() >= n) {
             return Err("a point names no state".into());
         }
         if self
@@ -406,7 +409,7 @@ impl MapBody {
             }
         }
         for r in &self.resolutions {
-            if r.state as usize >= n || r.states.iter().chain(&r.served).any(|&s| s as usize >= n) {
+            if r.state.index() >= n || r.states.iter().chain(&r.served).any(|&s| s.index() >= n) {
                 return Err("a resolution names no state".into());
             }
         }

@@ -60,7 +60,7 @@ impl Policy for MapPolicy {
                 twist,
                 expect: Some(hit.signature),
                 state: Some(hit.state),
-                next: self.map.state(hit.state).command.next().map(|n| n as u32),
+                next: self.map.state(hit.state).command.next(),
             }),
             None => Answer::Unrecoverable,
         })

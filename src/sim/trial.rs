@@ -4,7 +4,7 @@
 //! along the nominal approach; the commanded pose advances by the twist and the part settles.
 
 use super::physics::{Settled, Stiffness, settle};
-use crate::contact::{Classifier, Contact, ContactKind, ContactState};
+use crate::contact::{Classifier, Contact, ContactKind, ContactState, StateId};
 use crate::geometry::Side;
 use crate::math::{Pose, Twist, Vec3, Wrench};
 use crate::random::{ball6, words};
@@ -32,8 +32,8 @@ pub struct MotionCommand {
     pub expect: Option<Wrench>,
     /// The state the policy recognised, and for a transition the state it leads to (ids of the
     /// policy's own numbering).
-    pub state: Option<u32>,
-    pub next: Option<u32>,
+    pub state: Option<StateId>,
+    pub next: Option<StateId>,
 }
 
 impl MotionCommand {
@@ -245,7 +245,7 @@ pub fn run_trial(
     let mut held_at_edge = false;
     let mut last: Option<MotionCommand> = None;
     let mut dwell: Option<(MotionCommand, f64)> = None;
-    let mut arrived: Option<u32> = None;
+    let mut arrived: Option<StateId> = None;
     let mut pressed_since: Option<f64> = None;
     // Long enough for a point at L from the reference point to move 2δ under a unit twist.
     let dwell_time = 2.0 * delta / sim.speed;

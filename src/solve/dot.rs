@@ -6,11 +6,12 @@
 //! unrecoverable states are red and dashed.
 
 use super::graph::{Route, TransitionGraph};
+use crate::contact::StateId;
 
 /// What a node shows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DotNode {
-    pub id: usize,
+    pub id: StateId,
     pub form: String,
     pub contacts: Vec<String>,
     pub count: u64,
@@ -41,7 +42,7 @@ pub fn to_dot(
             label.push_str("\\n");
         }
         label.push_str(&format!("count {}", n.count));
-        let style = if i == graph.goal {
+        let style = if i == graph.goal.index() {
             ", shape=doubleoctagon, style=filled, fillcolor=gold, penwidth=2".to_string()
         } else if routes[i].is_none() {
             ", color=red, fontcolor=red, style=dashed".to_string()
@@ -58,7 +59,7 @@ pub fn to_dot(
         ));
     }
     for (k, a) in graph.arcs.iter().enumerate() {
-        let chosen = routes[a.from].is_some_and(|r| r.arc == k);
+        let chosen = routes[a.from.index()].is_some_and(|r| r.arc == k);
         if !all && !chosen {
             continue;
         }
@@ -69,7 +70,9 @@ pub fn to_dot(
         };
         out.push_str(&format!(
             "  s{} -> s{} [label=\"{:.3}\", {style}];\n",
-            nodes[a.from].id, nodes[a.to].id, a.margin
+            nodes[a.from.index()].id,
+            nodes[a.to.index()].id,
+            a.margin
         ));
     }
     out.push_str("}\n");

@@ -9,14 +9,15 @@
 //! to the goal — all that shortest routes can use.
 
 use super::transition::MotionConstraints;
+use crate::contact::StateId;
 use crate::math::Twist;
 use std::collections::VecDeque;
 
-/// A feasible transition `from → to` (node indices).
+/// A feasible transition `from → to`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Arc {
-    pub from: usize,
-    pub to: usize,
+    pub from: StateId,
+    pub to: StateId,
     /// The SOCP's `t*` (m/s for a unit `‖S v‖`).
     pub margin: f64,
     /// The transition's twist, `‖S v‖ = 1`.
@@ -24,19 +25,19 @@ pub struct Arc {
     pub constraints: MotionConstraints,
 }
 
-/// The graph over `nodes` nodes, with the goal at index `goal`.
+/// The graph over `nodes` nodes, node `i` the state of id `i`, with the goal at `goal`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TransitionGraph {
     pub nodes: usize,
-    pub goal: usize,
+    pub goal: StateId,
     pub arcs: Vec<Arc>,
 }
 
 /// A state's way to the goal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Route {
-    /// The next node.
-    pub next: usize,
+    /// The next state.
+    pub next: StateId,
     /// Index in [`TransitionGraph::arcs`] of the arc to `next`.
     pub arc: usize,
     /// Arcs to the goal along the route.
@@ -46,21 +47,23 @@ pub struct Route {
 }
 
 impl TransitionGraph {
-    /// Each node's route to the goal: `None` for the goal itself and for unrecoverable nodes.
+    /// Each node's route to the goal, by node: `None` for the goal itself and for unrecoverable
+    /// nodes.
     pub fn routes(&self) -> Vec<Option<Route>> {
+        let goal = self.goal.index();
         let mut into: Vec<Vec<usize>> = vec![Vec::new(); self.nodes];
         for (k, a) in self.arcs.iter().enumerate() {
-            into[a.to].push(k);
+            into[a.to.index()].push(k);
         }
         // Hops to the goal, breadth first over reversed arcs.
         let mut hops = vec![usize::MAX; self.nodes];
-        hops[self.goal] = 0;
-        let mut queue = VecDeque::from([self.goal]);
+        hops[goal] = 0;
+        let mut queue = VecDeque::from([goal]);
         let mut order = Vec::with_capacity(self.nodes);
         while let Some(j) = queue.pop_front() {
             order.push(j);
             for &k in &into[j] {
-                let i = self.arcs[k].from;
+                let i = self.arcs[k].from.index();
                 if hops[i] == usize::MAX {
                     hops[i] = hops[j] + 1;
                     queue.push_back(i);
@@ -70,17 +73,17 @@ impl TransitionGraph {
         // In order of hops, each node's best arc one hop closer: its bottleneck is final by then.
         let mut out: Vec<Vec<usize>> = vec![Vec::new(); self.nodes];
         for (k, a) in self.arcs.iter().enumerate() {
-            out[a.from].push(k);
+            out[a.from.index()].push(k);
         }
         let mut bottleneck = vec![f64::NEG_INFINITY; self.nodes];
-        bottleneck[self.goal] = f64::INFINITY;
+        bottleneck[goal] = f64::INFINITY;
         let mut routes: Vec<Option<Route>> = vec![None; self.nodes];
         for &i in order.iter().skip(1) {
             let best = out[i]
                 .iter()
                 .map(|&k| (k, &self.arcs[k]))
-                .filter(|(_, a)| hops[a.to] + 1 == hops[i])
-                .map(|(k, a)| (k, a.to, a.margin.min(bottleneck[a.to])))
+                .filter(|(_, a)| hops[a.to.index()] + 1 == hops[i])
+                .map(|(k, a)| (k, a.to, a.margin.min(bottleneck[a.to.index()])))
                 .max_by(|x, y| x.2.total_cmp(&y.2).then(y.1.cmp(&x.1)))
                 .expect("a node reached by the search has an arc one hop closer");
             bottleneck[i] = best.2;
@@ -101,8 +104,8 @@ mod tests {
 
     fn arc(from: usize, to: usize, margin: f64) -> Arc {
         Arc {
-            from,
-            to,
+            from: StateId::from_index(from),
+            to: StateId::from_index(to),
             margin,
             twist: Twist::zeros(),
             constraints: MotionConstraints::default(),
@@ -115,7 +118,7 @@ mod tests {
         // 4 → 1 → 3 (bottleneck 0.5) beats 4 → 2 → 3 (bottleneck 0.2). 5 is unrecoverable.
         let g = TransitionGraph {
             nodes: 6,
-            goal: 3,
+            goal: StateId(3),
             arcs: vec![
                 arc(0, 3, 0.01),
                 arc(0, 1, 0.9),
@@ -128,12 +131,12 @@ mod tests {
             ],
         };
         let r = g.routes();
-        assert_eq!(r[0].map(|r| (r.next, r.hops)), Some((3, 1)));
+        assert_eq!(r[0].map(|r| (r.next, r.hops)), Some((StateId(3), 1)));
         assert_eq!(
             r[4].map(|r| (r.next, r.hops, r.bottleneck)),
-            Some((1, 2, 0.5))
+            Some((StateId(1), 2, 0.5))
         );
-        assert_eq!(r[2].map(|r| r.next), Some(3));
+        assert_eq!(r[2].map(|r| r.next), Some(StateId(3)));
         assert!(r[3].is_none(), "the goal has no next state");
         assert!(r[5].is_none(), "5 has no way to the goal");
     }

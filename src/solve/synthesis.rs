@@ -9,7 +9,7 @@ use super::scale::Scale;
 use super::transition::{
     DEFAULT_MARGIN, MotionConstraints, MotionSolution, MotionStatus, solve_motion,
 };
-use crate::contact::{ContactState, evaluate};
+use crate::contact::{ContactState, StateId, evaluate};
 use crate::math::{Pose, Pt3, Twist, Vec3};
 use crate::sample::{CpuSampler, SweepOutcome, draw_sample, sensor_error};
 use crate::task::{Goal, Task};
@@ -22,7 +22,7 @@ use std::time::Instant;
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateInput {
     /// The report id; ids are `0, 1, …` in order.
-    pub id: usize,
+    pub id: StateId,
     pub state: ContactState,
     pub count: u64,
     /// Representative sample indices (ascending).
@@ -57,7 +57,7 @@ impl Default for SolveSettings {
 pub enum Command {
     /// Move toward state `next` (a report id) with `velocity` (`[v; ω]`, `‖S v‖ = 1`).
     Transition {
-        next: usize,
+        next: StateId,
         velocity: [f64; 6],
         margin: f64,
     },
@@ -89,7 +89,7 @@ impl Command {
         }
     }
 
-    pub fn next(&self) -> Option<usize> {
+    pub fn next(&self) -> Option<StateId> {
         match self {
             Command::Transition { next, .. } => Some(*next),
             _ => None,
@@ -140,7 +140,7 @@ impl Signature {
 /// One solved state.
 #[derive(Clone, Debug)]
 pub struct StateSolution {
-    pub id: usize,
+    pub id: StateId,
     pub state: ContactState,
     pub count: u64,
     pub goal: bool,
@@ -259,7 +259,8 @@ fn nominal_pose(task: &Task, sampler: &CpuSampler) -> (Pose, PoseSource) {
 /// layer from the goal.
 pub const COMPLETE_GRAPH_NODES: usize = 64;
 
-/// `(from, to, solution, constraints)` of solved transitions.
+/// `(from, to, solution, constraints)` of solved transitions, `from` and `to` positions in the
+/// state list (equal to the states' ids).
 type Solved = Vec<(usize, usize, MotionSolution, MotionConstraints)>;
 
 /// The transitions from each of `sources` to each of `targets` (itself excluded), in parallel
@@ -349,7 +350,7 @@ pub fn synthesise(
     settings: &SolveSettings,
 ) -> Synthesis {
     for (k, s) in states.iter().enumerate() {
-        assert_eq!(s.id, k, "state ids must be 0, 1, … in order");
+        assert_eq!(s.id.index(), k, "state ids must be 0, 1, … in order");
     }
     let goal_index = add_goal(&mut states, goal);
     let scale = Scale::new(task.contact.length_scale);
@@ -428,7 +429,7 @@ fn add_goal(states: &mut Vec<StateInput>, goal: &Goal) -> usize {
         return g;
     }
     states.push(StateInput {
-        id: states.len(),
+        id: StateId::from_index(states.len()),
         state: goal.state,
         count: 0,
         representatives: Vec::new(),
@@ -562,14 +563,18 @@ fn transition_graph(nodes: usize, goal: usize, solved: Solved) -> TransitionGrap
         .into_iter()
         .filter(|(_, _, s, _)| s.is_feasible())
         .map(|(from, to, s, constraints)| Arc {
-            from,
-            to,
+            from: StateId::from_index(from),
+            to: StateId::from_index(to),
             margin: s.margin,
             twist: s.twist,
             constraints,
         })
         .collect();
-    TransitionGraph { nodes, goal, arcs }
+    TransitionGraph {
+        nodes,
+        goal: StateId::from_index(goal),
+        arcs,
+    }
 }
 
 /// The goal's command and the constraints it satisfies: track when the tracking SOCP is
@@ -659,8 +664,8 @@ impl SolveCounts {
 }
 
 impl Synthesis {
-    /// The goal's node index.
-    pub fn goal(&self) -> usize {
+    /// The goal state's id (its index in `states`).
+    pub fn goal(&self) -> StateId {
         self.graph.goal
     }
 }
