@@ -59,7 +59,7 @@ fn force_qp(
     index: u64,
 ) -> Option<ForceQp> {
     let scale = Scale::new(task.contact.length_scale);
-    let draw = draw_sample(task, index);
+    let draw = draw_sample(task, task.sampling.seed, index);
     let pose: Pose = sampler.touch_pose(&draw).ok()?;
     let reference = Pt3::from(pose.translation.vector);
     Some(ForceQp {
@@ -93,7 +93,7 @@ fn problems(name: &'static str) -> Problems {
         .states
         .iter()
         .flat_map(|r| {
-            let state = &states[r.id].state;
+            let state = &states[r.id.index()].state;
             r.representatives
                 .iter()
                 .filter_map(|&i| force_qp(&task, &sampler, state, i))
@@ -101,7 +101,7 @@ fn problems(name: &'static str) -> Problems {
         .take(MAX_QPS)
         .collect();
     // The representative poses, as the solve stage picked them.
-    let goal_index = built.synthesis.goal();
+    let goal_index = built.synthesis.goal().index();
     let constraints = |i: usize, j: usize| {
         MotionConstraints::transition(
             &task.scene,

@@ -518,7 +518,7 @@ fn solve_and_map(
 /// A goal that no sample reached and no sampled state can reach is the task's to fix: the map
 /// would steer nowhere. States that cannot reach a reachable goal give the warning returned.
 fn check_reachable(task: &Task, synthesis: &Synthesis) -> Result<Option<String>> {
-    let goal = &synthesis.states[synthesis.goal()];
+    let goal = &synthesis.states[synthesis.goal().index()];
     let sampled: Vec<_> = synthesis
         .states
         .iter()

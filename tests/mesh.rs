@@ -96,7 +96,10 @@ fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_cpu() {
                 Outcome::State(s) => Outcome::State(map_state(&s, &moving, &pieces)),
                 other => other,
             };
-            let start = draw_sample(&mesh, i).start.translation.vector;
+            let start = draw_sample(&mesh, mesh.sampling.seed, i)
+                .start
+                .translation
+                .vector;
             (o, pose.map(|p| (p.translation.vector - start).norm()))
         })
         .collect();

@@ -1,5 +1,6 @@
 //! `comply query M.cmap --wrench fx,fy,fz,mx,my,mz [--json]`
 
+use comply::contact::StateId;
 use comply::map::{ComplianceMap, Hit, ResolutionMethod};
 use comply::math::Wrench;
 use serde::Serialize;
@@ -45,7 +46,7 @@ fn parse_wrench(text: &str) -> Result<Wrench, comply::Error> {
 struct QueryJson {
     /// `[v; ω]` (m/s, rad/s), `‖S v‖ = 1`; null when there is no entry or no command.
     velocity: Option<[f64; 6]>,
-    state: Option<u32>,
+    state: Option<StateId>,
     /// Scaled distance (N) to the state's nearest representative contact wrench.
     distance: Option<f64>,
     ambiguous: bool,
@@ -55,14 +56,14 @@ struct QueryJson {
     resolution: Option<&'static str>,
     /// The state's command: `transition`, `track`, `hold` or `unrecoverable`.
     command: Option<&'static str>,
-    next: Option<usize>,
+    next: Option<StateId>,
     /// Every state that explains the wrench, most likely first, weighted by sample count.
     candidates: Vec<CandidateJson>,
 }
 
 #[derive(Serialize)]
 struct CandidateJson {
-    state: u32,
+    state: StateId,
     weight: f64,
 }
 

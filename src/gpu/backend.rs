@@ -40,7 +40,7 @@ impl Sampler for GpuSampler<'_> {
             .zip(raw)
             .map(|(index, o)| {
                 let pose = |s: f32| -> Pose {
-                    let draw = draw_sample(task, index);
+                    let draw = draw_sample(task, task.sampling.seed, index);
                     Translation3::from(draw.direction * s as f64) * draw.start
                 };
                 match o {

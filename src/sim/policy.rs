@@ -1,6 +1,6 @@
 //! The compliance map as the simulator's policy.
 
-use super::trial::{Answer, Motion, Policy};
+use super::trial::{Answer, MotionCommand, Policy};
 use crate::map::ComplianceMap;
 use crate::math::{Vec3, Wrench};
 use crate::task::Task;
@@ -56,11 +56,11 @@ impl Policy for MapPolicy {
             self.map.query(sensed)
         }?;
         Some(match hit.twist {
-            Some(twist) => Answer::Move(Motion {
+            Some(twist) => Answer::Move(MotionCommand {
                 twist,
                 expect: Some(hit.signature),
                 state: Some(hit.state),
-                next: self.map.state(hit.state).command.next().map(|n| n as u32),
+                next: self.map.state(hit.state).command.next(),
             }),
             None => Answer::Unrecoverable,
         })

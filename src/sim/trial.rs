@@ -4,7 +4,7 @@
 //! along the nominal approach; the commanded pose advances by the twist and the part settles.
 
 use super::physics::{Settled, Stiffness, settle};
-use crate::contact::{Classifier, Contact, ContactKind, ContactState};
+use crate::contact::{Classifier, Contact, ContactKind, ContactState, StateId};
 use crate::geometry::Side;
 use crate::math::{Pose, Twist, Vec3, Wrench};
 use crate::random::{ball6, words};
@@ -15,14 +15,15 @@ use nalgebra::{Translation3, UnitQuaternion, Vector6};
 /// What a policy answers for a sensed wrench in contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Answer {
-    Move(Motion),
+    Move(MotionCommand),
     /// The wrench belongs to a state with no feasible path to the goal.
     Unrecoverable,
 }
 
-/// A commanded motion in contact.
+/// A commanded motion in contact: what a [`Policy`] answers (not the nominal approach,
+/// [`crate::task::Approach`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Motion {
+pub struct MotionCommand {
     /// `[v; ω]` with `‖S v‖ = 1` (S = diag(1, 1, 1, L, L, L)); zero holds still.
     pub twist: Twist,
     /// The contact wrench `[f; m]` the policy expects in this state at the applied force (a map's
@@ -31,13 +32,13 @@ pub struct Motion {
     pub expect: Option<Wrench>,
     /// The state the policy recognised, and for a transition the state it leads to (ids of the
     /// policy's own numbering).
-    pub state: Option<u32>,
-    pub next: Option<u32>,
+    pub state: Option<StateId>,
+    pub next: Option<StateId>,
 }
 
-impl Motion {
+impl MotionCommand {
     pub fn twist(twist: Twist) -> Self {
-        Motion {
+        MotionCommand {
             twist,
             expect: None,
             state: None,
@@ -109,7 +110,7 @@ impl Nominal {
 
 impl Policy for Nominal {
     fn answer(&self, _: &Wrench) -> Option<Answer> {
-        Some(Answer::Move(Motion::twist(self.twist)))
+        Some(Answer::Move(MotionCommand::twist(self.twist)))
     }
 }
 
@@ -213,9 +214,7 @@ pub fn run_trial(
     let delta = task.contact.tolerance;
     let reach = 4.0 * delta;
     let stiffness = Stiffness(Vector6::from_row_slice(&sim.stiffness));
-    let mut seeded = task.clone();
-    seeded.sampling.seed = seed;
-    let draw = draw_sample(&seeded, trial);
+    let draw = draw_sample(task, seed, trial);
     let approach = draw.direction;
     let d0 = task.motion.direction;
     let l = task.contact.length_scale;
@@ -244,9 +243,9 @@ pub fn run_trial(
     let mut was_tracking = false;
     let mut never_tracked = false;
     let mut held_at_edge = false;
-    let mut last: Option<Motion> = None;
-    let mut dwell: Option<(Motion, f64)> = None;
-    let mut arrived: Option<u32> = None;
+    let mut last: Option<MotionCommand> = None;
+    let mut dwell: Option<(MotionCommand, f64)> = None;
+    let mut arrived: Option<StateId> = None;
     let mut pressed_since: Option<f64> = None;
     // Long enough for a point at L from the reference point to move 2δ under a unit twist.
     let dwell_time = 2.0 * delta / sim.speed;
@@ -366,7 +365,7 @@ pub fn run_trial(
                 last.map(Answer::Move)
             } else if low {
                 // Until the regulation has brought the push-back near f_ref, only press.
-                Some(Answer::Move(Motion::twist(Vector6::zeros())))
+                Some(Answer::Move(MotionCommand::twist(Vector6::zeros())))
             } else {
                 let asked = policy.answer(&sensed);
                 // Sliding off the goal face passes through contacts no approach ever makes (the
@@ -394,7 +393,7 @@ pub fn run_trial(
                 }
                 match (asked, dwell) {
                     (Some(Answer::Move(m)), Some((p, until))) if t < until => {
-                        Some(Answer::Move(Motion {
+                        Some(Answer::Move(MotionCommand {
                             twist: p.twist,
                             ..m
                         }))

@@ -60,7 +60,7 @@ pub fn disagreements(
         }
         n += 1;
         let index = range.start + k as u64;
-        let draw = draw_sample(boxes, index);
+        let draw = draw_sample(boxes, boxes.sampling.seed, index);
         let s_box = sampler
             .touch_pose(&draw)
             .ok()
