@@ -25,9 +25,10 @@ impl Input {
     /// naming it.
     pub fn read(path: &std::path::Path) -> crate::Result<Input> {
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| {
-            crate::Error::bad_input(format!("cannot read the report `{name}`: {e}"))
-        })?;
+        let bytes = crate::input::read_bounded(path, crate::input::MAX_REPORT_BYTES, "a report")
+            .map_err(|e| {
+                crate::Error::bad_input(format!("cannot read the report `{name}`: {e}"))
+            })?;
         let report: Report = serde_json::from_slice(&bytes).map_err(|e| {
             crate::Error::bad_input(format!("`{name}` is not a {FORMAT} report: {e}"))
         })?;

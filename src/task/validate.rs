@@ -14,13 +14,17 @@ use std::path::Path;
 
 /// Reads and validates the task file at `path`.
 pub fn load(path: &Path) -> Result<Task, TaskError> {
-    let source = std::fs::read_to_string(path).map_err(|e| TaskError {
+    let whole = |message: String| TaskError {
         file: path.to_path_buf(),
         line: 0,
         column: 0,
         key: String::new(),
-        message: format!("cannot read the task file: {e}"),
-    })?;
+        message,
+    };
+    let bytes = crate::input::read_bounded(path, crate::input::MAX_TASK_BYTES, "a task file")
+        .map_err(|e| whole(format!("cannot read the task file: {e}")))?;
+    let source = String::from_utf8(bytes)
+        .map_err(|e| whole(format!("the task file is not UTF-8 text ({e})")))?;
     parse(path, &source)
 }
 
