@@ -1,4 +1,4 @@
-//! Time per solve of the solve stage (DESIGN §6–§7) on real states: the force QP by clarabel
+//! Time per solve of the solve stage (docs/design.md §6–§7) on real states: the force QP by clarabel
 //! and by the checked NNLS fast path (`ForceMethod`), and the transition SOCP with the
 //! infeasibility screen (as `comply build` solves it) and by clarabel alone.
 //!

@@ -1,4 +1,4 @@
-// Classification of the touch pose into elementary contacts by the rules of DESIGN §4.
+// Classification of the touch pose into elementary contacts by the rules of docs/design.md §4.
 // Twin of src/contact/classify.rs; contact ids are packed as in src/contact/id.rs:
 // kind (2 bits) | fixed piece (6) | fixed feature (12) | moving feature (12), with the kinds
 // (KIND_*) and the fields' shifts (ID_*_SHIFT) from the prelude, as are MAX_CONTACTS,

@@ -1,4 +1,4 @@
-//! The `comply` command line (DESIGN §12).
+//! The `comply` command line (docs/design.md §12).
 
 mod cli;
 

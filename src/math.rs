@@ -1,6 +1,6 @@
 //! The project's math types and the one conversion boundary to parry's glam types.
 //!
-//! Conventions (DESIGN §2): SI units, right-handed world frame with z up. A [`Twist`] is
+//! Conventions (docs/design.md §2): SI units, right-handed world frame with z up. A [`Twist`] is
 //! `[v; ω]` — the moving part's reference-point velocity (m/s) and angular velocity (rad/s), world
 //! axes. A [`Wrench`] is `[f; m]` — force (N) and moment about the reference point (N·m), world axes.
 

@@ -1,5 +1,5 @@
 //! `comply merge`: shard reports of one run combined into exactly the report one run gives
-//! (DESIGN §12).
+//! (docs/design.md §12).
 //!
 //! The reports must come from the same task (name and fingerprint), seed, total sample count and
 //! `keep`, and hold disjoint sample ranges. They may cover the whole run — the result then equals

@@ -1,4 +1,4 @@
-//! Counter-based randomness (DESIGN §5): every draw is a pure function of
+//! Counter-based randomness (docs/design.md §5): every draw is a pure function of
 //! `(seed, sample index, draw number)` made of 32-bit integer operations only, so the WGSL twin
 //! reproduces the integer outputs bit for bit and any sample can be regenerated from its index.
 //!

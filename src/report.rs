@@ -1,4 +1,4 @@
-//! The report (DESIGN §11, `format = "comply-report/1"`).
+//! The report (docs/design.md §11, `format = "comply-report/1"`).
 
 use crate::contact::{ContactLabel, ContactState, StateId, form};
 use crate::sample::{SampleRange, Shard, StateHistogram, report_order};

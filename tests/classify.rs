@@ -1,4 +1,4 @@
-//! Classification against hand-computed answers (DESIGN §4): a cube on a plane, tilted cubes,
+//! Classification against hand-computed answers (docs/design.md §4): a cube on a plane, tilted cubes,
 //! crossing edges, a vertex on a face, and the δ boundaries.
 
 use comply::contact::{Classifier, ContactLabel, ContactState, form};

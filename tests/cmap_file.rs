@@ -1,4 +1,4 @@
-//! The `.cmap` file (DESIGN §8): exact round trips, and a clear error — never a panic or a
+//! The `.cmap` file (docs/design.md §8): exact round trips, and a clear error — never a panic or a
 //! partial map — for a wrong magic, a future version, a corrupted byte, truncation, trailing
 //! bytes, and a body whose checksum is right but whose contents are not; and the `cmap_loader`
 //! fuzz target's corpus, with thousands of truncations and bit flips of it, loaded and queried

@@ -1,4 +1,4 @@
-//! The force-projection QP (DESIGN §6) against answers worked by hand, and the NNLS fast path
+//! The force-projection QP (docs/design.md §6) against answers worked by hand, and the NNLS fast path
 //! against clarabel — by residual and wrench, never by `x`.
 
 mod common;

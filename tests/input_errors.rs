@@ -1,4 +1,4 @@
-//! Bad mesh parts, bad `--shard` flags and runs in which no sample touches anything (DESIGN §10,
+//! Bad mesh parts, bad `--shard` flags and runs in which no sample touches anything (docs/design.md §10,
 //! §12): each runs the real binary on `tasks/mesh_block_tracking.toml` (copied with its parts
 //! into a fresh folder) with one defect, and checks that it exits 2 with one `error: ` line on
 //! stderr naming the file, the line and the key (or the flag), with no panic, nothing on stdout

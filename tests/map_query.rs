@@ -1,4 +1,4 @@
-//! The compliance map (DESIGN §8): held-out sensed wrenches on `block_tracking` get a twist that
+//! The compliance map (docs/design.md §8): held-out sensed wrenches on `block_tracking` get a twist that
 //! satisfies their state's transition constraints (or a flagged ambiguous answer); queries on
 //! small hand-made maps; overlap detection and its resolutions.
 

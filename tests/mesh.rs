@@ -1,4 +1,4 @@
-//! Mesh parts (DESIGN §3): the shipped box meshes become boxes of 8 vertices, 12 edges and 6
+//! Mesh parts (docs/design.md §3): the shipped box meshes become boxes of 8 vertices, 12 edges and 6
 //! faces with stable labels, and the mesh block-tracking task gives the box task's states under
 //! the mesh labels (features mapped geometrically), sample by sample, on the CPU (on the GPU in
 //! tests/gpu/mesh.rs). A non-convex fixed mesh is decomposed with a stated volume error. The mesh

@@ -1,5 +1,5 @@
-//! Our polyhedral contact classification (DESIGN §4, `contact::Classifier`) against parry3d's
-//! contact manifolds on random touch poses of box pairs (DESIGN §5 sampling): kinds and counts of
+//! Our polyhedral contact classification (docs/design.md §4, `contact::Classifier`) against parry3d's
+//! contact manifolds on random touch poses of box pairs (docs/design.md §5 sampling): kinds and counts of
 //! the elementary contacts, and the sets themselves, must agree on at least 99 % of the touch
 //! poses of every case; every disagreement is printed.
 //!
@@ -159,7 +159,7 @@ fn faces_containing(vertices: &[usize]) -> Vec<usize> {
         .collect()
 }
 
-/// The `SV` rule of DESIGN §4 for a box of half extents `half`, its face `f` and a point `p` in
+/// The `SV` rule of docs/design.md §4 for a box of half extents `half`, its face `f` and a point `p` in
 /// the box's frame: the signed plane distance is in `[−δ, δ]` and the projection lies inside the
 /// face grown by `δ`.
 fn sv_rule(p: &Pt3, half: &Vec3, f: usize, delta: f64) -> bool {

@@ -1,4 +1,4 @@
-//! The distributions of DESIGN §5, tested statistically (Kolmogorov–Smirnov against their exact
+//! The distributions of docs/design.md §5, tested statistically (Kolmogorov–Smirnov against their exact
 //! CDFs), and the reproducibility of every draw.
 
 use comply::math::Vec3;

@@ -1,4 +1,4 @@
-//! `comply sample --shard k/K` and `comply merge` (DESIGN §12): shards merged in any order equal
+//! `comply sample --shard k/K` and `comply merge` (docs/design.md §12): shards merged in any order equal
 //! one run byte for byte except `timing`; partial merges are reports too and merge on; and
 //! reports of different runs, overlapping shards, corrupt reports and an unwritable output are
 //! refused with one sentence naming the file, exit code 2, and nothing written. `build --shard`

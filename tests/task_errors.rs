@@ -1,4 +1,4 @@
-//! Bad task files and bad flags (DESIGN §10, §12): each error class gets one test that runs the
+//! Bad task files and bad flags (docs/design.md §10, §12): each error class gets one test that runs the
 //! real binary, `comply sample <file> --samples 10 --backend cpu --report <dir>/R.json`, on
 //! `tasks/block_tracking.toml` with one defect, and checks that it exits 2 with one `error: `
 //! line on stderr naming the file, the line of the defect and the key, with no panic, nothing on

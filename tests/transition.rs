@@ -1,4 +1,4 @@
-//! The motion SOCP (DESIGN §7): vertex → edge → face on a cube, an impossible transition, the
+//! The motion SOCP (docs/design.md §7): vertex → edge → face on a cube, an impossible transition, the
 //! goal-tracking direction on `block_tracking`, and every state's command on that task.
 
 mod common;

@@ -41,7 +41,7 @@ fn parse_wrench(text: &str) -> Result<Wrench, comply::Error> {
     Ok(w)
 }
 
-/// `comply query --json`: DESIGN §11's keys, then more.
+/// `comply query --json`: docs/design.md §11's keys, then more.
 #[derive(Serialize)]
 struct QueryJson {
     /// `[v; ω]` (m/s, rad/s), `‖S v‖ = 1`; null when there is no entry or no command.

@@ -1,4 +1,4 @@
-//! Classification of a pose into elementary contacts by the rules of DESIGN §4.
+//! Classification of a pose into elementary contacts by the rules of docs/design.md §4.
 
 use super::id::{ContactId, ContactKind};
 use crate::geometry::{Aabb, Polyhedron, Scene};
@@ -48,7 +48,7 @@ pub struct Classifier<'s> {
 
 impl<'s> Classifier<'s> {
     /// `delta`: the contact tolerance δ (m), for gaps and for how far outside a face's polygon a
-    /// vertex still touches it (DESIGN §4).
+    /// vertex still touches it (docs/design.md §4).
     pub fn new(scene: &'s Scene, delta: f64) -> Self {
         Self::within(scene, delta, delta)
     }

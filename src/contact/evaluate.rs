@@ -1,6 +1,6 @@
 //! The geometry of one elementary contact at any pose, touching or not.
 //!
-//! DESIGN §7 evaluates the `h` vectors of a transition at the source state's representative pose,
+//! docs/design.md §7 evaluates the `h` vectors of a transition at the source state's representative pose,
 //! where the contacts to be acquired do not touch yet: "for not-yet-touching features at their
 //! closest points". [`evaluate`] gives a [`Contact`] with the conventions of `classify.rs` (its
 //! twin; `tests/evaluate.rs` checks that they agree on every classified contact):

@@ -1,5 +1,5 @@
-//! Elementary contacts as text: `face / vertex` for `SV`, `edge x edge` for `EE` (DESIGN §10),
-//! and as report entries (DESIGN §11).
+//! Elementary contacts as text: `face / vertex` for `SV`, `edge x edge` for `EE` (docs/design.md §10),
+//! and as report entries (docs/design.md §11).
 
 use super::id::{ContactId, ContactKind};
 use crate::geometry::{FeatureKind, LabelError, Scene, Side};

@@ -1,4 +1,4 @@
-//! Elementary contacts (`SV`, `EE`) and contact states (DESIGN §4).
+//! Elementary contacts (`SV`, `EE`) and contact states (docs/design.md §4).
 
 mod classify;
 mod evaluate;

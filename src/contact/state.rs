@@ -4,7 +4,7 @@ use super::id::ContactId;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// The most elementary contacts a state holds; a pose with more is an overflow (DESIGN §4).
+/// The most elementary contacts a state holds; a pose with more is an overflow (docs/design.md §4).
 pub const MAX_CONTACTS: usize = 16;
 
 /// A contact state: a sorted, deduplicated set of at most [`MAX_CONTACTS`] contact ids.

@@ -1,4 +1,4 @@
-//! Boxes, labelled by the signs of the local coordinates at their extremes (DESIGN §3):
+//! Boxes, labelled by the signs of the local coordinates at their extremes (docs/design.md §3):
 //! face `+z`, edge `-y+z` (parallel to x at y = −, z = +), vertex `+x-y-z`.
 
 use super::polyhedron::{GeometryError, Polyhedron};

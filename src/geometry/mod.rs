@@ -1,4 +1,4 @@
-//! Parts as convex polyhedra with labelled features (DESIGN §3).
+//! Parts as convex polyhedra with labelled features (docs/design.md §3).
 
 mod aabb;
 mod boxes;

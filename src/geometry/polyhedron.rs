@@ -104,7 +104,7 @@ pub enum GeometryError {
     TooManyFeatures(usize),
 }
 
-/// A convex polyhedron in some frame, with labelled features (DESIGN §3).
+/// A convex polyhedron in some frame, with labelled features (docs/design.md §3).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polyhedron {
     /// The corners (m): in the part's local frame for a shape or the moving part, in world

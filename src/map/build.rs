@@ -1,4 +1,4 @@
-//! Building the compliance map from the states' sensed-wrench clouds (DESIGN §8).
+//! Building the compliance map from the states' sensed-wrench clouds (docs/design.md §8).
 //!
 //! Each state brings the scaled contact wrenches `ŵ_c` of its representative samples. A sensed
 //! wrench `ŵ_s = ŵ_c + e` of that state lies within the sensor radius `ε` of the state's set of

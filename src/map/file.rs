@@ -1,4 +1,4 @@
-//! The `.cmap` file (DESIGN §8):
+//! The `.cmap` file (docs/design.md §8):
 //!
 //! ```text
 //! offset  size  content

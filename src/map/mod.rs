@@ -1,4 +1,4 @@
-//! The compliance map (DESIGN §8): sensed-wrench cells in a hash table, each pointing at the
+//! The compliance map (docs/design.md §8): sensed-wrench cells in a hash table, each pointing at the
 //! states that explain it and their commands; built from the solved states, queried in
 //! microseconds, stored as a `.cmap` file.
 

@@ -1,4 +1,4 @@
-//! The compliance map (DESIGN §8) and its query.
+//! The compliance map (docs/design.md §8) and its query.
 //!
 //! The map is a hash table from grid cells of the scaled wrench space to the representative
 //! contact wrenches `ŵ_c` that can explain a sensed wrench in the cell: every point whose

@@ -1,4 +1,4 @@
-//! The keys `comply build` adds to a sampling report (DESIGN §11): per state the contact wrench,
+//! The keys `comply build` adds to a sampling report (docs/design.md §11): per state the contact wrench,
 //! next state, margin and velocity; the map's size, ambiguity and overlap matrix; solve timing.
 
 use super::Report;

@@ -1,4 +1,4 @@
-//! One sample's random draws (DESIGN §5), regenerable from `(seed, index)` alone.
+//! One sample's random draws (docs/design.md §5), regenerable from `(seed, index)` alone.
 
 use crate::math::{Pose, Vec3};
 use crate::random::{ball3, ball6, cap, draw, words};

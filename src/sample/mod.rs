@@ -1,4 +1,4 @@
-//! Monte-Carlo sampling of touch states (DESIGN §5): per sample, the start pose and commanded
+//! Monte-Carlo sampling of touch states (docs/design.md §5): per sample, the start pose and commanded
 //! direction → the sweep to the first touch → the contact state, aggregated into a histogram.
 
 mod backend;

@@ -1,4 +1,4 @@
-//! `--shard k/K`: the k-th of K contiguous, equal ranges of sample indices (DESIGN §12), numbered
+//! `--shard k/K`: the k-th of K contiguous, equal ranges of sample indices (docs/design.md §12), numbered
 //! k = 0 … K−1 as Slurm's `--array=0-…` (`SLURM_ARRAY_TASK_ID`) and Kubernetes Indexed Jobs
 //! (`JOB_COMPLETION_INDEX`) number their tasks.
 

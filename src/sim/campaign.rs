@@ -18,7 +18,7 @@ pub struct Quantiles {
     pub p95: Option<f64>,
 }
 
-/// The campaign's report (DESIGN §11, `comply-sim/1`).
+/// The campaign's report (docs/design.md §11, `comply-sim/1`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SimReport {
     pub format: String,

@@ -1,4 +1,4 @@
-//! Closed-loop verification (DESIGN §9): a quasi-static, frictionless stiffness-controlled
+//! Closed-loop verification (docs/design.md §9): a quasi-static, frictionless stiffness-controlled
 //! simulator of the moving part among the fixed pieces.
 
 mod campaign;

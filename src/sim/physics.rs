@@ -3,7 +3,7 @@
 //! `½ ΔᵀKΔ` (Δ the displacement from the commanded pose) subject to the non-penetration of every
 //! elementary contact within reach, linearised and re-linearised until no contact penetrates by
 //! more than δ/10. The contact forces are the multipliers, and the contact wrench on the part
-//! is `Σ λᵢ hᵢ = KΔ` (DESIGN §2 signs: `h` is the unit contact force on the moving part).
+//! is `Σ λᵢ hᵢ = KΔ` (docs/design.md §2 signs: `h` is the unit contact force on the moving part).
 
 use crate::contact::{Classifier, Contact, ContactKind};
 use crate::geometry::{Face, Scene, Side};

@@ -1,4 +1,4 @@
-//! One simulated trial of the task under a controller (DESIGN §9): each control period the
+//! One simulated trial of the task under a controller (docs/design.md §9): each control period the
 //! sensed wrench is the settled contact wrench plus sensor noise; in contact the policy (the
 //! compliance map, or the nominal baseline) gives the corrective twist, plus force regulation
 //! along the nominal approach; the commanded pose advances by the twist and the part settles.
@@ -56,7 +56,7 @@ pub trait Policy: Sync {
 /// Wrench regulation: a twist correction `−G (w_target − w_sensed)` with `G = k_f` (m/s per N) on
 /// the force and `k_f k_t / k_r,i` (rad/s per N·m) on each moment axis, `k_t` the mean
 /// translational stiffness, so that every axis converges at the rate the force does
-/// (`k_f k_t` per second). Signs (DESIGN §2): pressing into a contact (moving the commanded
+/// (`k_f k_t` per second). Signs (docs/design.md §2): pressing into a contact (moving the commanded
 /// pose against the contact force on the part) raises that force.
 #[derive(Clone, Copy, Debug)]
 struct Servo {
@@ -250,7 +250,7 @@ pub fn run_trial(
     // Long enough for a point at L from the reference point to move 2δ under a unit twist.
     let dwell_time = 2.0 * delta / sim.speed;
     let servo = Servo::new(sim.k_f, &sim.stiffness);
-    // Without a signature to expect, the regulation's target is the applied force of DESIGN §6:
+    // Without a signature to expect, the regulation's target is the applied force of docs/design.md §6:
     // a push of f_ref along d₀ with no moment, the contact wrench balancing it `[−f_ref d₀; 0]`.
     let push = Vector6::new(
         -sim.f_ref * d0.x,
@@ -347,7 +347,7 @@ pub fn run_trial(
             }
             Vector6::new(approach.x, approach.y, approach.z, 0.0, 0.0, 0.0) * sim.speed
         } else {
-            // The map's signatures are contact wrenches under a push with no moment (DESIGN §6):
+            // The map's signatures are contact wrenches under a push with no moment (docs/design.md §6):
             // before the goal is held, the map is consulted once the press has brought the
             // push-back near f_ref and the moment near zero (within twice the sensor ball), or
             // after PRESS_SETTLE seconds at that push-back where the moment cannot be zeroed (a

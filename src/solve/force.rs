@@ -1,4 +1,4 @@
-//! The force signature's QP (DESIGN §6), in the scaled wrench space (see [`super::scale`]):
+//! The force signature's QP (docs/design.md §6), in the scaled wrench space (see [`super::scale`]):
 //!
 //! ```text
 //! x* = argmin_{x ≥ 0} ‖ŵ_e + Ŵ x‖²        (= (w_e + W x)ᵀ D⁻¹ (w_e + W x))

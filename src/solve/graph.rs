@@ -1,4 +1,4 @@
-//! The transition graph (DESIGN §7): nodes are the observed states and the goal, an arc is a
+//! The transition graph (docs/design.md §7): nodes are the observed states and the goal, an arc is a
 //! feasible transition. Each state's next state is the first step of a shortest feasible path to
 //! the goal — fewest arcs, then the largest *bottleneck* margin (the smallest margin along the
 //! path, so that the chosen route is the most robust of the shortest ones), then the smaller id.

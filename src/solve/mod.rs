@@ -1,4 +1,4 @@
-//! Solving what the samples found (DESIGN §6, §7): each state's force signature, the motion
+//! Solving what the samples found (docs/design.md §6, §7): each state's force signature, the motion
 //! SOCPs, the transition graph and every state's corrective command.
 
 pub(crate) mod conic;

@@ -1,4 +1,4 @@
-//! The scaled spaces of DESIGN §2, where forces and moments, linear and angular velocities are
+//! The scaled spaces of docs/design.md §2, where forces and moments, linear and angular velocities are
 //! compared in one unit.
 //!
 //! With the length scale `L` (task `contact.length_scale`, m):

@@ -1,4 +1,4 @@
-//! From a sampling run to every state's command (DESIGN §6–§7): regenerate each state's
+//! From a sampling run to every state's command (docs/design.md §6–§7): regenerate each state's
 //! representative samples from their indices, solve their force QPs, solve the transition SOCPs
 //! between all states at the source state's representative pose, and route every state to the
 //! goal through the transition graph.

@@ -1,4 +1,4 @@
-//! The motion SOCP of DESIGN §7: a twist that maintains some contacts and pushes others —
+//! The motion SOCP of docs/design.md §7: a twist that maintains some contacts and pushes others —
 //! acquires (approaches) them, loses (leaves) them, or follows a tracking direction — with the
 //! largest margin `t` for a unit scaled twist.
 //!

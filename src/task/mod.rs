@@ -1,4 +1,4 @@
-//! Task files (DESIGN §10): parsed with serde + toml, validated once at load into a [`Task`]
+//! Task files (docs/design.md §10): parsed with serde + toml, validated once at load into a [`Task`]
 //! that the rest of the pipeline trusts.
 
 mod error;
@@ -120,7 +120,7 @@ pub struct Approach {
     pub travel: f64,
 }
 
-/// Uncertainty bounds (DESIGN §5); zero means none.
+/// Uncertainty bounds (docs/design.md §5); zero means none.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Uncertainty {
     /// Radius of the position-error ball (m).

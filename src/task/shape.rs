@@ -1,5 +1,5 @@
 //! `shape = { box = [x, y, z] }` and `shape = { mesh = "parts/peg.stl", units = "mm" }`: the
-//! convex pieces a shape table makes (DESIGN §3, §10).
+//! convex pieces a shape table makes (docs/design.md §3, §10).
 //!
 //! A mesh path is relative to the task file's folder; `units` is `"m"` (the default) or `"mm"`.
 //! The moving part is the mesh's convex hull (with a warning when the mesh is not convex). A

@@ -1,4 +1,4 @@
-//! The convex hull of a point set as a labelled [`Polyhedron`] (DESIGN §3): parry's
+//! The convex hull of a point set as a labelled [`Polyhedron`] (docs/design.md §3): parry's
 //! triangulated hull, with coplanar triangles merged into one planar convex face and the points
 //! that are no corner (inside a face, or on a straight edge) dropped, so that a box read from a
 //! mesh has 8 vertices, 12 edges and 6 faces whatever its triangulation.

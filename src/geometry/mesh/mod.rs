@@ -1,4 +1,4 @@
-//! Triangle meshes read from STL and OBJ files (DESIGN §3): checked to be closed, oriented
+//! Triangle meshes read from STL and OBJ files (docs/design.md §3): checked to be closed, oriented
 //! manifolds enclosing a volume, then turned into labelled convex polyhedra — a convex hull with
 //! coplanar triangles merged into planar faces ([`convex_hull`]), or for a non-convex fixed part,
 //! convex pieces from parry's VHACD ([`decompose`]).
