@@ -5,7 +5,7 @@
 //! States with no path are unrecoverable.
 //!
 //! The graph holds the transitions that were solved: every ordered pair for small graphs, else
-//! (see `synthesis::layered`) each state's transitions into the layer of states one arc closer
+//! (see `search::layered`) each state's transitions into the layer of states one arc closer
 //! to the goal — all that shortest routes can use.
 
 use super::transition::MotionConstraints;

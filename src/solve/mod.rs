@@ -1,15 +1,19 @@
 //! Solving what the samples found (DESIGN §6, §7): each state's force signature, the motion
 //! SOCPs, the transition graph and every state's corrective command.
 
+mod command;
 pub(crate) mod conic;
 mod dot;
 mod force;
 mod graph;
 mod nnls;
 mod scale;
+mod search;
+mod signatures;
 mod synthesis;
 mod transition;
 
+pub use command::Command;
 pub use dot::{DotNode, to_dot};
 pub use force::{
     ForceMethod, ForceSolution, ForceSolver, ForceStatus, solve_force, solve_force_clarabel,
@@ -17,9 +21,10 @@ pub use force::{
 pub use graph::{Arc, Route, TransitionGraph};
 pub use nnls::{kkt_certified, nnls, nnls_dense};
 pub use scale::Scale;
+pub use search::COMPLETE_GRAPH_NODES;
+pub use signatures::{PoseSource, Signature, applied_wrench};
 pub use synthesis::{
-    COMPLETE_GRAPH_NODES, Command, PoseSource, Signature, SolveCounts, SolveSettings, SolveTiming,
-    StateInput, StateSolution, Synthesis, applied_wrench, synthesise,
+    SolveCounts, SolveSettings, SolveTiming, StateInput, StateSolution, Synthesis, synthesise,
 };
 pub use transition::{
     ConstraintCheck, DEFAULT_MARGIN, MotionConstraints, MotionSolution, MotionStatus, Role, Row,

@@ -1,0 +1,111 @@
+//! What each state's controller does: the [`Command`] a solved state carries — for the goal,
+//! track or hold; for any other state, the first arc of its route to the goal, or nothing when
+//! there is no route.
+
+use super::graph::{Route, TransitionGraph};
+use super::transition::{MotionConstraints, MotionSolution};
+use crate::contact::StateId;
+use crate::math::{Pose, Twist};
+use crate::task::{Goal, Task};
+use serde::{Deserialize, Serialize};
+
+/// What a state's controller does.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Command {
+    /// Move toward state `next` (a report id) with `velocity` (`[v; ω]`, `‖S v‖ = 1`).
+    Transition {
+        next: StateId,
+        velocity: [f64; 6],
+        margin: f64,
+    },
+    /// The goal state, tracking `goal.track` while holding the goal's contacts; `margin` is `uᵀv`.
+    Track { velocity: [f64; 6], margin: f64 },
+    /// The goal state with no tracking direction, or one that cannot be tracked there: hold
+    /// still (zero twist).
+    Hold,
+    /// No feasible path to the goal.
+    Unrecoverable,
+}
+
+impl Command {
+    /// The commanded twist: zero for `Hold`, none for `Unrecoverable`.
+    pub fn velocity(&self) -> Option<Twist> {
+        match self {
+            Command::Transition { velocity, .. } | Command::Track { velocity, .. } => {
+                Some(Twist::from(*velocity))
+            }
+            Command::Hold => Some(Twist::zeros()),
+            Command::Unrecoverable => None,
+        }
+    }
+
+    pub fn margin(&self) -> Option<f64> {
+        match self {
+            Command::Transition { margin, .. } | Command::Track { margin, .. } => Some(*margin),
+            _ => None,
+        }
+    }
+
+    pub fn next(&self) -> Option<StateId> {
+        match self {
+            Command::Transition { next, .. } => Some(*next),
+            _ => None,
+        }
+    }
+
+    /// `transition`, `track`, `hold` or `unrecoverable`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Command::Transition { .. } => "transition",
+            Command::Track { .. } => "track",
+            Command::Hold => "hold",
+            Command::Unrecoverable => "unrecoverable",
+        }
+    }
+}
+
+/// The goal's command and the constraints it satisfies: track when the tracking SOCP is
+/// feasible, else hold, whose constraints are the goal's contacts, maintained (for a joint
+/// resolution with overlapping states).
+pub(super) fn goal_command(
+    task: &Task,
+    goal: &Goal,
+    pose: &Pose,
+    track: Option<&(MotionSolution, MotionConstraints)>,
+) -> (Command, Option<MotionConstraints>) {
+    match track {
+        Some((s, c)) if s.is_feasible() => (
+            Command::Track {
+                velocity: s.twist.into(),
+                margin: s.margin,
+            },
+            Some(c.clone()),
+        ),
+        _ => (
+            Command::Hold,
+            Some(MotionConstraints::holding(&task.scene, pose, &goal.state)),
+        ),
+    }
+}
+
+/// Another state's command and the constraints it satisfies: the first arc of its route to the
+/// goal, or unrecoverable without a route.
+pub(super) fn route_command(
+    graph: &TransitionGraph,
+    route: Option<Route>,
+) -> (Command, Option<MotionConstraints>) {
+    match route {
+        Some(r) => {
+            let arc = &graph.arcs[r.arc];
+            (
+                Command::Transition {
+                    next: r.next,
+                    velocity: arc.twist.into(),
+                    margin: arc.margin,
+                },
+                Some(arc.constraints.clone()),
+            )
+        }
+        None => (Command::Unrecoverable, None),
+    }
+}

@@ -1,0 +1,203 @@
+//! Force signatures (DESIGN §6): each state's representative samples regenerated from their
+//! indices, the force QP at each one's touch pose, and the pose the state's motions are solved
+//! at.
+
+use super::force::{ForceMethod, ForceSolution, ForceSolver, ForceStatus, solve_force};
+use super::scale::Scale;
+use super::synthesis::{SolveCounts, StateInput};
+use crate::contact::{Classifier, ContactState, evaluate};
+use crate::math::{Pose, Pt3, Vec3};
+use crate::sample::{CpuSampler, SampleDraw, SweepOutcome, draw_sample, sensor_error};
+use crate::task::Task;
+use nalgebra::Vector6;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Where a state's representative pose (the pose its `h` vectors are evaluated at) came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PoseSource {
+    /// The touch pose of this representative sample (the smallest index that regenerates into
+    /// the state).
+    Representative(u64),
+    /// No sample reached the state (a goal with count 0): the touch pose of the nominal approach
+    /// (nominal start pose along `motion.direction`).
+    NominalTouch,
+    /// Not even the nominal approach touches: the nominal start pose.
+    Nominal,
+}
+
+/// One representative sample's force signature.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Signature {
+    pub index: u64,
+    /// The force QP at the sample's touch pose, scaled space.
+    pub force: ForceSolution,
+    /// The sample's sensor error `e` (scaled, from `sensor_error`).
+    pub sensor: Vector6<f64>,
+}
+
+impl Signature {
+    /// The sensed wrench `ŵ_s = ŵ_c + e`, scaled.
+    pub fn sensed(&self) -> Vector6<f64> {
+        self.force.wrench + self.sensor
+    }
+}
+
+/// The scaled applied wrench `ŵ_e = [f_a d; 0]` for commanded direction `d`.
+pub fn applied_wrench(task: &Task, direction: &Vec3) -> Vector6<f64> {
+    let f = direction * task.contact.applied_force;
+    Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+}
+
+/// The force QP of one representative sample; `None` when it does not regenerate a touch.
+/// `Some((pose, matches, signature))`.
+fn signature(
+    task: &Task,
+    sampler: &CpuSampler,
+    classifier: &mut Classifier,
+    state: &ContactState,
+    index: u64,
+    method: ForceMethod,
+    scale: Scale,
+) -> Option<(Pose, bool, Signature)> {
+    let draw = draw_sample(task, task.sampling.seed, index);
+    let pose = sampler.touch_pose(&draw).ok()?;
+    let matches = ContactState::from_ids(classifier.classify(&pose).iter().map(|c| c.id))
+        .is_some_and(|s| s == *state);
+    let reference = Pt3::from(pose.translation.vector);
+    let columns: Vec<Vector6<f64>> = state
+        .ids()
+        .map(|id| scale.wrench(&evaluate(&task.scene, id, &pose).h(&reference)))
+        .collect();
+    let force = solve_force(&columns, &applied_wrench(task, &draw.direction), method);
+    Some((
+        pose,
+        matches,
+        Signature {
+            index,
+            force,
+            sensor: sensor_error(task, index),
+        },
+    ))
+}
+
+/// The touch pose of the nominal approach, or the nominal pose.
+fn nominal_pose(task: &Task, sampler: &CpuSampler) -> (Pose, PoseSource) {
+    let start = task.scene.moving.pose;
+    let draw = SampleDraw {
+        start,
+        direction: task.motion.direction,
+    };
+    match sampler.touch_pose(&draw) {
+        Ok(p) => (p, PoseSource::NominalTouch),
+        Err(SweepOutcome::Touch { .. }) => unreachable!("touch_pose returns touches as Ok"),
+        Err(_) => (start, PoseSource::Nominal),
+    }
+}
+
+/// What [`sign_state`] found for one state.
+pub(super) struct Signed {
+    /// The usable force signatures, by representative.
+    pub(super) signatures: Vec<Signature>,
+    pub(super) skipped: usize,
+    pub(super) mismatched: usize,
+    pub(super) failed: usize,
+    /// The touch pose the state's motions are solved at, and the representative it is of.
+    pub(super) pose: Option<(Pose, u64)>,
+    pub(super) force_s: f64,
+    /// The force-QP counts (`force_*`) of this state.
+    pub(super) counts: SolveCounts,
+}
+
+/// One state's force signatures: the force QP of each representative that regenerates a touch,
+/// and the state's pose — the touch pose of the first representative whose CPU classification
+/// is the state, else of the first that touches at all (none when no representative touches).
+pub(super) fn sign_state(
+    task: &Task,
+    sampler: &CpuSampler,
+    input: &StateInput,
+    method: ForceMethod,
+    scale: Scale,
+) -> Signed {
+    let t = Instant::now();
+    let mut classifier = sampler.classifier();
+    let mut out = Signed {
+        signatures: Vec::with_capacity(input.representatives.len()),
+        skipped: 0,
+        mismatched: 0,
+        failed: 0,
+        pose: None,
+        force_s: 0.0,
+        counts: SolveCounts::default(),
+    };
+    let mut fallback_pose = None;
+    for &index in &input.representatives {
+        let Some((pose, matches, sig)) = signature(
+            task,
+            sampler,
+            &mut classifier,
+            &input.state,
+            index,
+            method,
+            scale,
+        ) else {
+            out.skipped += 1;
+            continue;
+        };
+        if matches {
+            out.pose = out.pose.or(Some((pose, index)));
+        } else {
+            out.mismatched += 1;
+            fallback_pose = fallback_pose.or(Some((pose, index)));
+        }
+        out.counts.count_force(&sig.force);
+        if sig.force.status.is_usable() {
+            out.signatures.push(sig);
+        } else {
+            out.failed += 1;
+        }
+    }
+    out.pose = out.pose.or(fallback_pose);
+    out.force_s = t.elapsed().as_secs_f64();
+    out
+}
+
+/// Each state's representative pose, where its `h` vectors are evaluated: the pose
+/// [`sign_state`] found, else (no representative touched) the nominal approach's.
+pub(super) fn representative_poses(
+    task: &Task,
+    sampler: &CpuSampler,
+    signed: &[Signed],
+) -> Vec<(Pose, PoseSource)> {
+    let nominal = nominal_pose(task, sampler);
+    signed
+        .iter()
+        .map(|s| match s.pose {
+            Some((p, i)) => (p, PoseSource::Representative(i)),
+            None => nominal,
+        })
+        .collect()
+}
+
+impl SolveCounts {
+    /// Counts one force QP: by solver, and whether it was inaccurate or failed.
+    fn count_force(&mut self, force: &ForceSolution) {
+        match force.status {
+            ForceStatus::Failed(_) => self.force_failed += 1,
+            ForceStatus::Inaccurate => self.force_inaccurate += 1,
+            ForceStatus::Solved => {}
+        }
+        match force.solver {
+            ForceSolver::Nnls => self.force_nnls += 1,
+            ForceSolver::Clarabel => self.force_clarabel += 1,
+        }
+    }
+
+    /// Adds the force-QP counts of `other`.
+    pub(super) fn add_forces(&mut self, other: &SolveCounts) {
+        self.force_nnls += other.force_nnls;
+        self.force_clarabel += other.force_clarabel;
+        self.force_inaccurate += other.force_inaccurate;
+        self.force_failed += other.force_failed;
+    }
+}
