@@ -186,13 +186,7 @@ fn acquiring_a_contact_on_the_far_side_while_maintaining_one_here_is_infeasible(
 fn block_tracking_tracks_along_x_holding_both_line_contact_vertices_and_routes_every_state() {
     let task = common::shipped("block_tracking");
     let goal = task.goal.clone().unwrap();
-    let h = CpuSampler::new(&task).run(SampleRange::first(20_000), 1 << 16, |_| {});
-    let syn = synthesise(
-        &task,
-        &goal,
-        comply::report::state_inputs(&task, &h),
-        &SolveSettings::default(),
-    );
+    let (syn, _, _) = common::build(&task, 20_000);
     let g = &syn.states[syn.goal().index()];
     assert!(g.goal && g.state == goal.state);
     let Command::Track { velocity, margin } = &g.command else {

@@ -1,4 +1,4 @@
-//! Which transition SOCPs are solved (DESIGN §7), at each source state's representative pose:
+//! Which transition SOCPs are solved (docs/design.md §7), at each source state's representative pose:
 //! every ordered pair's for small graphs, else layer by layer from the goal — all the arcs a
 //! shortest route can use; the goal's tracking SOCP; and the graph of the feasible ones.
 

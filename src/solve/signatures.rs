@@ -1,4 +1,4 @@
-//! Force signatures (DESIGN §6): each state's representative samples regenerated from their
+//! Force signatures (docs/design.md §6): each state's representative samples regenerated from their
 //! indices, the force QP at each one's touch pose, and the pose the state's motions are solved
 //! at.
 
