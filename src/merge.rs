@@ -16,7 +16,9 @@ use std::collections::BTreeMap;
 /// A report to merge, with the name (path) that errors call it by.
 #[derive(Clone, Debug)]
 pub struct Input {
+    /// What errors call the report: its path as given, or any name the caller chooses.
     pub name: String,
+    /// The parsed `comply-report/1` (docs/design.md §11); checked only by [`merge`].
     pub report: Report,
 }
 
@@ -39,26 +41,53 @@ impl Input {
 /// Why reports cannot be merged: each names the report (and the other report) at fault.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MergeError {
+    /// The list of inputs was empty.
     #[error("no reports to merge")]
     Nothing,
+    /// `file` has another `format`, or lacks `task_fingerprint`, `total_samples`, `ranges` or
+    /// `keep` (a report written by an older comply).
     #[error("`{file}` is not a {FORMAT} report: {why}")]
-    NotAReport { file: String, why: String },
+    NotAReport {
+        /// The input's [`Input::name`].
+        file: String,
+        /// What is wrong with it, as a clause ("its format is `…`").
+        why: String,
+    },
+    /// `file` is not of the run `other` is: a different task name, task fingerprint, seed,
+    /// `total_samples` or `keep`. `other` is always the first input.
     #[error("`{file}` and `{other}` {how}: only shards of one run can be merged")]
     Different {
+        /// The input that differs.
         file: String,
+        /// The first input, which the others are compared with.
         other: String,
         /// How they differ, e.g. "are of different tasks (`a` and `b`)".
         how: String,
     },
     #[error("`{file}` and `{other}` both hold samples {start}…{last}: a shard was given twice, or shards of different splits overlap", last = end - 1)]
+    /// Two inputs hold some of the same sample indices, `start..end` (half-open), so their
+    /// counts cannot simply be added.
     Overlap {
+        /// The later of the two inputs, in input order.
         file: String,
+        /// The earlier of the two inputs.
         other: String,
+        /// First sample index both hold.
         start: u64,
+        /// One past the last sample index both hold (the first overlap found, sorted by start).
         end: u64,
     },
+    /// `file` contradicts itself: ranges not ascending, disjoint and within the run, ranges that
+    /// do not hold `samples`, counts that do not add up to `samples`, representatives that are not
+    /// a state's `min(count, keep)` smallest indices within the ranges, or a state whose contacts
+    /// match another report's state but whose form or goal flag does not.
     #[error("`{file}`: {why}")]
-    Inconsistent { file: String, why: String },
+    Inconsistent {
+        /// The input at fault.
+        file: String,
+        /// What does not agree, as a clause.
+        why: String,
+    },
 }
 
 fn inconsistent(file: &str, why: impl Into<String>) -> MergeError {

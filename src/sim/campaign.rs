@@ -6,28 +6,42 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// The `format` key of a campaign's JSON report, [`SimReport`] (docs/design.md §11).
 pub const FORMAT: &str = "comply-sim/1";
 
 /// How many failed trials the report lists per reason.
 pub const LISTED_FAILURES: usize = 10;
 
 /// `time_to_goal_s`: over the trials that reached the goal state.
+///
+/// Taken over every trial whose goal was held at some control period, failed trials included:
+/// the sorted times at index `round((n − 1) q)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Quantiles {
+    /// The median time to goal (s, `q = 0.5`); `None` (null) when no trial reached the goal.
     pub median: Option<f64>,
+    /// The 95th percentile time to goal (s, `q = 0.95`); `None` (null) when no trial reached
+    /// the goal.
     pub p95: Option<f64>,
 }
 
 /// The campaign's report (docs/design.md §11, `comply-sim/1`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SimReport {
+    /// Always [`FORMAT`], `"comply-sim/1"`.
     pub format: String,
+    /// The task's `name`.
     pub task: String,
     /// The map used, or `"none"` for the nominal baseline.
     pub map: String,
+    /// The simulation seed the trials' starts and sensor noise are drawn under (docs/design.md
+    /// §5 draws 0–2 and 16 + 2j, 17 + 2j); `simulate` defaults it to `sampling.seed + 1`.
     pub seed: u32,
+    /// Trials run, indices `0 … trials − 1`.
     pub trials: u64,
+    /// Trials that ended in success (docs/design.md §9 `sim.goal`).
     pub successes: u64,
+    /// `successes / trials`, in [0, 1]; 0 when `trials` is 0.
     pub success_rate: f64,
     /// Failures by reason: `timeout`, `over_force`, `lost_contact`, `left_goal`, `unrecoverable`,
     /// `unknown_wrench`, `physics`; every reason listed, zero or not.
@@ -35,6 +49,7 @@ pub struct SimReport {
     /// The first few failed trials (their indices, for `simulate --trial K --trace T.csv`) by
     /// reason; only reasons that occurred.
     pub failed_trials: BTreeMap<String, Vec<u64>>,
+    /// When trials first held the goal (s), median and 95th percentile.
     pub time_to_goal_s: Quantiles,
     /// The largest sensed force over all trials (N).
     pub peak_force: f64,

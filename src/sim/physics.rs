@@ -29,13 +29,18 @@ pub struct Settled {
     pub wrench: Wrench,
     /// The deepest penetration left (m, ≥ 0).
     pub penetration: f64,
+    /// The linearisation (1 … 30) whose QP gave this pose.
     pub iterations: usize,
 }
 
+/// Why [`settle`] found no actual pose; a trial ends as [`Failure::Physics`](super::Failure).
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum SimError {
+    /// clarabel did not solve the stiffness QP: its setup error or its status, as text.
     #[error("the contact QP failed: {0}")]
     Solver(String),
+    /// No linearisation left the part penetrating by less than `δ/10`: the deepest penetration
+    /// of the last iterate (m) and the number of linearisations tried (30).
     #[error("the pose did not settle: {0:.3e} m of penetration left after {1} linearisations")]
     NotSettled(f64, usize),
 }

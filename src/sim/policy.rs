@@ -11,9 +11,11 @@ use crate::task::Task;
 /// The map's signatures are the contact wrenches at the applied force `f_a` along the approach
 /// `d₀`, and they scale with it (the force QP is homogeneous); each state's push-back along `−d₀`
 /// is at most `f_a` (all of it when the contacts balance the push, less when a moment is left
-/// unbalanced). A sensed wrench at another force level is therefore compared along its ray: the
-/// map is asked about `α w` for push-backs `α f_n` from [`RAY_LOW`]`·f_a` to `f_a`, in steps
-/// of [`RAY_STEPS`], and the nearest answer wins.
+/// unbalanced). A sensed wrench `w` with push-back `f_n = −d₀·f > 0` is therefore compared along
+/// its ray: the map is asked about `α w` for push-backs `α f_n = f_a (0.7 + 0.03 k)`,
+/// `k = 0 … 10` (the private `RAY_LOW = 0.7` and `RAY_STEPS = 10`), and the best hit wins: one
+/// inside a state's reach first, then the nearest (docs/design.md §9). With `f_n ≤ 0` the map is
+/// asked about `w` itself.
 pub struct MapPolicy {
     map: ComplianceMap,
     approach: Vec3,

@@ -15,6 +15,7 @@ use nalgebra::{Translation3, UnitQuaternion, Vector6};
 /// What a policy answers for a sensed wrench in contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Answer {
+    /// Command this motion: a twist, and what the policy expects to sense under it.
     Move(MotionCommand),
     /// The wrench belongs to a state with no feasible path to the goal.
     Unrecoverable,
@@ -30,13 +31,17 @@ pub struct MotionCommand {
     /// nearest signature); the controller servoes the sensed wrench toward it, scaled to `f_ref`.
     /// `None`: only the push-back along the approach is regulated.
     pub expect: Option<Wrench>,
-    /// The state the policy recognised, and for a transition the state it leads to (ids of the
-    /// policy's own numbering).
+    /// The state the policy recognised (an id of the policy's own numbering: a map's report id);
+    /// `None` when it names none.
     pub state: Option<StateId>,
+    /// For a transition, the state it leads to (same numbering); `None` otherwise. The controller
+    /// keeps the twist a little longer (`2δ / speed`) when it first recognises this state.
     pub next: Option<StateId>,
 }
 
 impl MotionCommand {
+    /// A command of `twist` alone (`[v; ω]`, world axes, about the reference point): no expected
+    /// wrench, so only the push-back is regulated, and no states.
     pub fn twist(twist: Twist) -> Self {
         MotionCommand {
             twist,
@@ -50,6 +55,9 @@ impl MotionCommand {
 /// The controller's look-up: sensed wrench `[f; m]` (N, N·m, about the reference point, world
 /// axes) to an answer; `None` for a wrench it does not know.
 pub trait Policy: Sync {
+    /// The answer for `sensed`, or `None` when the policy does not know it (before tracking the
+    /// trial then fails with [`Failure::UnknownWrench`]). Asked only in contact, after the press
+    /// has brought the push-back along `−d₀` to `0.8 f_ref` (docs/design.md §9).
     fn answer(&self, sensed: &Wrench) -> Option<Answer>;
 }
 
@@ -92,10 +100,13 @@ fn at_push_back(w: &Wrench, d0: &Vec3, f_ref: f64) -> Option<Wrench> {
 /// The baseline without a map: the nominal motion — `goal.track` once in contact when there is
 /// one, else keep approaching — with the same force regulation.
 pub struct Nominal {
+    /// The twist answered for every wrench: `[u; 0]`, `u` unit (so `‖S v‖ = 1`).
     pub twist: Twist,
 }
 
 impl Nominal {
+    /// The baseline of `task`: `u = goal.track` when the task has one, else the approach `d₀`
+    /// (`motion.direction`).
     pub fn of(task: &Task) -> Self {
         let u = task
             .goal
@@ -117,20 +128,27 @@ impl Policy for Nominal {
 /// Why a trial failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Failure {
+    /// The step limit `⌈sim.time_limit / sim.period⌉` passed with no outcome.
     Timeout,
+    /// The sensed force `‖f_s‖` exceeded `sim.max_force` (N).
     OverForce,
     /// Contact lost while tracking the goal before sliding past the goal face's edge.
     LostContact,
     /// The part slid off the goal face's edge not holding the goal, or first held the goal only
     /// once past the face's edge.
     LeftGoal,
+    /// The policy answered [`Answer::Unrecoverable`]: a state with no path to the goal.
     Unrecoverable,
+    /// The policy knew no answer for the sensed wrench, and there was no last command to keep
+    /// (once tracking, an unknown wrench keeps the last one).
     UnknownWrench,
     /// The contact QP failed or the pose did not settle.
     Physics,
 }
 
 impl Failure {
+    /// The reason's key in `comply-sim/1` (`failures`, `failed_trials`): `timeout`,
+    /// `over_force`, `lost_contact`, `left_goal`, `unrecoverable`, `unknown_wrench`, `physics`.
     pub fn key(&self) -> &'static str {
         match self {
             Failure::Timeout => "timeout",
@@ -149,28 +167,34 @@ impl Failure {
 pub struct TraceRow {
     /// Time (s).
     pub t: f64,
-    /// The actual pose: position (m) and rotation vector (rad).
+    /// The actual pose's position: the reference point in the world (m).
     pub position: Vec3,
+    /// The actual pose's rotation as a rotation vector, axis · angle (rad, world axes).
     pub rotation: Vec3,
-    /// The sensed wrench `[f; m]`.
+    /// The sensed wrench `[f; m]` (N, N·m; world axes, about the reference point): the settled
+    /// contact wrench of the previous period plus sensor noise.
     pub sensed: Wrench,
     /// The contact state at the actual pose.
     pub state: ContactState,
-    /// The commanded twist `[v; ω]`.
+    /// The commanded twist `[v; ω]` (m/s, rad/s; servo correction included); zero in a row whose
+    /// check ended the trial (every outcome but `physics`, which fails after the command).
     pub command: Twist,
 }
 
+/// What one trial gave ([`run_trial`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialResult {
+    /// `Ok(())` on success (docs/design.md §9 `sim.goal`), else why it failed.
     pub outcome: Result<(), Failure>,
     /// When the goal state was first reached (s).
     pub time_to_goal: Option<f64>,
     /// The largest sensed force magnitude (N).
     pub peak_force: f64,
+    /// One row per control period when recorded (`record`), else empty.
     pub trace: Vec<TraceRow>,
-    /// Control periods spent tracking with the whole part over the goal face, and how many of
-    /// them held the goal state.
+    /// Control periods spent tracking with the whole part over the goal face.
     pub tracking_periods: u64,
+    /// How many of the `tracking_periods` held the goal state.
     pub goal_periods: u64,
 }
 

@@ -14,12 +14,23 @@ use serde::{Deserialize, Serialize};
 pub enum Command {
     /// Move toward state `next` (a report id) with `velocity` (`[v; ω]`, `‖S v‖ = 1`).
     Transition {
+        /// The state the first arc of the route leads to (report id).
         next: StateId,
+        /// That arc's twist `[v; ω]` (m/s, rad/s; world axes, about the reference point),
+        /// normalised to `‖S v‖ = 1`.
         velocity: [f64; 6],
+        /// That arc's SOCP margin `t*` (m/s for a unit `‖S v‖`): the smallest rate at which it
+        /// opens a contact it loses or closes one it acquires (docs/design.md §7).
         margin: f64,
     },
     /// The goal state, tracking `goal.track` while holding the goal's contacts; `margin` is `uᵀv`.
-    Track { velocity: [f64; 6], margin: f64 },
+    Track {
+        /// The tracking SOCP's twist `[v; ω]` (m/s, rad/s; world axes, about the reference
+        /// point), `‖S v‖ = 1`, maintaining every goal contact.
+        velocity: [f64; 6],
+        /// `uᵀv` (m/s for a unit `‖S v‖`), `u = goal.track`: the progress along it.
+        margin: f64,
+    },
     /// The goal state with no tracking direction, or one that cannot be tracked there: hold
     /// still (zero twist).
     Hold,
@@ -39,6 +50,8 @@ impl Command {
         }
     }
 
+    /// The SOCP margin (m/s for a unit `‖S v‖`) of `Transition` and `Track`; none for `Hold`
+    /// and `Unrecoverable`.
     pub fn margin(&self) -> Option<f64> {
         match self {
             Command::Transition { margin, .. } | Command::Track { margin, .. } => Some(*margin),
@@ -46,6 +59,7 @@ impl Command {
         }
     }
 
+    /// The state a `Transition` leads to (report id); none for the other commands.
     pub fn next(&self) -> Option<StateId> {
         match self {
             Command::Transition { next, .. } => Some(*next),

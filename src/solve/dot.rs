@@ -11,9 +11,13 @@ use crate::contact::StateId;
 /// What a node shows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DotNode {
+    /// The state's report id; the node is named `s<id>`.
     pub id: StateId,
+    /// The state's form, e.g. `(S,E)` (docs/design.md §4).
     pub form: String,
+    /// Its elementary contacts as labels, one line each: `face / vertex` or `edge x edge`.
     pub contacts: Vec<String>,
+    /// Samples that ended in the state (0 for a goal no sample reached).
     pub count: u64,
 }
 

@@ -40,6 +40,7 @@ pub enum ForceStatus {
 }
 
 impl ForceStatus {
+    /// Whether the solution may be used: `Solved` or `Inaccurate`, not `Failed`.
     pub fn is_usable(&self) -> bool {
         !matches!(self, ForceStatus::Failed(_))
     }
@@ -48,7 +49,10 @@ impl ForceStatus {
 /// Which solver produced a [`ForceSolution`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ForceSolver {
+    /// The checked Lawson–Hanson NNLS, its KKT certificate passed; also named by a solve refused
+    /// for non-finite input, which no solver ran.
     Nnls,
+    /// clarabel: asked for it, or the NNLS gave no certified answer.
     Clarabel,
 }
 
@@ -61,7 +65,9 @@ pub struct ForceSolution {
     pub wrench: Vector6<f64>,
     /// `ŵ_e + ŵ_c`: the unbalanced wrench, scaled (N).
     pub residual: Vector6<f64>,
+    /// Solved, inaccurate (usable) or failed.
     pub status: ForceStatus,
+    /// Which solver gave the answer.
     pub solver: ForceSolver,
 }
 

@@ -16,20 +16,28 @@ use std::collections::VecDeque;
 /// A feasible transition `from → to`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Arc {
+    /// The source state (report id); its representative pose is where the rows were evaluated.
     pub from: StateId,
+    /// The target state (report id).
     pub to: StateId,
     /// The SOCP's `t*` (m/s for a unit `‖S v‖`).
     pub margin: f64,
     /// The transition's twist, `‖S v‖ = 1`.
     pub twist: Twist,
+    /// The rows the twist satisfies: `from ∩ to` maintained, `from \ to` lost, `to \ from`
+    /// acquired (docs/design.md §7).
     pub constraints: MotionConstraints,
 }
 
 /// The graph over `nodes` nodes, node `i` the state of id `i`, with the goal at `goal`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TransitionGraph {
+    /// Number of nodes: every state of the report, the goal included.
     pub nodes: usize,
+    /// The goal state's id; it has no outgoing arcs.
     pub goal: StateId,
+    /// The feasible transitions among those solved, in the order they were solved (by source,
+    /// then target; layer by layer for large graphs).
     pub arcs: Vec<Arc>,
 }
 

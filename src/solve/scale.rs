@@ -21,6 +21,10 @@ pub struct Scale {
 }
 
 impl Scale {
+    /// The scale of length `L` (m, `contact.length_scale`).
+    ///
+    /// # Panics
+    /// When `length` is not positive and finite (a validated task's always is).
     pub fn new(length: f64) -> Self {
         assert!(
             length > 0.0 && length.is_finite(),

@@ -29,6 +29,7 @@ pub enum PoseSource {
 /// One representative sample's force signature.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Signature {
+    /// The sample's index in the run (its draws are `words(seed, index, k)`, docs/design.md §5).
     pub index: u64,
     /// The force QP at the sample's touch pose, scaled space.
     pub force: ForceSolution,

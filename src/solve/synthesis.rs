@@ -25,7 +25,9 @@ use std::time::Instant;
 pub struct StateInput {
     /// The report id; ids are `0, 1, …` in order.
     pub id: StateId,
+    /// The state's elementary contacts (docs/design.md §4).
     pub state: ContactState,
+    /// Samples that ended in the state.
     pub count: u64,
     /// Representative sample indices (ascending).
     pub representatives: Vec<u64>,
@@ -57,9 +59,13 @@ impl Default for SolveSettings {
 /// One solved state.
 #[derive(Clone, Debug)]
 pub struct StateSolution {
+    /// The report id (the state's index in [`Synthesis::states`]).
     pub id: StateId,
+    /// The state's elementary contacts.
     pub state: ContactState,
+    /// Samples that ended in the state (0 for a goal no sample reached).
     pub count: u64,
+    /// Whether this is the goal state.
     pub goal: bool,
     /// The representatives whose force QP was usable.
     pub signatures: Vec<Signature>,
@@ -70,8 +76,12 @@ pub struct StateSolution {
     pub mismatched: usize,
     /// Representatives whose force QP failed (a status, reported).
     pub failed: usize,
+    /// The representative pose of the moving part (world), where the state's motion rows are
+    /// evaluated (docs/design.md §7).
     pub pose: Pose,
+    /// Which sample, or which nominal pose, `pose` is.
     pub pose_source: PoseSource,
+    /// What the state's controller does.
     pub command: Command,
     /// The constraints the command satisfies: for `Hold`, the goal's contacts maintained; none
     /// for `Unrecoverable`.
@@ -86,14 +96,21 @@ pub struct StateSolution {
 /// Solver statistics.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SolveCounts {
+    /// Force QPs answered by the checked NNLS ([`ForceSolver::Nnls`](super::ForceSolver)).
     pub force_nnls: u64,
+    /// Force QPs answered by clarabel, whatever its status.
     pub force_clarabel: u64,
+    /// Force QPs that ended [`Inaccurate`](super::ForceStatus::Inaccurate): clarabel's
+    /// `AlmostSolved`, used.
     pub force_inaccurate: u64,
+    /// Force QPs that ended [`Failed`](super::ForceStatus::Failed): no signature.
     pub force_failed: u64,
     /// Motion SOCPs posed (transitions and tracking).
     pub socps: u64,
     /// Of which proven infeasible by the screen, without clarabel.
     pub socp_screened: u64,
+    /// Of which [`Failed`](super::MotionStatus::Failed): clarabel did not solve it, a row was
+    /// not finite, or nothing was pushed; treated as infeasible.
     pub socp_failed: u64,
     /// Feasible transitions.
     pub arcs: u64,
@@ -102,7 +119,9 @@ pub struct SolveCounts {
 /// Wall times (s).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SolveTiming {
+    /// The force-QP stage, every state in parallel (s).
     pub force_s: f64,
+    /// The transition SOCPs and the goal's tracking SOCP (s).
     pub transition_s: f64,
 }
 
@@ -113,9 +132,14 @@ pub struct Synthesis {
     pub states: Vec<StateSolution>,
     /// Node `i` is state `i`.
     pub graph: TransitionGraph,
+    /// Each state's route to the goal, by id ([`TransitionGraph::routes`]): `None` for the goal
+    /// and for unrecoverable states.
     pub routes: Vec<Option<Route>>,
+    /// How the force QPs and motion SOCPs were solved.
     pub counts: SolveCounts,
+    /// Wall time of the force and motion stages.
     pub timing: SolveTiming,
+    /// The length scale `L` (`contact.length_scale`) of the scaled spaces the solves used.
     pub scale: Scale,
 }
 

@@ -48,9 +48,13 @@ pub enum Role {
 /// One row: `h = [n; ρ × n]` of a contact (or `[u; 0]` for tracking), world units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Row {
+    /// What the row asks of the twist.
     pub role: Role,
     /// The elementary contact (`ContactId.0`); none for a tracking row.
     pub contact: Option<u32>,
+    /// `h = [n; ρ × n]` (`n` unit, `ρ × n` in m) of the contact at the motion's pose, about
+    /// the reference point, world axes; `[u; 0]` for a tracking row. Stored unsigned: an
+    /// `Acquire` row pushes `−h`.
     pub h: [f64; 6],
 }
 
@@ -65,6 +69,9 @@ impl Row {
 /// The constraint rows of one motion, world units: `h` against `v = [v; ω]`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MotionConstraints {
+    /// The rows, in the order built: a transition's source contacts (maintained or lost) by id,
+    /// then the acquired ones; tracking and holding rows in the state's order, the tracking row
+    /// last; a [`joint`](Self::joint) motion's parts' rows in turn, repeated contacts dropped.
     pub rows: Vec<Row>,
 }
 
@@ -171,6 +178,7 @@ impl MotionConstraints {
             .map(Row::signed)
     }
 
+    /// How well the twist `v = [v; ω]` (world units, any scale) meets the rows.
     pub fn check(&self, v: &Twist) -> ConstraintCheck {
         ConstraintCheck {
             maintain: self
@@ -207,6 +215,7 @@ pub enum MotionStatus {
 /// The answer of a motion SOCP.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MotionSolution {
+    /// Feasible, infeasible, or failed.
     pub status: MotionStatus,
     /// `min gᵀv` of the returned twist (m/s): the achieved `t`.
     pub margin: f64,
@@ -218,6 +227,7 @@ pub struct MotionSolution {
 }
 
 impl MotionSolution {
+    /// Whether the status is [`MotionStatus::Feasible`] (`t* > margin`).
     pub fn is_feasible(&self) -> bool {
         self.status == MotionStatus::Feasible
     }

@@ -5,12 +5,16 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 #[error("{}: {}{message}", location(file, *line, *column), key_prefix(key))]
 pub struct TaskError {
+    /// The task file at fault; `base_dir/<task text>` for text that came from no file.
     pub file: PathBuf,
-    /// 1-based; 0 when the problem is the file as a whole (it cannot be read).
+    /// 1-based; 0 when the problem is the file as a whole (it cannot be read, or a problem found
+    /// after validation has no known place).
     pub line: usize,
+    /// 1-based byte column within the line; not shown when `line` is 0.
     pub column: usize,
     /// Dotted key path, e.g. `uncertainty.position` (empty when unknown).
     pub key: String,
+    /// What is wrong, as a clause after the key (e.g. "must be positive").
     pub message: String,
 }
 

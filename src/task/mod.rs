@@ -22,14 +22,22 @@ use std::path::{Path, PathBuf};
 /// A validated task.
 #[derive(Clone, Debug)]
 pub struct Task {
+    /// The task's `name`, trimmed; maps and reports carry it.
     pub name: String,
+    /// The moving part (local frame, nominal pose `moving.pose`) and every fixed piece (world
+    /// frame), with their features and labels (docs/design.md §3).
     pub scene: Scene,
     /// The `[motion]` table: the nominal approach.
     pub motion: Approach,
+    /// The `[uncertainty]` table: the bounds samples are drawn within.
     pub uncertainty: Uncertainty,
+    /// The `[contact]` table: tolerance δ, applied force `f_a`, length scale `L`.
     pub contact: ContactSettings,
+    /// The `[goal]` table; `None` when absent (then `build` and `simulate` refuse the task).
     pub goal: Option<Goal>,
+    /// The `[sampling]` table, defaults filled in.
     pub sampling: Sampling,
+    /// The `[sim]` table, defaults filled in.
     pub sim: SimSettings,
     /// A digest of everything that decides what the samples become, the mesh files' bytes
     /// included, but not the name, the sample count or the seed: shards of one task share it.
@@ -107,6 +115,8 @@ pub struct SimSettings {
     pub max_force: f64,
     /// The longest a trial may take (s) (default: 20).
     pub time_limit: f64,
+    /// What a trial must do to succeed (default: `Track` when `goal.track` is given, else
+    /// `Insert`); `"track"` needs `goal.track`.
     pub goal: GoalCondition,
 }
 
@@ -133,6 +143,7 @@ pub struct Uncertainty {
     pub force: f64,
 }
 
+/// Contact settings (`[contact]`, every key required).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContactSettings {
     /// The contact tolerance δ (m).
@@ -148,12 +159,14 @@ pub struct ContactSettings {
 pub struct Goal {
     /// The goal's elementary contacts, as written in the task.
     pub labels: Vec<String>,
+    /// The set of those contacts as ids: the state a sample must classify into to be the goal.
     pub state: ContactState,
     /// Unit direction to track while holding the goal state, if any.
     pub track: Option<Vec3>,
 }
 
 impl Goal {
+    /// The goal's elementary contact ids, ascending.
     pub fn ids(&self) -> impl Iterator<Item = ContactId> + '_ {
         self.state.ids()
     }
