@@ -1,8 +1,8 @@
 //! Query a map the way a force controller does, once per control period, and time it:
 //! `cargo run --release --example query_loop MAP.cmap [N]`.
 //!
-//! The wrenches are the map's own expected signatures plus sensor noise, so most queries land
-//! in a state's region; the latency percentiles are of single queries on one thread.
+//! The wrenches are the map's own representative contact wrenches plus an error within the
+//! sensor ball, so they land in a state's region; the latency percentiles are of single queries on one thread.
 
 use comply::Map;
 use std::time::Instant;
@@ -13,21 +13,23 @@ fn main() -> Result<(), comply::Error> {
     let n: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(100_000);
     let map = Map::read(&path)?;
 
-    // Wrenches near the map's points: each point's unscaled wrench with a deterministic wobble.
+    // Wrenches near the map's points, as a sensor reads them: each point (scaled `[f; m/L]`)
+    // moved by a deterministic error within the sensor ball, then unscaled to `[f; m]`.
     let scale = map.scale();
     let points = &map.body().points;
+    let radius = map.body().meta.sensor_radius / 6f64.sqrt();
     let mut state = 0x9e37_79b9_u32;
     let mut noise = || {
         state ^= state << 13;
         state ^= state >> 17;
         state ^= state << 5;
-        (state as f64 / u32::MAX as f64 - 0.5) * 0.4
+        (2.0 * (state as f64 / u32::MAX as f64) - 1.0) * radius
     };
     let wrenches: Vec<[f64; 6]> = (0..n)
         .map(|i| {
             let p = nalgebra::Vector6::from(points[i % points.len()]);
-            let w = scale.unscale_wrench(&p);
-            std::array::from_fn(|k| w[k] + noise())
+            let sensed = p + nalgebra::Vector6::from_fn(|_, _| noise());
+            scale.unscale_wrench(&sensed).into()
         })
         .collect();
 
@@ -42,7 +44,7 @@ fn main() -> Result<(), comply::Error> {
     latencies.sort_unstable();
     let q = |f: f64| latencies[((latencies.len() - 1) as f64 * f) as usize] as f64 / 1e3;
     println!(
-        "{n} queries of {} ({} entries): {answered} with a twist; latency p50 {:.2} µs, p99 {:.2} µs, max {:.2} µs",
+        "{n} queries of {} ({} entries): {answered} with a twist (the rest: unrecoverable states); latency p50 {:.2} µs, p99 {:.2} µs, max {:.2} µs",
         path,
         map.entries(),
         q(0.5),

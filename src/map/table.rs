@@ -212,6 +212,52 @@ pub struct Candidate {
     pub weight: f64,
 }
 
+/// The distinct states met while scanning a cell, with their sample counts: at most
+/// `4 × MAX_CANDIDATES` of them, inline.
+struct Found {
+    n: usize,
+    states: [(StateId, u64); MAX_CANDIDATES * 4],
+}
+
+impl Default for Found {
+    fn default() -> Self {
+        Found {
+            n: 0,
+            states: [(StateId(u32::MAX), 0); MAX_CANDIDATES * 4],
+        }
+    }
+}
+
+impl Found {
+    /// Notes `state` (its count from `count`, read once) unless it is already listed.
+    fn add(&mut self, state: StateId, count: impl FnOnce() -> u64) {
+        let listed = &self.states[..self.n];
+        if listed.last().is_some_and(|l| l.0 == state) || listed.iter().any(|l| l.0 == state) {
+            return;
+        }
+        if self.n < self.states.len() {
+            self.states[self.n] = (state, count().max(1));
+            self.n += 1;
+        }
+    }
+
+    /// The states by descending count (ties by id), weighted by their share of the counts.
+    fn candidates(mut self) -> Candidates {
+        let found = &mut self.states[..self.n];
+        found.sort_unstable_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let total: u64 = found.iter().map(|f| f.1).sum();
+        let mut c = Candidates::default();
+        for (slot, &(state, count)) in c.items.iter_mut().zip(found.iter()) {
+            *slot = Candidate {
+                state,
+                weight: count as f64 / total as f64,
+            };
+            c.len += 1;
+        }
+        c
+    }
+}
+
 impl Candidates {
     /// One candidate with weight 1.
     fn one(state: StateId) -> Self {
@@ -358,35 +404,6 @@ impl ComplianceMap {
         self.query_scaled(&self.scale.wrench(&(*w).into()))
     }
 
-    /// The states of cell `ci` whose points reach `q`, weighted by their sample counts, most
-    /// likely first (ties by id).
-    fn candidates_at(&self, ci: u32, q: &Vector6<f64>) -> Candidates {
-        let mut found = [(StateId(u32::MAX), 0u64); MAX_CANDIDATES * 4];
-        let mut n = 0;
-        for &p in self.candidates(ci) {
-            let pt = &self.points[p as usize];
-            if (pt.w - q).norm() > pt.reach || found[..n].iter().any(|f| f.0 == pt.state) {
-                continue;
-            }
-            if n < found.len() {
-                found[n] = (pt.state, self.body.states[pt.state.index()].count.max(1));
-                n += 1;
-            }
-        }
-        let found = &mut found[..n];
-        found.sort_unstable_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-        let total: u64 = found.iter().map(|f| f.1).sum();
-        let mut c = Candidates::default();
-        for (slot, &(state, count)) in c.items.iter_mut().zip(found.iter()) {
-            *slot = Candidate {
-                state,
-                weight: count as f64 / total as f64,
-            };
-            c.len += 1;
-        }
-        c
-    }
-
     /// [`ComplianceMap::query`] for a scaled wrench `[f; m/L]`.
     pub fn query_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
         let key = self.grid.key(q);
@@ -395,12 +412,14 @@ impl ComplianceMap {
             // (distance, state, class, point); no point yet while the point is `u32::MAX`.
             let mut best = (f64::INFINITY, StateId(u32::MAX), u32::MAX, u32::MAX);
             let mut other_class = false;
+            let mut found = Found::default();
             for &p in self.candidates(ci) {
                 let pt = &self.points[p as usize];
                 let d = (pt.w - q).norm();
                 if d > pt.reach {
                     continue;
                 }
+                found.add(pt.state, || self.body.states[pt.state.index()].count);
                 if best.3 != u32::MAX && pt.class != best.2 {
                     other_class = true;
                 }
@@ -423,11 +442,11 @@ impl ComplianceMap {
                         inside: true,
                         ambiguous: true,
                         resolution: Some(r.method),
-                        candidates: self.candidates_at(ci, q),
+                        candidates: found.candidates(),
                     });
                 }
                 return Some(Hit {
-                    candidates: self.candidates_at(ci, q),
+                    candidates: found.candidates(),
                     ..self.hit_of_state(best.1, best.0, best.3, true)
                 });
             }
