@@ -149,7 +149,10 @@ pub fn sample_with(
         .map_err(|e| Error::bad_input(format!("shard {e}")))?;
     let (report, histogram) = sample_on(sampler, task, shard, range, progress)?;
     let mut warnings = Vec::new();
-    if let Some((key, why)) = no_touch(task, &report) {
+    for (key, why) in no_touch(task, &report)
+        .into_iter()
+        .chain(overflowed(task, &report))
+    {
         if shard.is_whole() {
             return Err(task.error_at(key, why).into());
         }
@@ -252,6 +255,28 @@ fn no_touch(task: &Task, r: &Report) -> Option<(&'static str, String)> {
             ),
         )
     })
+}
+
+/// The most overflows a run may have: 1 % of its touching samples.
+const MAX_OVERFLOW_FRACTION: f64 = 0.01;
+
+/// The key to blame and the sentence when more than 1 % of the touching samples of `r`
+/// overflowed: they are in no state, so a map from the rest would silently miss them.
+fn overflowed(task: &Task, r: &Report) -> Option<(&'static str, String)> {
+    let touched = r.touched();
+    if touched == 0 || (r.overflow as f64) <= MAX_OVERFLOW_FRACTION * touched as f64 {
+        return None;
+    }
+    Some((
+        "contact.tolerance",
+        format!(
+            "{} of the {touched} touching samples ({:.1} %) had more than {} elementary contacts, which no contact state holds (more than 1 % may not): lower `contact.tolerance` (now {} m), or simplify the parts (a round part's flat cap makes a contact per vertex)",
+            r.overflow,
+            100.0 * r.overflow as f64 / touched as f64,
+            crate::contact::MAX_CONTACTS,
+            task.contact.tolerance
+        ),
+    ))
 }
 
 /// How to build a map (every field defaults to the task file's value).
@@ -451,7 +476,7 @@ fn states_of_report(
         )));
     }
     let task = with_run(task, report.total_samples, report.seed).into_owned();
-    if let Some((key, why)) = no_touch(&task, &report) {
+    if let Some((key, why)) = no_touch(&task, &report).or_else(|| overflowed(&task, &report)) {
         return Err(task.error_at(key, why).into());
     }
     let inputs = report

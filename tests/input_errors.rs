@@ -576,3 +576,84 @@ fn a_shard_at_the_end_of_the_u64_sample_range_does_not_panic() {
         std::fs::remove_file(&report).unwrap();
     }
 }
+
+/// `[sim] period = 1e-300` and `[sim] time_limit = 1e308` ran forever: a trial's control periods
+/// are bounded, and the key the user wrote is named with the bound. `sample` loads the task, so
+/// the refusal comes before any work.
+#[test]
+fn sim_period_1e_300_and_time_limit_1e308_are_refused_as_never_finishing() {
+    let with_sim = |table: &str| format!("{}\n[sim]\n{table}\n", base());
+    for (table, key) in [
+        ("period = 1e-300", "`sim.period`"),
+        ("time_limit = 1e308", "`sim.time_limit`"),
+        ("period = 0.001\ntime_limit = 2000.0", "`sim.time_limit`"),
+    ] {
+        let (dir, path) = folder(&with_sim(table), &[]);
+        let report = dir.path().join("R.json");
+        let message = refused(&sample(&path, &report, &[]), table);
+        assert!(
+            message.contains(key) && message.contains("periods"),
+            "{table}: {message}"
+        );
+        assert!(!report.exists());
+    }
+}
+
+/// `tolerance = 1e-300` put 88 % of the samples in a state with no contacts, and the GPU gave
+/// other states: a tolerance below what the sweep resolves is refused at load.
+#[test]
+fn a_tolerance_of_1e_300_is_refused_at_load() {
+    bad(
+        "tolerance 1e-300",
+        "tolerance = 0.0005",
+        "tolerance = 1e-300",
+        &[],
+        "tolerance = 1e-300",
+        &["`contact.tolerance`", "1e-9"],
+    );
+}
+
+/// `tolerance = 1e308` overflowed every sample and exited 0 with an empty map: a run in which
+/// more than 1 % of the touching samples overflow is refused, naming the tolerance.
+#[test]
+fn a_tolerance_of_1e308_that_overflows_every_sample_is_refused() {
+    let text = edit(&base(), "tolerance = 0.0005", "tolerance = 1e308");
+    let (dir, path) = folder(&text, &[]);
+    let report = dir.path().join("R.json");
+    let message = refused(&sample(&path, &report, &[]), "tolerance 1e308");
+    assert!(
+        message.contains("`contact.tolerance`") && message.contains("elementary contacts"),
+        "{message}"
+    );
+    assert!(!report.exists());
+}
+
+/// A report state with no contacts was accepted by `build --from-report` and given a command.
+#[test]
+fn a_report_state_with_no_contacts_is_refused() {
+    let (dir, path) = folder(&base(), &[]);
+    let report = dir.path().join("R.json");
+    let o = sample(&path, &report, &[]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let mut r: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    r["states"][0]["contacts"] = serde_json::json!([]);
+    std::fs::write(&report, serde_json::to_vec(&r).unwrap()).unwrap();
+    let map = dir.path().join("m.cmap");
+    let o = run(&[
+        "build",
+        path.to_str().unwrap(),
+        "--from-report",
+        report.to_str().unwrap(),
+        "--out",
+        map.to_str().unwrap(),
+    ]);
+    let message = refused(&o, "a state with no contacts");
+    assert!(message.contains("lists no contacts"), "{message}");
+    assert!(!map.exists());
+}

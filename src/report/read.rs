@@ -45,6 +45,12 @@ impl Report {
 impl StateReport {
     /// This state as the solve stage takes it, its contacts parsed against `scene`'s labels.
     pub fn to_input(&self, scene: &Scene) -> Result<StateInput, String> {
+        if self.contacts.is_empty() {
+            return Err(format!(
+                "state {} lists no contacts, and a state is a touch: at least one",
+                self.id
+            ));
+        }
         let mut ids = Vec::with_capacity(self.contacts.len());
         for c in &self.contacts {
             let text = c.to_string();

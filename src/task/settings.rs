@@ -6,6 +6,14 @@ use super::validate::{Checker, R};
 use super::{Approach, ContactSettings, Goal, GoalCondition, Sampling, SimSettings, Uncertainty};
 use std::f64::consts::{FRAC_PI_2, PI};
 
+/// The most control periods one simulated trial may run (`sim.time_limit / sim.period`): a
+/// million periods is 7.8 hours at the default 28 ms, and bounds a trial's run time.
+pub const MAX_PERIODS: f64 = 1e6;
+
+/// The smallest contact tolerance δ (m): below it the sweep's stopping distance, not δ, decides
+/// which features touch.
+pub const MIN_TOLERANCE: f64 = 1e-9;
+
 const INF: f64 = f64::INFINITY;
 
 impl Checker<'_> {
@@ -31,7 +39,19 @@ impl Checker<'_> {
     /// `[contact]`: every value positive.
     pub(super) fn contact(&self, c: &ContactFile) -> R<ContactSettings> {
         Ok(ContactSettings {
-            tolerance: self.number(&c.tolerance, "contact.tolerance", 0.0, true, INF)?,
+            tolerance: {
+                let t = self.number(&c.tolerance, "contact.tolerance", 0.0, true, INF)?;
+                if t < MIN_TOLERANCE {
+                    return self.err(
+                        c.tolerance.span(),
+                        "contact.tolerance",
+                        format!(
+                            "{t} m is below the {MIN_TOLERANCE:e} m the sweep resolves: a touch would find no contact within it"
+                        ),
+                    );
+                }
+                t
+            },
             applied_force: self.number(
                 &c.applied_force,
                 "contact.applied_force",
@@ -90,14 +110,32 @@ impl Checker<'_> {
         let stiffness = self.stiffness(s.stiffness.as_ref())?;
         let tracks = goal.is_some_and(|g| g.track.is_some());
         let goal = self.goal_condition(s.goal.as_ref(), tracks)?;
+        let period = value(&s.period, "sim.period", 0.028, true)?;
+        let time_limit = value(&s.time_limit, "sim.time_limit", 20.0, true)?;
+        let periods = time_limit / period;
+        if periods > MAX_PERIODS {
+            // Blame the key the user wrote: the time limit if given, else the period.
+            let (span, key) = match (&s.time_limit, &s.period) {
+                (Some(t), _) => (t.span(), "sim.time_limit"),
+                (None, Some(p)) => (p.span(), "sim.period"),
+                (None, None) => unreachable!("the defaults make 714 periods"),
+            };
+            return self.err(
+                span,
+                key,
+                format!(
+                    "a trial of {time_limit} s in control periods of {period} s is {periods:.3e} periods, more than the {MAX_PERIODS:.0e} a trial may run (it would not finish): shorten `sim.time_limit` or lengthen `sim.period`"
+                ),
+            );
+        }
         Ok(SimSettings {
-            period: value(&s.period, "sim.period", 0.028, true)?,
+            period,
             speed: value(&s.speed, "sim.speed", 0.01, true)?,
             f_ref,
             k_f: value(&s.k_f, "sim.k_f", 0.0005, false)?,
             stiffness,
             max_force: value(&s.max_force, "sim.max_force", 5.0 * f_ref, true)?,
-            time_limit: value(&s.time_limit, "sim.time_limit", 20.0, true)?,
+            time_limit,
             goal,
         })
     }
