@@ -157,9 +157,12 @@ fn check_ranges(input: &Input) -> Result<(), MergeError> {
 /// Every sample is counted once: in a state, or as missed, start-overlap or overflow.
 fn check_counts(input: &Input) -> Result<(), MergeError> {
     let (f, r) = (input.name.as_str(), &input.report);
-    let counted: u64 =
-        r.states.iter().map(|s| s.count).sum::<u64>() + r.missed + r.start_overlap + r.overflow;
-    if counted != r.samples {
+    // In u128: counts of a forged or damaged report can wrap a u64 sum back onto `samples`.
+    let counted: u128 = r.states.iter().map(|s| s.count as u128).sum::<u128>()
+        + r.missed as u128
+        + r.start_overlap as u128
+        + r.overflow as u128;
+    if counted != r.samples as u128 {
         return Err(inconsistent(
             f,
             format!(

@@ -270,3 +270,34 @@ fn errors_are_one_type_that_names_keys_and_files_and_says_whose_fault() {
     );
     assert!(!Error::Internal("x".into()).is_bad_input());
 }
+
+/// Merged reports whose counts wrap u64 passed the "counts add up" check and built a map from a
+/// 9.2·10¹⁸ count: counts are added without wrapping.
+#[test]
+fn shard_reports_whose_counts_wrap_u64_are_refused() {
+    let task = common::task("block_tracking");
+    let inputs: Vec<comply::merge::Input> = (0..2)
+        .map(|k| {
+            let shard = Shard::parse(&format!("{k}/2")).unwrap();
+            let run = comply::sample(
+                &task,
+                &SampleOptions {
+                    shard,
+                    ..cpu(4_000)
+                },
+            )
+            .unwrap();
+            comply::merge::Input {
+                name: format!("shard {k}"),
+                report: run.report,
+            }
+        })
+        .collect();
+    assert!(comply::merge_reports(&inputs).is_ok());
+    let mut forged = inputs.clone();
+    let states = &mut forged[1].report.states;
+    states[0].count = states[0].count.wrapping_add(1 << 63);
+    states[1].count = states[1].count.wrapping_add(1 << 63);
+    let e = comply::merge_reports(&forged).unwrap_err();
+    assert!(e.is_bad_input() && e.to_string().contains("add up"), "{e}");
+}
