@@ -274,7 +274,7 @@ fn overflowed(task: &Task, r: &Report) -> Option<(&'static str, String)> {
             r.overflow,
             100.0 * r.overflow as f64 / touched as f64,
             crate::contact::MAX_CONTACTS,
-            task.contact.tolerance
+            crate::task::show_number(task.contact.tolerance)
         ),
     ))
 }

@@ -657,3 +657,28 @@ fn a_report_state_with_no_contacts_is_refused() {
     assert!(message.contains("lists no contacts"), "{message}");
     assert!(!map.exists());
 }
+
+/// Numbers printed as 309-digit decimals and a deep dotted key made a 200 KB error line: a
+/// message shows large and tiny numbers in scientific notation and cuts a long key.
+#[test]
+fn errors_stay_one_short_line_for_huge_numbers_and_deep_keys() {
+    let text = edit(&base(), "applied_force = 10.0", "applied_force = -1e308");
+    let (dir, path) = folder(&text, &[]);
+    let report = dir.path().join("R.json");
+    let message = refused(&sample(&path, &report, &[]), "applied_force -1e308");
+    assert!(
+        message.contains("-1e308") && message.len() < 300,
+        "{message}"
+    );
+
+    let deep = format!("{}\n{}k = 1\n", base(), "k.".repeat(20_000));
+    let (dir, path) = folder(&deep, &[]);
+    let report = dir.path().join("R.json");
+    let message = refused(&sample(&path, &report, &[]), "a deep dotted key");
+    assert!(
+        message.len() < 300,
+        "{} bytes: {}…",
+        message.len(),
+        &message[..200]
+    );
+}

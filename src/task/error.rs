@@ -28,9 +28,25 @@ fn location(file: &Path, line: usize, column: usize) -> String {
 
 fn key_prefix(key: &str) -> String {
     if key.is_empty() {
-        String::new()
+        return String::new();
+    }
+    // A key nested thousands of tables deep must not make a 200 KB error line.
+    const SHOWN: usize = 80;
+    match key.char_indices().nth(SHOWN) {
+        Some((cut, _)) => format!("`{}…`: ", &key[..cut]),
+        None => format!("`{key}`: "),
+    }
+}
+
+/// A number as an error message shows it: plain when short (`0.0005`, `-1`, `20`), in
+/// scientific notation when it would run to many digits (`1e308`, `1e-300`), so that no
+/// message prints a 309-digit decimal.
+pub fn show_number(x: f64) -> String {
+    let plain = format!("{x}");
+    if plain.len() <= 12 {
+        plain
     } else {
-        format!("`{key}`: ")
+        format!("{x:e}")
     }
 }
 

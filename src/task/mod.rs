@@ -10,7 +10,7 @@ mod settings;
 mod shape;
 mod validate;
 
-pub use error::TaskError;
+pub use error::{TaskError, show_number};
 pub use fingerprint::digest;
 pub use validate::{error_at_key, load, parse};
 

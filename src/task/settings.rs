@@ -46,7 +46,8 @@ impl Checker<'_> {
                         c.tolerance.span(),
                         "contact.tolerance",
                         format!(
-                            "{t} m is below the {MIN_TOLERANCE:e} m the sweep resolves: a touch would find no contact within it"
+                            "{} m is below the {MIN_TOLERANCE:e} m the sweep resolves: a touch would find no contact within it",
+                            super::show_number(t)
                         ),
                     );
                 }
@@ -124,7 +125,9 @@ impl Checker<'_> {
                 span,
                 key,
                 format!(
-                    "a trial of {time_limit} s in control periods of {period} s is {periods:.3e} periods, more than the {MAX_PERIODS:.0e} a trial may run (it would not finish): shorten `sim.time_limit` or lengthen `sim.period`"
+                    "a trial of {} s in control periods of {} s is {periods:.3e} periods, more than the {MAX_PERIODS:.0e} a trial may run (it would not finish): shorten `sim.time_limit` or lengthen `sim.period`",
+                    super::show_number(time_limit),
+                    super::show_number(period)
                 ),
             );
         }

@@ -3,7 +3,7 @@
 //! `parts.rs` (`[moving]`, `[[fixed]]`), `shape.rs` (shape tables), `goal.rs` (`[goal]`) and
 //! `settings.rs` (`[motion]`, `[uncertainty]`, `[contact]`, `[sampling]`, `[sim]`).
 
-use super::error::{TaskError, enclosing_table};
+use super::error::{TaskError, enclosing_table, show_number};
 use super::file::{PoseFile, S, TaskFile};
 use super::fingerprint;
 use super::{Sampling, Task};
@@ -168,7 +168,11 @@ impl Checker<'_> {
     pub(super) fn number(&self, v: &S<f64>, key: &str, lo: f64, open: bool, hi: f64) -> R<f64> {
         let x = *v.get_ref();
         if !x.is_finite() {
-            return self.err(v.span(), key, format!("must be a finite number, got {x}"));
+            return self.err(
+                v.span(),
+                key,
+                format!("must be a finite number, got {}", show_number(x)),
+            );
         }
         let low_ok = if open { x > lo } else { x >= lo };
         if !low_ok || x > hi {
@@ -178,7 +182,7 @@ impl Checker<'_> {
             } else {
                 format!("must be {low} {lo}")
             };
-            return self.err(v.span(), key, format!("{range}, got {x}"));
+            return self.err(v.span(), key, format!("{range}, got {}", show_number(x)));
         }
         Ok(x)
     }
