@@ -682,3 +682,20 @@ fn errors_stay_one_short_line_for_huge_numbers_and_deep_keys() {
         &message[..200]
     );
 }
+
+/// A direction of norm 1e308 was blamed on `motion.travel` (its square overflowed and the
+/// normalised direction was 0/0), and a 1e300 box on "face 0 is degenerate": coordinates, sizes
+/// and rotation components beyond a million are refused at their own key, with the range.
+#[test]
+fn magnitudes_beyond_a_million_are_refused_at_their_own_key() {
+    for (from, to, key) in [
+        (
+            "direction = [0.0, 0.0, -1.0]",
+            "direction = [0.0, 0.0, -1e308]",
+            "`motion.direction[2]`",
+        ),
+        ("travel = 0.02", "travel = 1e300", "`motion.travel`"),
+    ] {
+        bad(key, from, to, &[], to, &[key, "1000000"]);
+    }
+}

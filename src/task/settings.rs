@@ -2,7 +2,7 @@
 //! settings, each checked against its range.
 
 use super::file::{ContactFile, MotionFile, S, SamplingFile, SimFile, UncertaintyFile};
-use super::validate::{Checker, R};
+use super::validate::{Checker, MAX_MAGNITUDE, R};
 use super::{Approach, ContactSettings, Goal, GoalCondition, Sampling, SimSettings, Uncertainty};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -21,7 +21,7 @@ impl Checker<'_> {
     pub(super) fn approach(&self, m: &MotionFile) -> R<Approach> {
         Ok(Approach {
             direction: self.unit_vector(&m.direction, "motion.direction")?,
-            travel: self.number(&m.travel, "motion.travel", 0.0, true, INF)?,
+            travel: self.number(&m.travel, "motion.travel", 0.0, true, MAX_MAGNITUDE)?,
         })
     }
 
@@ -29,7 +29,13 @@ impl Checker<'_> {
     /// π/2.
     pub(super) fn uncertainty(&self, u: &UncertaintyFile) -> R<Uncertainty> {
         Ok(Uncertainty {
-            position: self.number(&u.position, "uncertainty.position", 0.0, false, INF)?,
+            position: self.number(
+                &u.position,
+                "uncertainty.position",
+                0.0,
+                false,
+                MAX_MAGNITUDE,
+            )?,
             orientation: self.number(&u.orientation, "uncertainty.orientation", 0.0, false, PI)?,
             velocity: self.number(&u.velocity, "uncertainty.velocity", 0.0, false, FRAC_PI_2)?,
             force: self.number(&u.force, "uncertainty.force", 0.0, false, INF)?,

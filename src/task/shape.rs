@@ -9,7 +9,7 @@
 
 use super::file::{S, ShapeFile};
 use super::fingerprint;
-use super::validate::{Checker, R};
+use super::validate::{Checker, MAX_MAGNITUDE, R};
 use crate::geometry::mesh::{self, CONVEX_TOLERANCE, MeshFormat, TriangleMesh};
 use crate::geometry::{ConvexMesh, Polyhedron, Primitive, box_polyhedron};
 
@@ -59,7 +59,7 @@ impl Checker<'_> {
                 let mut size = [0.0; 3];
                 for (k, c) in b.get_ref().iter().enumerate() {
                     size[k] =
-                        self.number(c, &format!("{key}.box[{k}]"), 0.0, true, f64::INFINITY)?;
+                        self.number(c, &format!("{key}.box[{k}]"), 0.0, true, MAX_MAGNITUDE)?;
                 }
                 match box_polyhedron(size) {
                     Ok(p) => Ok(Made {

@@ -12,6 +12,12 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::Path;
 
+/// The largest magnitude a coordinate, size, rotation-vector component or travel may have (m or
+/// rad): a million. Beyond it a sum of squares overflows long before f64 does, and no assembly
+/// task is a thousand kilometres across, so a larger number is a mistake to name, not to compute
+/// with (a direction of norm 1e308 became 0/0 and was blamed on the travel).
+pub(super) const MAX_MAGNITUDE: f64 = 1e6;
+
 /// Reads and validates the task file at `path`.
 pub fn load(path: &Path) -> Result<Task, TaskError> {
     let whole = |message: String| TaskError {
@@ -193,9 +199,9 @@ impl Checker<'_> {
             out[k] = self.number(
                 c,
                 &format!("{key}[{k}]"),
-                f64::NEG_INFINITY,
+                -MAX_MAGNITUDE,
                 false,
-                f64::INFINITY,
+                MAX_MAGNITUDE,
             )?;
         }
         Ok(out)
