@@ -297,6 +297,10 @@ fn bad_input_is_one_sentence_exit_2_and_nothing_written() {
     let mut beyond: serde_json::Value = serde_json::from_slice(&std::fs::read(r).unwrap()).unwrap();
     beyond["states"][0]["representative_wrenches"][0]["wrench"][2] = 1e300.into();
     std::fs::write(d.join("beyond.json"), beyond.to_string()).unwrap();
+    // An empty report: no state (plot said "from this version of comply (rebuild the map)").
+    let mut empty: serde_json::Value = serde_json::from_slice(&std::fs::read(r).unwrap()).unwrap();
+    empty["states"] = serde_json::json!([]);
+    std::fs::write(d.join("empty.json"), empty.to_string()).unwrap();
     std::fs::create_dir(d.join("folder.svg")).unwrap();
     let p = |n: &str| d.join(n).display().to_string();
     let report = r.to_str().unwrap().to_string();
@@ -338,6 +342,12 @@ fn bad_input_is_one_sentence_exit_2_and_nothing_written() {
             vec![],
             "has a contact wrench beyond 1e9 scaled N",
             p("beyond.json"),
+        ),
+        (
+            [p("empty.json"), "--out".into(), out.clone()],
+            vec![],
+            "holds no sampled state",
+            p("empty.json"),
         ),
         (
             [report.clone(), "--out".into(), p("f.pdf")],

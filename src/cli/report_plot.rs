@@ -57,6 +57,13 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
             comply::report::FORMAT
         ))
     })?;
+    if report.states.iter().all(|s| s.count == 0) {
+        return Err(comply::Error::bad_input(format!(
+            "`{}` holds no sampled state (no sample touched anything), so there is nothing to draw",
+            args.report.display()
+        ))
+        .into());
+    }
     if figure.scatter.is_none() {
         eprintln!(
             "note: `{}` holds no representative wrenches, so the figure has no force-signature panels: they need a report of `comply build --report`{}",
