@@ -116,10 +116,21 @@ fn check_header(input: &Input) -> Result<(), MergeError> {
     if r.format != FORMAT {
         return Err(not(&format!("its format is `{}`", r.format)));
     }
-    if r.task_fingerprint.is_empty() || r.total_samples == 0 || r.ranges.is_empty() || r.keep == 0 {
-        return Err(not(
-            "it has no `task_fingerprint`, `total_samples`, `ranges` or `keep` (written by an older comply? sample it again)",
-        ));
+    // Missing keys read as empty or 0, so each is named with both readings.
+    let absent = [
+        (
+            "task_fingerprint",
+            r.task_fingerprint.is_empty(),
+            "missing or empty",
+        ),
+        ("total_samples", r.total_samples == 0, "missing or 0"),
+        ("ranges", r.ranges.is_empty(), "missing or empty"),
+        ("keep", r.keep == 0, "missing or 0"),
+    ];
+    if let Some((key, _, how)) = absent.iter().find(|(_, bad, _)| *bad) {
+        return Err(not(&format!(
+            "its `{key}` is {how}, and a sampling report has one (written by an older comply, or edited? sample it again)"
+        )));
     }
     Ok(())
 }

@@ -301,3 +301,19 @@ fn shard_reports_whose_counts_wrap_u64_are_refused() {
     let e = comply::merge_reports(&forged).unwrap_err();
     assert!(e.is_bad_input() && e.to_string().contains("add up"), "{e}");
 }
+
+/// merge said keys were missing when they were present but zero: it names the key, and says
+/// "missing or 0".
+#[test]
+fn a_report_with_a_zero_key_is_named_by_that_key() {
+    let task = common::task("cube_on_plane");
+    let run = comply::sample(&task, &cpu(1_000)).unwrap();
+    let mut report = run.report;
+    report.keep = 0;
+    let e = comply::merge_reports(&[comply::merge::Input {
+        name: "r.json".into(),
+        report,
+    }])
+    .unwrap_err();
+    assert!(e.to_string().contains("`keep` is missing or 0"), "{e}");
+}
