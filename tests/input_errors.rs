@@ -8,9 +8,9 @@
 
 mod common;
 
-use common::{BIN, tasks_dir};
+use common::{run, tasks_dir};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 
 const TASK: &str = "mesh_block_tracking.toml";
 
@@ -38,14 +38,6 @@ fn folder(task: &str, extra: &[(&str, &[u8])]) -> (tempfile::TempDir, PathBuf) {
     let path = dir.path().join("task.toml");
     std::fs::write(&path, task).unwrap();
     (dir, path)
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the comply binary runs")
 }
 
 fn sample(task: &Path, report: &Path, extra: &[&str]) -> Output {

@@ -8,17 +8,9 @@
 
 mod common;
 
-use common::{BIN, tasks_dir};
+use common::{run, tasks_dir};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the comply binary runs")
-}
+use std::process::Output;
 
 fn ok(out: &Output, what: &str) -> String {
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();

@@ -84,6 +84,15 @@ pub fn build(task: &Task, samples: u64) -> (Synthesis, ComplianceMap, Overlap) {
 
 pub const BIN: &str = env!("CARGO_BIN_EXE_comply");
 
+/// Runs the comply binary with `args`, no standard input, and collects its output.
+pub fn run(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(BIN)
+        .args(args)
+        .stdin(std::process::Stdio::null())
+        .output()
+        .expect("the comply binary runs")
+}
+
 pub fn tasks_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tasks")
 }
