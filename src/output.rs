@@ -105,8 +105,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 }
 
 /// Writes several outputs of one command all or none: every regular file's bytes go into its
-/// temporary first, and only when all are written and synced are they renamed into place
-/// (devices are written last, in place). On failure no regular output is changed.
+/// temporary first, devices (written in place, they cannot be staged) next, and only when all
+/// that succeeded are the temporaries renamed into place. On failure no regular output is
+/// changed.
 pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
     let mut staged: Vec<(PathBuf, PathBuf, &Path)> = Vec::new();
     let mut in_place: Vec<(&Path, &[u8])> = Vec::new();
@@ -142,6 +143,14 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
             return Err(fail(e));
         }
     }
+    // Devices cannot be staged: written before any rename, so a full one changes no file.
+    if let Err(e) = in_place
+        .into_iter()
+        .try_for_each(|(path, bytes)| write_atomic(path, bytes))
+    {
+        cleanup(&staged);
+        return Err(e);
+    }
     for (k, (tmp, dest, path)) in staged.iter().enumerate() {
         if let Err(error) = std::fs::rename(tmp, dest) {
             cleanup(&staged[k..]);
@@ -151,9 +160,7 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
             });
         }
     }
-    in_place
-        .into_iter()
-        .try_for_each(|(path, bytes)| write_atomic(path, bytes))
+    Ok(())
 }
 
 /// Fails early, before any work, if `path` cannot be written: it names a folder, or its folder

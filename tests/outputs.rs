@@ -205,3 +205,55 @@ fn query_json_to_a_full_stdout_fails() {
         .unwrap();
     refused(&o, &["standard output"]);
 }
+
+/// A full disk under one of several outputs left the others written: `build` and `simulate`
+/// write theirs all or none (here the report goes to `/dev/full`).
+#[test]
+fn several_outputs_are_written_all_or_none() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let task = copy_task(dir.path());
+    let map = dir.path().join("m.cmap");
+    let dot = dir.path().join("g.dot");
+    let o = run(&[
+        "build",
+        &task,
+        "--samples",
+        "2000",
+        "--backend",
+        "cpu",
+        "--out",
+        map.to_str().unwrap(),
+        "--dot",
+        dot.to_str().unwrap(),
+        "--report",
+        "/dev/full",
+    ]);
+    refused(&o, &["/dev/full"]);
+    assert!(
+        !map.exists() && !dot.exists(),
+        "build wrote part of its outputs"
+    );
+    let trace = dir.path().join("t.csv");
+    let plot = dir.path().join("p.svg");
+    let o = run(&[
+        "simulate",
+        &task,
+        "--no-map",
+        "--trials",
+        "2",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+        "--report",
+        "/dev/full",
+    ]);
+    refused(&o, &["/dev/full"]);
+    assert!(
+        !trace.exists() && !plot.exists(),
+        "simulate wrote part of its outputs"
+    );
+}

@@ -96,14 +96,8 @@ pub fn render(format: Format, figure: &impl Figure) -> anyhow::Result<Vec<u8>> {
     }
 }
 
-/// Draws `figure` to `path` (SVG or PNG by its extension), atomically: never half a picture.
-pub fn write(path: &Path, figure: &impl Figure) -> anyhow::Result<()> {
-    let bytes = render(check_extension(path)?, figure)?;
-    super::write_file(path, &bytes)?;
-    Ok(())
-}
-
-/// fx, fy, fz (N) and mx, my, mz (N·m) of the trial against time, one panel each.
+/// fx, fy, fz (N) and mx, my, mz (N·m) of the trial against time, one panel each: the picture's
+/// bytes for `path`'s format (SVG or PNG).
 /// Draws trial `index`'s sensed wrench against time, and for a goal of face–vertex contacts
 /// the moment about the goal's line of contact.
 pub fn wrench_plot(
@@ -111,9 +105,9 @@ pub fn wrench_plot(
     trial: &TrialResult,
     index: u64,
     task: &Task,
-) -> anyhow::Result<()> {
-    write(
-        path,
+) -> anyhow::Result<Vec<u8>> {
+    render(
+        check_extension(path)?,
         &WrenchFigure {
             trial,
             index,

@@ -84,20 +84,36 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     report.map = map_name;
     let wall = started.elapsed().as_secs_f64();
     print_summary(&report, wall);
+    // The trace, the plot and the report are written all or none.
+    let mut files: Vec<(&std::path::Path, Vec<u8>)> = Vec::new();
     if args.trace.is_some() || args.plot.is_some() {
         let trial = comply::simulate_trial(&task, map.as_ref(), &options, args.trial)?;
         if let Some(path) = &args.trace {
-            super::write_file(path, trace_csv(&task, &trial).as_bytes())?;
-            say!("trace: {}", path.display());
+            files.push((path, trace_csv(&task, &trial).into_bytes()));
         }
         if let Some(path) = &args.plot {
-            super::plot::wrench_plot(path, &trial, args.trial, &task)?;
-            say!("plot: {}", path.display());
+            files.push((
+                path,
+                super::plot::wrench_plot(path, &trial, args.trial, &task)?,
+            ));
         }
     }
     if let Some(path) = &args.report {
-        super::write_json(path, &report)?;
-        say!("report: {}", path.display());
+        let json = serde_json::to_vec_pretty(&report)
+            .map_err(|e| comply::Error::Internal(format!("serialising the report: {e}")))?;
+        files.push((path, json));
+    }
+    let borrowed: Vec<(&std::path::Path, &[u8])> =
+        files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
+    comply::output::write_all_atomic(&borrowed).map_err(comply::Error::from)?;
+    for (what, path) in [
+        ("trace", &args.trace),
+        ("plot", &args.plot),
+        ("report", &args.report),
+    ] {
+        if let Some(path) = path {
+            say!("{what}: {}", path.display());
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
