@@ -83,7 +83,13 @@ pub fn decompose(mesh: &TriangleMesh, max_pieces: usize) -> Result<Decomposition
             // A sliver of no volume adds nothing to the part; its absence shows in the volume
             // error.
             Err(MeshError::ZeroVolume) => {}
-            Err(e) => return Err(e),
+            // The mesh was closed and oriented; a piece VHACD made from it that is no convex
+            // polyhedron is the decomposition's failure, and the message must say so.
+            Err(e) => {
+                return Err(MeshError::Decomposition(format!(
+                    "comply's convex decomposition (VHACD) of this closed mesh made a piece it cannot use ({e}); the mesh itself passed its checks: split the part into convex pieces by hand (`pieces = [...]`), or report this mesh to comply"
+                )));
+            }
         }
     }
     if pieces.is_empty() {
@@ -111,7 +117,11 @@ pub fn decompose(mesh: &TriangleMesh, max_pieces: usize) -> Result<Decomposition
     });
     let pieces_volume = pieces.iter().map(Polyhedron::volume).sum();
     let solid = TriMesh::with_flags(points, mesh.triangles.clone(), TriMeshFlags::ORIENTED)
-        .map_err(|e| MeshError::Decomposition(format!("parry cannot take the mesh: {e:?}")))?;
+        .map_err(|e| {
+            MeshError::Decomposition(format!(
+                "comply cannot measure its convex decomposition against the mesh (parry refuses the closed mesh: {e:?}); split the part into convex pieces by hand (`pieces = [...]`), or report this mesh to comply"
+            ))
+        })?;
     let outside = |x: PVec| {
         let proj = solid.project_local_point(x, false);
         if proj.is_inside {
