@@ -7,24 +7,10 @@ fn main() -> Result<(), comply::Error> {
     let path = std::env::temp_dir().join("block_tracking.cmap");
     built.map.write(&path)?;
     let map = comply::Map::read(&path)?;
-    let hit = map
-        .query(&[0.0, 0.0, 9.32, 0.0, 0.126, 0.0])
-        .expect("a line contact");
-    println!(
-        "state {} ({:?}): twist {:?}",
-        hit.state,
-        hit.candidates.as_slice(),
-        hit.twist
-    );
-    let options = comply::SimOptions {
-        trials: 100,
-        ..Default::default()
-    };
+    let hit = map.query(&[0.0, 0.0, 9.32, 0.0, 0.126, 0.0]).expect("a line contact");
+    println!("state {} ({:?}): twist {:?}", hit.state, hit.candidates.as_slice(), hit.twist);
+    let options = comply::SimOptions { trials: 100, ..Default::default() };
     let sim = comply::simulate(&task, Some(&map), &options)?;
-    println!(
-        "{:.1} % of {} trials succeeded",
-        100.0 * sim.success_rate,
-        sim.trials
-    );
+    println!("{:.1} % of {} trials succeeded", 100.0 * sim.success_rate, sim.trials);
     Ok(())
 }
