@@ -71,37 +71,19 @@ fn temporary_in(dir: &Path) -> PathBuf {
 /// old contents (or stays absent). A device or FIFO is written in place. A path without a file
 /// name (`/`, `..`) or naming a folder is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let fail = |error| OutputError {
-        path: path.to_path_buf(),
-        error,
-    };
-    if path.file_name().is_none() {
-        return Err(fail(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "not a file name",
-        )));
-    }
-    let dest = match target(path).map_err(fail)? {
-        Target::InPlace => {
-            return std::fs::OpenOptions::new()
-                .write(true)
-                .open(path)
-                .and_then(|mut f| f.write_all(bytes).and_then(|()| f.flush()))
-                .map_err(fail);
-        }
-        Target::Replace(dest) => dest,
-    };
-    let tmp = temporary_in(folder_of(&dest));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, &dest)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(fail)
+    write_all_atomic(&[(path, bytes)])
+}
+
+/// Writes `bytes` over the device or FIFO at `path`, in place.
+fn write_in_place(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.flush()))
+        .map_err(|error| OutputError {
+            path: path.to_path_buf(),
+            error,
+        })
 }
 
 /// Writes several outputs of one command all or none: every regular file's bytes go into its
@@ -121,6 +103,13 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
             path: path.to_path_buf(),
             error,
         };
+        if path.file_name().is_none() {
+            cleanup(&staged);
+            return Err(fail(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a file name",
+            )));
+        }
         let dest = match target(path) {
             Ok(Target::Replace(dest)) => dest,
             Ok(Target::InPlace) => {
@@ -146,7 +135,7 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
     // Devices cannot be staged: written before any rename, so a full one changes no file.
     if let Err(e) = in_place
         .into_iter()
-        .try_for_each(|(path, bytes)| write_atomic(path, bytes))
+        .try_for_each(|(path, bytes)| write_in_place(path, bytes))
     {
         cleanup(&staged);
         return Err(e);

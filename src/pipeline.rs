@@ -225,6 +225,15 @@ fn with_backend<T>(
     }
 }
 
+/// The sample ranges a partial report lacks, as a message lists them: `500…999, 2000…2499`.
+fn missing_text(report: &Report) -> String {
+    let ranges: Vec<String> = missing_ranges(report)
+        .iter()
+        .map(|[a, b]| format!("{a}…{}", b - 1))
+        .collect();
+    ranges.join(", ")
+}
+
 /// The task key to blame and the sentence, when no sample of `r` touched anything.
 fn no_touch(task: &Task, r: &Report) -> Option<(&'static str, String)> {
     if r.touched() > 0 {
@@ -464,15 +473,11 @@ fn states_of_report(
         report: given,
     }])?;
     if !is_complete(&report) {
-        let missing: Vec<String> = missing_ranges(&report)
-            .iter()
-            .map(|[a, b]| format!("{a}…{}", b - 1))
-            .collect();
         return Err(Error::bad_input(format!(
             "`{name}` holds {} of the run's {} samples (missing {}): merge every shard's report first (`comply merge`, or `merge_reports`)",
             report.samples,
             report.total_samples,
-            missing.join(", ")
+            missing_text(&report)
         )));
     }
     let task = with_run(task, report.total_samples, report.seed).into_owned();
@@ -605,15 +610,11 @@ pub fn merge_reports(inputs: &[Input]) -> Result<Merged> {
         warnings.push(format!("the merged shards: {why}"));
     }
     if !complete {
-        let missing: Vec<String> = missing_ranges(&report)
-            .iter()
-            .map(|[a, b]| format!("{a}…{}", b - 1))
-            .collect();
         warnings.push(format!(
             "the merged report holds {} of the run's {} samples; missing: {}",
             report.samples,
             report.total_samples,
-            missing.join(", ")
+            missing_text(&report)
         ));
     }
     Ok(Merged {
