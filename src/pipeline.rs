@@ -245,7 +245,7 @@ fn no_touch(task: &Task, r: &Report) -> Option<(&'static str, String)> {
             "motion.travel",
             format!(
                 "every one of the {n} samples missed: the moving part touches nothing within the travel of {} m along the approach (lengthen `motion.travel`, or check `motion.direction` and the poses)",
-                task.motion.travel
+                crate::task::show_number(task.motion.travel)
             ),
         )
     } else if r.start_overlap == n {

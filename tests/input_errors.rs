@@ -570,21 +570,22 @@ fn a_shard_at_the_end_of_the_u64_sample_range_does_not_panic() {
 }
 
 /// `[sim] period = 1e-300` and `[sim] time_limit = 1e308` ran forever: a trial's control periods
-/// are bounded, and the key the user wrote is named with the bound. `sample` loads the task, so
-/// the refusal comes before any work.
+/// are bounded, and the key the user wrote is named with the bound (a time limit of 1e308 s is
+/// past the 10⁶ any value may be). `sample` loads the task, so the refusal comes before any work.
 #[test]
 fn sim_period_1e_300_and_time_limit_1e308_are_refused_as_never_finishing() {
     let with_sim = |table: &str| format!("{}\n[sim]\n{table}\n", base());
-    for (table, key) in [
-        ("period = 1e-300", "`sim.period`"),
-        ("time_limit = 1e308", "`sim.time_limit`"),
-        ("period = 0.001\ntime_limit = 2000.0", "`sim.time_limit`"),
+    for (table, key, bound) in [
+        ("period = 1e-300", "`sim.period`", "periods"),
+        ("time_limit = 1e308", "`sim.time_limit`", "≤ 1000000"),
+        ("period = 0.001\ntime_limit = 2000.0", "`sim.time_limit`", "periods"),
+        ("period = 30.0", "`sim.period`", "no period"),
     ] {
         let (dir, path) = folder(&with_sim(table), &[]);
         let report = dir.path().join("R.json");
         let message = refused(&sample(&path, &report, &[]), table);
         assert!(
-            message.contains(key) && message.contains("periods"),
+            message.contains(key) && message.contains(bound),
             "{table}: {message}"
         );
         assert!(!report.exists());
@@ -605,19 +606,26 @@ fn a_tolerance_of_1e_300_is_refused_at_load() {
     );
 }
 
-/// `tolerance = 1e308` overflowed every sample and exited 0 with an empty map: a run in which
-/// more than 1 % of the touching samples overflow is refused, naming the tolerance.
+/// `tolerance = 1e308` overflowed every sample and exited 0 with an empty map: it is past the
+/// 10⁶ m any length may be, and a legal tolerance that still overflows more than 1 % of the
+/// touching samples (1 m, around a 3 cm peg) is refused, naming the tolerance.
 #[test]
 fn a_tolerance_of_1e308_that_overflows_every_sample_is_refused() {
-    let text = edit(&base(), "tolerance = 0.0005", "tolerance = 1e308");
-    let (dir, path) = folder(&text, &[]);
-    let report = dir.path().join("R.json");
-    let message = refused(&sample(&path, &report, &[]), "tolerance 1e308");
-    assert!(
-        message.contains("`contact.tolerance`") && message.contains("elementary contacts"),
-        "{message}"
-    );
-    assert!(!report.exists());
+    for (tolerance, why) in [("1e308", "≤ 1000000"), ("1.0", "elementary contacts")] {
+        let text = edit(
+            &base(),
+            "tolerance = 0.0005",
+            &format!("tolerance = {tolerance}"),
+        );
+        let (dir, path) = folder(&text, &[]);
+        let report = dir.path().join("R.json");
+        let message = refused(&sample(&path, &report, &[]), tolerance);
+        assert!(
+            message.contains("`contact.tolerance`") && message.contains(why),
+            "{tolerance}: {message}"
+        );
+        assert!(!report.exists());
+    }
 }
 
 /// A report state with no contacts was accepted by `build --from-report` and given a command.

@@ -141,6 +141,37 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
     if user { 2 } else { 1 }
 }
 
+/// The error as the one line comply prints: line breaks joined with "; ", and a quoted name
+/// (between backticks) longer than [`LONGEST_QUOTE`] characters shown by its two ends, so that a
+/// 4 000-character path or key cannot make the line unreadable.
+pub fn error_line(e: &anyhow::Error) -> String {
+    let text = format!("{e:#}")
+        .lines()
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join("; ");
+    let mut out = String::with_capacity(text.len());
+    for (i, piece) in text.split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        let n = piece.chars().count();
+        if i % 2 == 1 && n > LONGEST_QUOTE {
+            let head: String = piece.chars().take(LONGEST_QUOTE / 2).collect();
+            let tail: String = piece.chars().skip(n - LONGEST_QUOTE / 2 + 1).collect();
+            out.push_str(&head);
+            out.push('…');
+            out.push_str(&tail);
+        } else {
+            out.push_str(piece);
+        }
+    }
+    out
+}
+
+/// The longest quoted name an error line shows whole (characters).
+const LONGEST_QUOTE: usize = 80;
+
 /// Fails before any work if `path` cannot be written (see `comply::output::check_writable`).
 pub fn check_writable(path: &std::path::Path) -> Result<(), comply::Error> {
     Ok(comply::output::check_writable(path)?)
@@ -202,4 +233,39 @@ pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> anyh
     let json = serde_json::to_vec_pretty(value)
         .map_err(|e| comply::Error::Internal(format!("serialising the report: {e}")))?;
     Ok(write_file(path, &json)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_quoted_name_is_shown_by_its_ends_and_lines_are_joined() {
+        let name = format!("/tmp/{}.json", "n".repeat(300));
+        let e = anyhow::anyhow!("cannot write `{name}`: File name too long\nsecond line");
+        let line = error_line(&e);
+        assert!(!line.contains('\n'), "{line}");
+        assert!(
+            line.chars().count() < 140,
+            "{} characters: {line}",
+            line.chars().count()
+        );
+        assert!(line.starts_with("cannot write `/tmp/nnn"), "{line}");
+        assert!(line.contains("nnn…nnn"), "{line}");
+        assert!(
+            line.ends_with("nnn.json`: File name too long; second line"),
+            "{line}"
+        );
+        let quoted = line.split('`').nth(1).unwrap();
+        assert_eq!(quoted.chars().count(), LONGEST_QUOTE);
+    }
+
+    #[test]
+    fn short_quotes_and_unpaired_backticks_are_kept() {
+        let e = anyhow::anyhow!("`a.toml`:3:1: `motion.travel`: must be > 0, got `");
+        assert_eq!(
+            error_line(&e),
+            "`a.toml`:3:1: `motion.travel`: must be > 0, got `"
+        );
+    }
 }

@@ -44,11 +44,21 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         super::check_writable(path)?;
     }
     let report = comply::Report::read(&args.report)?;
-    if let Some(d) = &dot {
-        std::fs::metadata(d).map_err(|e| {
-            comply::Error::bad_input(format!("cannot read the graph `{}`: {e}", d.display()))
-        })?;
-    }
+    // Read here, bounded, and handed to Graphviz on its stdin: `dot` given `/dev/zero` or a
+    // FIFO would read or wait without end.
+    let graph_text = match &dot {
+        Some(d) => Some(
+            comply::input::read_bounded(d, comply::input::MAX_REPORT_BYTES, "a graph").map_err(
+                |e| {
+                    comply::Error::bad_input(format!(
+                        "cannot read the graph `{}`: {e}",
+                        d.display()
+                    ))
+                },
+            )?,
+        ),
+        None => None,
+    };
 
     let figure = ReportFigure::new(&report).map_err(|why| {
         comply::Error::bad_input(format!(
@@ -77,7 +87,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     }
     let picture = render(format, &figure)?;
     let graph = match (&dot, &graph_out) {
-        (Some(d), Some(g)) => graphviz(d, g, format)?,
+        (Some(d), Some(g)) => graphviz(d, graph_text.as_deref().unwrap_or_default(), g, format)?,
         _ => None,
     };
     super::write_file(&args.out, &picture)?;
@@ -95,13 +105,32 @@ fn graph_path(out: &Path, format: Format) -> PathBuf {
     out.with_file_name(format!("{stem}-graph.{}", format.extension()))
 }
 
-/// The graph drawn by Graphviz `dot` in `format`; `None`, with a note, when `dot` is not on PATH.
-fn graphviz(dot: &Path, out: &Path, format: Format) -> anyhow::Result<Option<Vec<u8>>> {
+/// The graph `text` (read from `dot`) drawn by Graphviz `dot` in `format`; `None`, with a note,
+/// when `dot` is not on PATH.
+fn graphviz(
+    dot: &Path,
+    text: &[u8],
+    out: &Path,
+    format: Format,
+) -> anyhow::Result<Option<Vec<u8>>> {
     let ran = std::process::Command::new("dot")
         .arg(format!("-T{}", format.extension()))
-        .arg(dot)
-        .stdin(std::process::Stdio::null())
-        .output();
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .and_then(|mut child| {
+            // Written from a thread so that a large graph cannot deadlock against `dot`'s output.
+            let mut stdin = child.stdin.take();
+            let text = text.to_vec();
+            let feed = std::thread::spawn(move || {
+                use std::io::Write;
+                stdin.as_mut().map(|s| s.write_all(&text))
+            });
+            let output = child.wait_with_output();
+            let _ = feed.join();
+            output
+        });
     match ran {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             eprintln!(

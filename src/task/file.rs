@@ -110,7 +110,16 @@ pub struct SimFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SamplingFile {
-    pub samples: Option<S<i64>>,
-    pub seed: Option<S<i64>>,
-    pub keep: Option<S<i64>>,
+    pub samples: Option<S<Integer>>,
+    pub seed: Option<S<Integer>>,
+    pub keep: Option<S<Integer>>,
+}
+
+/// An integer key as written: a float is kept so that its error can say "must be an integer"
+/// with the number shown briefly, rather than serde's type error with all its digits.
+#[derive(Deserialize, Clone, Copy)]
+#[serde(untagged)]
+pub enum Integer {
+    Int(i64),
+    Float(f64),
 }

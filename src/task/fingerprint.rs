@@ -115,13 +115,14 @@ pub(super) fn of(f: &TaskFile, meshes: &HashMap<String, u64>) -> String {
             h.vector("goal.track", Some(t));
         }
     }
-    let keep = f
-        .sampling
-        .as_ref()
-        .and_then(|s| s.keep.as_ref())
-        .map_or(super::Sampling::default().keep as u64, |k| {
-            *k.get_ref() as u64
-        });
+    let keep = f.sampling.as_ref().and_then(|s| s.keep.as_ref()).map_or(
+        super::Sampling::default().keep as u64,
+        |k| match *k.get_ref() {
+            super::file::Integer::Int(i) => i as u64,
+            // Refused by validation before any fingerprint is taken.
+            super::file::Integer::Float(x) => x.to_bits(),
+        },
+    );
     h.field("sampling.keep", &keep.to_le_bytes());
     format!("fnv1a64:{:016x}", h.0)
 }

@@ -1,7 +1,7 @@
 //! `[motion]`, `[uncertainty]`, `[contact]`, `[sampling]` and `[sim]`: the task file's numeric
 //! settings, each checked against its range.
 
-use super::file::{ContactFile, MotionFile, S, SamplingFile, SimFile, UncertaintyFile};
+use super::file::{ContactFile, Integer, MotionFile, S, SamplingFile, SimFile, UncertaintyFile};
 use super::validate::{Checker, MAX_MAGNITUDE, R};
 use super::{Approach, ContactSettings, Goal, GoalCondition, Sampling, SimSettings, Uncertainty};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -14,7 +14,12 @@ pub const MAX_PERIODS: f64 = 1e6;
 /// which features touch.
 pub const MIN_TOLERANCE: f64 = 1e-9;
 
-const INF: f64 = f64::INFINITY;
+/// The smallest length scale L (m): a micrometre. Scaled moments are m / L, so a smaller L makes
+/// the force part of every wrench negligible (and a larger one, up to 10⁶ m, the moment part).
+pub const MIN_LENGTH_SCALE: f64 = 1e-6;
+
+/// The largest controller stiffness (N/m and N·m/rad): a position-controlled arm is ~10⁷ N/m.
+pub const MAX_STIFFNESS: f64 = 1e9;
 
 impl Checker<'_> {
     /// `[motion]`: a nonzero direction (normalised) and a positive travel.
@@ -38,15 +43,16 @@ impl Checker<'_> {
             )?,
             orientation: self.number(&u.orientation, "uncertainty.orientation", 0.0, false, PI)?,
             velocity: self.number(&u.velocity, "uncertainty.velocity", 0.0, false, FRAC_PI_2)?,
-            force: self.number(&u.force, "uncertainty.force", 0.0, false, INF)?,
+            force: self.number(&u.force, "uncertainty.force", 0.0, false, MAX_MAGNITUDE)?,
         })
     }
 
-    /// `[contact]`: every value positive.
+    /// `[contact]`: δ ≥ [`MIN_TOLERANCE`], the applied force in (0, 10⁶] N, the length scale in
+    /// [[`MIN_LENGTH_SCALE`], 10⁶] m.
     pub(super) fn contact(&self, c: &ContactFile) -> R<ContactSettings> {
         Ok(ContactSettings {
             tolerance: {
-                let t = self.number(&c.tolerance, "contact.tolerance", 0.0, true, INF)?;
+                let t = self.number(&c.tolerance, "contact.tolerance", 0.0, true, MAX_MAGNITUDE)?;
                 if t < MIN_TOLERANCE {
                     return self.err(
                         c.tolerance.span(),
@@ -64,25 +70,33 @@ impl Checker<'_> {
                 "contact.applied_force",
                 0.0,
                 true,
-                INF,
+                MAX_MAGNITUDE,
             )?,
-            length_scale: self.number(&c.length_scale, "contact.length_scale", 0.0, true, INF)?,
+            length_scale: self.number(
+                &c.length_scale,
+                "contact.length_scale",
+                MIN_LENGTH_SCALE,
+                false,
+                MAX_MAGNITUDE,
+            )?,
         })
     }
 
     /// `[sampling]`: integers in range, each defaulting to [`Sampling::default`]'s.
     pub(super) fn sampling(&self, s: &SamplingFile) -> R<Sampling> {
         let d = Sampling::default();
-        let int = |v: &Option<S<i64>>, key: &str, lo: i64, hi: i64, default: i64| -> R<i64> {
-            match v {
-                None => Ok(default),
-                Some(x) if (lo..=hi).contains(x.get_ref()) => Ok(*x.get_ref()),
-                Some(x) => self.err(
-                    x.span(),
-                    key,
-                    format!("must be an integer in [{lo}, {hi}], got {}", x.get_ref()),
-                ),
-            }
+        let int = |v: &Option<S<Integer>>, key: &str, lo: i64, hi: i64, default: i64| -> R<i64> {
+            let Some(x) = v else { return Ok(default) };
+            let got = match *x.get_ref() {
+                Integer::Int(i) if (lo..=hi).contains(&i) => return Ok(i),
+                Integer::Int(i) => i.to_string(),
+                Integer::Float(f) => super::show_number(f),
+            };
+            self.err(
+                x.span(),
+                key,
+                format!("must be an integer in [{lo}, {hi}], got {got}"),
+            )
         };
         Ok(Sampling {
             samples: int(
@@ -98,7 +112,9 @@ impl Checker<'_> {
     }
 
     /// `[sim]` (every key optional): `f_ref` defaults to `contact.applied_force`, `max_force` to
-    /// 5 `f_ref`; the goal condition to `track` when the goal has a tracking direction.
+    /// 5 `f_ref`; the goal condition to `track` when the goal has a tracking direction. Values
+    /// are at most 10⁶ (stiffness [`MAX_STIFFNESS`]), and a trial runs from one to
+    /// [`MAX_PERIODS`] periods.
     pub(super) fn sim(
         &self,
         s: Option<&SimFile>,
@@ -107,7 +123,7 @@ impl Checker<'_> {
     ) -> R<SimSettings> {
         let value = |v: &Option<S<f64>>, key: &str, default: f64, open: bool| -> R<f64> {
             match v {
-                Some(x) => self.number(x, key, 0.0, open, INF),
+                Some(x) => self.number(x, key, 0.0, open, MAX_MAGNITUDE),
                 None => Ok(default),
             }
         };
@@ -120,6 +136,22 @@ impl Checker<'_> {
         let period = value(&s.period, "sim.period", 0.028, true)?;
         let time_limit = value(&s.time_limit, "sim.time_limit", 20.0, true)?;
         let periods = time_limit / period;
+        if periods < 1.0 {
+            let (span, key) = match (&s.period, &s.time_limit) {
+                (Some(p), _) => (p.span(), "sim.period"),
+                (None, Some(t)) => (t.span(), "sim.time_limit"),
+                (None, None) => unreachable!("the defaults make 714 periods"),
+            };
+            return self.err(
+                span,
+                key,
+                format!(
+                    "a control period of {} s is longer than the trial's time limit of {} s: a trial would run no period",
+                    super::show_number(period),
+                    super::show_number(time_limit)
+                ),
+            );
+        }
         if periods > MAX_PERIODS {
             // Blame the key the user wrote: the time limit if given, else the period.
             let (span, key) = match (&s.time_limit, &s.period) {
@@ -154,7 +186,8 @@ impl Checker<'_> {
         let mut stiffness = [2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0];
         if let Some(k) = k {
             for (i, c) in k.get_ref().iter().enumerate() {
-                stiffness[i] = self.number(c, &format!("sim.stiffness[{i}]"), 0.0, true, INF)?;
+                stiffness[i] =
+                    self.number(c, &format!("sim.stiffness[{i}]"), 0.0, true, MAX_STIFFNESS)?;
             }
         }
         Ok(stiffness)

@@ -184,9 +184,13 @@ impl Checker<'_> {
         if !low_ok || x > hi {
             let low = if open { ">" } else { "≥" };
             let range = if hi.is_finite() {
-                format!("must be {low} {lo} and ≤ {hi}")
+                format!(
+                    "must be {low} {} and ≤ {}",
+                    show_number(lo),
+                    show_number(hi)
+                )
             } else {
-                format!("must be {low} {lo}")
+                format!("must be {low} {}", show_number(lo))
             };
             return self.err(v.span(), key, format!("{range}, got {}", show_number(x)));
         }
