@@ -206,239 +206,171 @@ impl Fixtures {
 /// A numeric key of the task file, where it is written, and its legal range.
 struct Key {
     /// As errors name it (`fixed[0].shape.box[1]`).
-    name: &'static str,
-    /// The text in `TASK` whose value is replaced…
-    line: &'static str,
-    /// …and the range of the replaced value: lo, whether lo is excluded, hi.
+    name: String,
+    /// The key without its index, which an error about the whole vector names.
+    base: &'static str,
+    /// The text in `TASK` that is replaced (empty for `[sim]` keys, which are appended)…
+    original: String,
+    /// …by this, with `{}` where the value goes.
+    template: String,
+    /// The legal range: lo, whether lo is excluded, hi.
     range: (f64, bool, f64),
     integer: bool,
-    /// Other keys a legal value may still be refused by (a pose that makes every sample miss).
+    /// Keys a legal value may still be refused by (a pose that makes every sample miss).
     consequences: &'static [&'static str],
-    /// `[sim]` keys are exercised by `simulate`, the others by `build`.
-    sim: bool,
 }
 
-/// Every numeric key (the vectors' components), with its range as README states it.
-fn keys() -> Vec<(Key, String, String)> {
-    const M: f64 = 1e6;
-    let vector = |name: &'static str,
-                  prefix: &'static str,
-                  values: [&'static str; 3],
-                  range: (f64, bool, f64),
-                  consequences: &'static [&'static str]| {
-        (0..3).map(move |i| {
+type Range = (f64, bool, f64);
+
+const M: f64 = 1e6;
+
+/// A scalar key of `TASK`, written `short = value` there.
+fn scalar(
+    name: &'static str,
+    value: &str,
+    range: Range,
+    consequences: &'static [&'static str],
+) -> Key {
+    let short = name.rsplit('.').next().unwrap();
+    Key {
+        name: name.to_string(),
+        base: name,
+        original: format!("{short} = {value}"),
+        template: format!("{short} = {{}}"),
+        range,
+        integer: false,
+        consequences,
+    }
+}
+
+/// The three components of a vector key of `TASK`, written `prefix[a, b, c]` there.
+fn vector(
+    base: &'static str,
+    prefix: &str,
+    values: [&str; 3],
+    range: Range,
+    consequences: &'static [&'static str],
+) -> Vec<Key> {
+    (0..3)
+        .map(|i| {
             let mut parts = values.map(str::to_string);
             parts[i] = "{}".to_string();
-            let line = format!("{prefix}[{}]", values.join(", "));
-            let template = format!("{prefix}[{}]", parts.join(", "));
-            (name, i, line, template, range, consequences)
-        })
-    };
-    let mut out = Vec::new();
-    let mut push_vector = |items: Vec<(
-        &'static str,
-        usize,
-        String,
-        String,
-        (f64, bool, f64),
-        &'static [&'static str],
-    )>| {
-        for (name, i, line, template, range, consequences) in items {
-            let key = Key {
-                name: Box::leak(format!("{name}[{i}]").into_boxed_str()),
-                line: Box::leak(line.into_boxed_str()),
+            Key {
+                name: format!("{base}[{i}]"),
+                base,
+                original: format!("{prefix}[{}]", values.join(", ")),
+                template: format!("{prefix}[{}]", parts.join(", ")),
                 range,
                 integer: false,
                 consequences,
-                sim: false,
-            };
-            out.push((key, template, name.to_string()));
-        }
-    };
+            }
+        })
+        .collect()
+}
+
+/// A `[sim]` key, appended to the task as a table of its own.
+fn sim(name: &'static str, range: Range, consequences: &'static [&'static str]) -> Key {
+    let short = name.trim_start_matches("sim.");
+    Key {
+        name: name.to_string(),
+        base: name,
+        original: String::new(),
+        template: format!("[sim]\n{short} = {{}}\n"),
+        range,
+        integer: false,
+        consequences,
+    }
+}
+
+/// Every numeric key (the vectors' components), with its range as README states it.
+fn keys() -> Vec<Key> {
     let pose: &[&str] = &["moving.pose", "motion.travel"];
-    push_vector(
-        vector(
-            "moving.shape.box",
-            "shape = { box = ",
-            ["0.030", "0.035", "0.100"],
-            (0.0, true, M),
-            &["moving.shape.box"],
-        )
-        .collect(),
-    );
-    push_vector(
-        vector(
-            "moving.pose.position",
-            "pose = { position = ",
-            ["0.0", "0.0", "0.0552"],
-            (-M, false, M),
-            pose,
-        )
-        .collect(),
-    );
-    push_vector(
-        vector(
-            "fixed[0].shape.box",
-            "shape = { box = ",
-            ["0.20", "0.20", "0.05"],
-            (0.0, true, M),
-            &["fixed[0].shape.box"],
-        )
-        .collect(),
-    );
-    push_vector(
-        vector(
-            "fixed[0].pose.position",
-            "pose = { position = ",
-            ["0.0", "0.0", "-0.025"],
-            (-M, false, M),
-            pose,
-        )
-        .collect(),
-    );
-    push_vector(
-        vector(
-            "motion.direction",
-            "direction = ",
-            ["0.0", "0.0", "-1.0"],
-            (-M, false, M),
-            &["motion.direction", "moving.pose", "motion.travel"],
-        )
-        .collect(),
-    );
-    push_vector(
-        vector(
-            "goal.track",
-            "track = ",
-            ["1.0", "0.0", "0.0"],
-            (-M, false, M),
-            &["goal.track"],
-        )
-        .collect(),
-    );
-    let scalar = |name: &'static str,
-                  line: &'static str,
-                  range: (f64, bool, f64),
-                  integer: bool,
-                  consequences: &'static [&'static str],
-                  sim: bool| {
-        let key = Key {
-            name,
-            line,
-            range,
-            integer,
-            consequences,
-            sim,
-        };
-        let template = format!("{} = {{}}", line.split(" = ").next().unwrap());
-        (key, template, name.to_string())
-    };
-    out.extend([
-        scalar(
-            "motion.travel",
-            "travel = 0.02",
-            (0.0, true, M),
-            false,
-            &["motion.travel"],
-            false,
-        ),
-        scalar(
-            "uncertainty.position",
-            "position = 0.002",
-            (0.0, false, M),
-            false,
-            &[],
-            false,
-        ),
+    let mut keys = Vec::new();
+    keys.extend(vector(
+        "moving.shape.box",
+        "shape = { box = ",
+        ["0.030", "0.035", "0.100"],
+        (0.0, true, M),
+        &["moving.shape.box"],
+    ));
+    keys.extend(vector(
+        "moving.pose.position",
+        "pose = { position = ",
+        ["0.0", "0.0", "0.0552"],
+        (-M, false, M),
+        pose,
+    ));
+    keys.extend(vector(
+        "fixed[0].shape.box",
+        "shape = { box = ",
+        ["0.20", "0.20", "0.05"],
+        (0.0, true, M),
+        &["fixed[0].shape.box"],
+    ));
+    keys.extend(vector(
+        "fixed[0].pose.position",
+        "pose = { position = ",
+        ["0.0", "0.0", "-0.025"],
+        (-M, false, M),
+        pose,
+    ));
+    keys.extend(vector(
+        "motion.direction",
+        "direction = ",
+        ["0.0", "0.0", "-1.0"],
+        (-M, false, M),
+        &["motion.direction", "moving.pose", "motion.travel"],
+    ));
+    keys.extend(vector(
+        "goal.track",
+        "track = ",
+        ["1.0", "0.0", "0.0"],
+        (-M, false, M),
+        &["goal.track"],
+    ));
+    keys.extend([
+        scalar("motion.travel", "0.02", (0.0, true, M), &["motion.travel"]),
+        scalar("uncertainty.position", "0.002", (0.0, false, M), &[]),
         scalar(
             "uncertainty.orientation",
-            "orientation = 0.05",
+            "0.05",
             (0.0, false, std::f64::consts::PI),
-            false,
             &[],
-            false,
         ),
         scalar(
             "uncertainty.velocity",
-            "velocity = 0.05",
+            "0.05",
             (0.0, false, std::f64::consts::FRAC_PI_2),
-            false,
             &[],
-            false,
         ),
         // At 0 the map's cell size has no default.
         scalar(
             "uncertainty.force",
-            "force = 0.5",
+            "0.5",
             (0.0, false, M),
-            false,
             &["uncertainty.force"],
-            false,
         ),
         scalar(
             "contact.tolerance",
-            "tolerance = 0.0005",
+            "0.0005",
             (1e-9, false, M),
-            false,
             &["contact.tolerance"],
-            false,
         ),
-        scalar(
-            "contact.applied_force",
-            "applied_force = 10.0",
-            (0.0, true, M),
-            false,
-            &[],
-            false,
-        ),
-        scalar(
-            "contact.length_scale",
-            "length_scale = 0.05",
-            (1e-6, false, M),
-            false,
-            &[],
-            false,
-        ),
-        scalar(
-            "sampling.samples",
-            "samples = 2000",
-            (1.0, false, 9.2e18),
-            true,
-            &[],
-            false,
-        ),
-        scalar(
-            "sampling.seed",
-            "seed = 1",
-            (0.0, false, u32::MAX as f64),
-            true,
-            &[],
-            false,
-        ),
-        scalar(
-            "sampling.keep",
-            "keep = 8",
-            (1.0, false, 4096.0),
-            true,
-            &[],
-            false,
-        ),
+        scalar("contact.applied_force", "10.0", (0.0, true, M), &[]),
+        scalar("contact.length_scale", "0.05", (1e-6, false, M), &[]),
     ]);
-    // `[sim]` keys, appended to the task as a table of their own.
-    let sim =
-        |name: &'static str, range: (f64, bool, f64), consequences: &'static [&'static str]| {
-            let short = name.trim_start_matches("sim.");
-            let key = Key {
-                name,
-                line: "",
-                range,
-                integer: false,
-                consequences,
-                sim: true,
-            };
-            (key, format!("[sim]\n{short} = {{}}\n"), name.to_string())
-        };
-    out.extend([
+    for (name, value, hi) in [
+        ("sampling.samples", "2000", 9.2e18),
+        ("sampling.seed", "1", u32::MAX as f64),
+        ("sampling.keep", "8", 4096.0),
+    ] {
+        let lo = if name == "sampling.seed" { 0.0 } else { 1.0 };
+        keys.push(Key {
+            integer: true,
+            ..scalar(name, value, (lo, false, hi), &[])
+        });
+    }
+    keys.extend([
         // A period above the time limit runs no period; one below 2e-5 s runs more than 10⁶.
         sim(
             "sim.period",
@@ -455,36 +387,36 @@ fn keys() -> Vec<(Key, String, String)> {
             &["sim.time_limit", "sim.period"],
         ),
     ]);
+    let stiffness = ["2000.0", "2000.0", "2000.0", "20.0", "20.0", "20.0"];
     for i in 0..6 {
-        let mut k = ["2000.0", "2000.0", "2000.0", "20.0", "20.0", "20.0"].map(str::to_string);
+        let mut k = stiffness.map(str::to_string);
         k[i] = "{}".to_string();
-        let key = Key {
-            name: Box::leak(format!("sim.stiffness[{i}]").into_boxed_str()),
-            line: "",
-            range: (0.0, true, 1e9),
-            integer: false,
-            consequences: &[],
-            sim: true,
-        };
-        out.push((
-            key,
-            format!("[sim]\nstiffness = [{}]\n", k.join(", ")),
-            "sim.stiffness".to_string(),
-        ));
+        keys.push(Key {
+            name: format!("sim.stiffness[{i}]"),
+            base: "sim.stiffness",
+            template: format!("[sim]\nstiffness = [{}]\n", k.join(", ")),
+            ..sim("sim.stiffness", (0.0, true, 1e9), &[])
+        });
     }
-    out
+    keys
 }
 
 /// The task text with `key` set to `value`.
-fn with_value(key: &Key, template: &str, value: &str) -> String {
-    if key.sim {
-        return format!("{TASK}{}", template.replace("{}", value));
+fn with_value(key: &Key, value: &str) -> String {
+    let setting = key.template.replace("{}", value);
+    if key.original.is_empty() {
+        return format!("{TASK}{setting}");
     }
-    let setting = template.replace("{}", value);
-    let at: Vec<usize> = TASK.match_indices(key.line).map(|(at, _)| at).collect();
-    assert_eq!(at.len(), 1, "`{}` is in the task once", key.line);
-    let at = at[0];
-    format!("{}{}{}", &TASK[..at], setting, &TASK[at + key.line.len()..])
+    let at: Vec<usize> = TASK
+        .match_indices(&key.original)
+        .map(|(at, _)| at)
+        .collect();
+    assert_eq!(at.len(), 1, "`{}` is in the task once", key.original);
+    format!(
+        "{}{setting}{}",
+        &TASK[..at[0]],
+        &TASK[at[0] + key.original.len()..]
+    )
 }
 
 /// The numeric cases: every key × every hostile value.
@@ -499,7 +431,7 @@ fn numeric_cases() -> Vec<Case> {
         ("1e-300", 1e-300),
     ];
     let mut cases = Vec::new();
-    for (key, template, base) in keys() {
+    for key in keys() {
         for (text, x) in VALUES {
             let (lo, open, hi) = key.range;
             let written_as_float = text.contains(['.', 'e', 'n', 'i']);
@@ -507,7 +439,7 @@ fn numeric_cases() -> Vec<Case> {
                 && (if open { x > lo } else { x >= lo })
                 && x <= hi
                 && !(key.integer && written_as_float);
-            let mut needles = vec![key.name, base.as_str()];
+            let mut needles = vec![key.name.as_str(), key.base];
             needles.extend(key.consequences);
             let expect = if !legal {
                 refused(&needles)
@@ -516,8 +448,8 @@ fn numeric_cases() -> Vec<Case> {
             } else {
                 ok_or_refused(&needles)
             };
-            let task = with_value(&key, &template, text);
-            let case = if key.sim {
+            let task = with_value(&key, text);
+            let case = if key.original.is_empty() {
                 Case::new(
                     format!("{} = {text}", key.name),
                     &[
@@ -690,26 +622,30 @@ fn file_args(f: &Fixtures) -> Vec<FileArg> {
     ]
 }
 
+/// What stands where a file argument's file should be.
+enum Bad {
+    Missing,
+    Special(Special),
+    Bytes(Vec<u8>),
+}
+
 /// Every file argument × missing, folder, empty, truncated, `/dev/zero`, FIFO, link loop and
 /// 1 GB sparse file.
 fn file_cases(f: &Fixtures) -> Vec<Case> {
     let mut cases = Vec::new();
     for arg in file_args(f) {
-        let kinds: [(&str, Option<Special>, Option<Vec<u8>>); 8] = [
-            ("missing", None, None),
-            ("a folder", Some(Special::Folder), None),
-            ("empty", None, Some(Vec::new())),
-            (
-                "truncated",
-                None,
-                Some(arg.valid[..arg.valid.len() / 2].to_vec()),
-            ),
-            ("/dev/zero", Some(Special::LinkToZero), None),
-            ("a FIFO", Some(Special::Fifo), None),
-            ("a link loop", Some(Special::LinkLoop), None),
-            ("a 1 GB sparse file", Some(Special::Sparse), None),
+        let half = arg.valid[..arg.valid.len() / 2].to_vec();
+        let kinds = [
+            ("missing", Bad::Missing),
+            ("a folder", Bad::Special(Special::Folder)),
+            ("empty", Bad::Bytes(Vec::new())),
+            ("truncated", Bad::Bytes(half)),
+            ("/dev/zero", Bad::Special(Special::LinkToZero)),
+            ("a FIFO", Bad::Special(Special::Fifo)),
+            ("a link loop", Bad::Special(Special::LinkLoop)),
+            ("a 1 GB sparse file", Bad::Special(Special::Sparse)),
         ];
-        for (kind, special, bytes) in kinds {
+        for (kind, bad) in kinds {
             let in_path = format!("@/{}", arg.name);
             let args: Vec<String> = arg
                 .args
@@ -738,11 +674,10 @@ fn file_cases(f: &Fixtures) -> Vec<Case> {
             for (name, b) in &arg.others {
                 case = case.file(name, b);
             }
-            if let Some(s) = special {
-                case = case.special(arg.name, s);
-            }
-            if let Some(b) = bytes {
-                case = case.file(arg.name, &b);
+            match bad {
+                Bad::Missing => {}
+                Bad::Special(s) => case = case.special(arg.name, s),
+                Bad::Bytes(b) => case = case.file(arg.name, &b),
             }
             cases.push(case);
         }
@@ -998,6 +933,10 @@ struct Ran {
 fn run(args: &[String], dir: &Path, logs: &Path) -> Ran {
     let err_path = logs.join("stderr");
     let started = Instant::now();
+    #[expect(
+        clippy::zombie_processes,
+        reason = "reaped by wait4 below, which also gives its peak memory"
+    )]
     let child = Command::new(BIN)
         .args(args)
         .current_dir(dir)

@@ -578,7 +578,11 @@ fn sim_period_1e_300_and_time_limit_1e308_are_refused_as_never_finishing() {
     for (table, key, bound) in [
         ("period = 1e-300", "`sim.period`", "periods"),
         ("time_limit = 1e308", "`sim.time_limit`", "≤ 1000000"),
-        ("period = 0.001\ntime_limit = 2000.0", "`sim.time_limit`", "periods"),
+        (
+            "period = 0.001\ntime_limit = 2000.0",
+            "`sim.time_limit`",
+            "periods",
+        ),
         ("period = 30.0", "`sim.period`", "no period"),
     ] {
         let (dir, path) = folder(&with_sim(table), &[]);
