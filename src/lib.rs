@@ -26,6 +26,10 @@
 //! JSON reports.
 
 #![warn(missing_docs)]
+// A panic in the library is a crash of the caller's program (a Python kernel, a controller): every
+// `unwrap` and `expect` outside tests is either an error returned or an invariant stated where it
+// is allowed (clippy.toml lets tests unwrap).
+#![deny(clippy::unwrap_used, clippy::expect_used)]
 
 pub mod contact;
 mod error;

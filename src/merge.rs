@@ -301,6 +301,10 @@ fn merged_states(inputs: &[Input], keep: usize) -> Result<Vec<StateEntry>, Merge
     let mut states: BTreeMap<String, StateEntry> = BTreeMap::new();
     for i in inputs {
         for s in &i.report.states {
+            #[allow(
+                clippy::expect_used,
+                reason = "a list of label strings always serialises to JSON"
+            )]
             let key = serde_json::to_string(&s.contacts).expect("labels serialise");
             match states.get_mut(&key) {
                 None => {

@@ -503,7 +503,12 @@ fn solve_and_map(
     options: &BuildOptions,
     mut notes: Vec<String>,
 ) -> Result<Built> {
-    let goal = task.goal.as_ref().expect("checked by check_build_options");
+    let goal = task.goal.as_ref().ok_or_else(|| {
+        Error::bad_input(format!(
+            "{}: building a map needs a [goal] table; this task has none",
+            task.file.display()
+        ))
+    })?;
     let settings = SolveSettings {
         margin: options.margin,
         force: options.force_solver,

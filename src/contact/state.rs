@@ -87,6 +87,10 @@ impl StateId {
     ///
     /// # Panics
     /// When `index` does not fit a `u32` (no run has 2³² states).
+    #[allow(
+        clippy::expect_used,
+        reason = "states are distinct touches of at most 2^64 samples kept in memory; 2^32 of them is out of reach"
+    )]
     pub fn from_index(index: usize) -> Self {
         StateId(u32::try_from(index).expect("a state id fits in a u32"))
     }

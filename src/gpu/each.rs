@@ -60,6 +60,7 @@ pub fn read_outcomes(words: &[u32], count: usize) -> Vec<GpuOutcome> {
                 OUTCOME_STATE => {
                     let n = (w[EACH_COUNT] as usize).min(MAX_CONTACTS);
                     let ids = w[EACH_IDS..EACH_IDS + n].iter().map(|&i| ContactId(i));
+                    #[allow(clippy::expect_used, reason = "the shader writes at most MAX_CONTACTS ids and the count is clamped to it, so the state cannot fill")]
                     let state = ContactState::from_ids(ids).expect("at most MAX_CONTACTS");
                     GpuOutcome::State { state, s }
                 }

@@ -108,6 +108,10 @@ pub fn read_table(
             return Err(GpuError::HashCollision);
         }
         let ids = ids.iter().map(|&w| ContactId(w));
+        #[allow(
+            clippy::expect_used,
+            reason = "n ≤ MAX_CONTACTS is checked just above, so the state cannot fill"
+        )]
         let state = ContactState::from_ids(ids).expect("at most MAX_CONTACTS");
         let count = slot[SLOT_COUNT] as u64;
         let mut representatives: Vec<u64> = slot[SLOT_WORDS..]

@@ -239,9 +239,11 @@ pub fn build_map(
     let n = clouds.len();
     let classes: Vec<u32> = (0..n)
         .map(|i| {
-            (0..=i)
-                .find(|&j| clouds[j].command == clouds[i].command)
-                .unwrap() as u32
+            // The first cloud with this command: at the latest, cloud i itself.
+            clouds[..i]
+                .iter()
+                .position(|c| c.command == clouds[i].command)
+                .unwrap_or(i) as u32
         })
         .collect();
     let gaps: Vec<f64> = clouds.iter().map(|c| cloud_gap(&c.points)).collect();

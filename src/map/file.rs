@@ -106,7 +106,18 @@ pub enum MapFileError {
     },
 }
 
+/// `N` bytes as an array, for `from_le_bytes`; `bytes` is exactly `N` long (its slice is cut so).
+fn le<const N: usize>(bytes: &[u8]) -> [u8; N] {
+    let mut a = [0; N];
+    a.copy_from_slice(bytes);
+    a
+}
+
 /// The bytes of a `.cmap` file for `body`.
+#[allow(
+    clippy::expect_used,
+    reason = "postcard fails only on types it cannot express (maps with non-string keys, unsized sequences); a map body has none"
+)]
 pub fn encode(body: &MapBody) -> Vec<u8> {
     let payload = postcard::to_allocvec(body).expect("postcard serialises every map body");
     let mut out = Vec::with_capacity(HEADER + payload.len() + TRAILER);
@@ -141,7 +152,7 @@ pub fn decode(bytes: &[u8]) -> Result<MapBody, MapProblem> {
             expected: (HEADER + TRAILER) as u64,
         });
     }
-    let version = u32::from_le_bytes(bytes[4..8].try_into().expect("4 bytes"));
+    let version = u32::from_le_bytes(le(&bytes[4..8]));
     if version > FORMAT_VERSION {
         return Err(MapProblem::FutureVersion {
             found: version,
@@ -154,7 +165,7 @@ pub fn decode(bytes: &[u8]) -> Result<MapBody, MapProblem> {
             supported: FORMAT_VERSION,
         });
     }
-    let body_len = u64::from_le_bytes(bytes[8..16].try_into().expect("8 bytes"));
+    let body_len = u64::from_le_bytes(le(&bytes[8..16]));
     let expected = body_len.saturating_add((HEADER + TRAILER) as u64);
     if len < expected {
         return Err(MapProblem::Truncated {
@@ -168,7 +179,7 @@ pub fn decode(bytes: &[u8]) -> Result<MapBody, MapProblem> {
         });
     }
     let end = HEADER + body_len as usize;
-    let stored = u32::from_le_bytes(bytes[end..].try_into().expect("4 bytes"));
+    let stored = u32::from_le_bytes(le(&bytes[end..]));
     let computed = crc32fast::hash(&bytes[..end]);
     if stored != computed {
         return Err(MapProblem::Checksum { stored, computed });

@@ -30,6 +30,10 @@ pub struct Sweeper {
     travel: f64,
 }
 
+#[allow(
+    clippy::expect_used,
+    reason = "task validation builds every collision shape once and refuses a mesh parry cannot take"
+)]
 fn parry_shape(p: &Primitive) -> Box<dyn Shape> {
     p.collision_shape()
         .expect("task validation checked that parry takes every convex mesh")
@@ -74,6 +78,10 @@ impl Sweeper {
             if !swept.overlaps(aabb, 1e-9) {
                 continue;
             }
+            #[allow(
+                clippy::expect_used,
+                reason = "parry's dispatcher supports every pair of the convex shapes comply builds (boxes and convex polyhedra)"
+            )]
             let hit = query::cast_shapes(
                 &pose,
                 velocity,

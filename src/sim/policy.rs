@@ -50,9 +50,9 @@ impl Policy for MapPolicy {
                     self.map.query(&(sensed * (push / f_n)))
                 })
                 .min_by(|a, b| {
-                    (!a.inside, a.distance)
-                        .partial_cmp(&(!b.inside, b.distance))
-                        .unwrap()
+                    (!a.inside)
+                        .cmp(&!b.inside)
+                        .then(a.distance.total_cmp(&b.distance))
                 })
         } else {
             self.map.query(sensed)

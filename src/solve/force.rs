@@ -168,7 +168,11 @@ pub fn solve_force_clarabel(columns: &[Vector6<f64>], applied: &Vector6<f64>) ->
                 x: vec![0.0; k],
                 wrench: Vector6::zeros(),
                 residual: *applied,
-                status: ForceStatus::Failed(failed.failure().expect("not usable")),
+                status: ForceStatus::Failed(
+                    failed
+                        .failure()
+                        .unwrap_or_else(|| "clarabel gave no solution".to_string()),
+                ),
                 solver: ForceSolver::Clarabel,
             };
         }

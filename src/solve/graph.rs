@@ -87,6 +87,10 @@ impl TransitionGraph {
         bottleneck[goal] = f64::INFINITY;
         let mut routes: Vec<Option<Route>> = vec![None; self.nodes];
         for &i in order.iter().skip(1) {
+            #[allow(
+                clippy::expect_used,
+                reason = "breadth-first hops: a node at hop h > 0 was reached by an arc from a node at hop h − 1"
+            )]
             let best = out[i]
                 .iter()
                 .map(|&k| (k, &self.arcs[k]))

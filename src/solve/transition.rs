@@ -240,6 +240,10 @@ fn orthonormal_rows(rows: &[Vector6<f64>]) -> Vec<Vector6<f64>> {
     }
     let m = DMatrix::from_fn(rows.len(), 6, |i, j| rows[i][j]);
     let svd = m.svd(false, true);
+    #[allow(
+        clippy::expect_used,
+        reason = "v_t is computed because svd(false, true) asks for it"
+    )]
     let vt = svd.v_t.expect("requested");
     let top = svd.singular_values.max();
     (0..svd.singular_values.len())

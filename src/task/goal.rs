@@ -19,12 +19,15 @@ impl Checker<'_> {
                 "must list at least one contact",
             );
         }
-        if list.len() > MAX_CONTACTS {
-            return self.err(
+        let too_many = || {
+            self.err(
                 g.contacts.span(),
                 "goal.contacts",
                 format!("at most {MAX_CONTACTS} contacts"),
-            );
+            )
+        };
+        if list.len() > MAX_CONTACTS {
+            return too_many();
         }
         let mut ids = Vec::new();
         for (i, label) in list.iter().enumerate() {
@@ -40,9 +43,12 @@ impl Checker<'_> {
             .as_ref()
             .map(|t| self.unit_vector(t, "goal.track"))
             .transpose()?;
+        let Some(state) = ContactState::from_ids(ids) else {
+            return too_many();
+        };
         Ok(Goal {
             labels: list.iter().map(|l| l.get_ref().clone()).collect(),
-            state: ContactState::from_ids(ids).expect("at most MAX_CONTACTS checked above"),
+            state,
             track,
         })
     }

@@ -42,6 +42,10 @@ impl Checker<'_> {
     /// `[moving]`: one convex piece (a mesh's convex hull) at its start pose.
     fn moving(&self, m: &PartFile) -> R<MovingPart> {
         let name = self.name(&m.name, "moving.name")?;
+        #[allow(
+            clippy::expect_used,
+            reason = "shape() with a budget of one piece returns exactly one convex piece or an error"
+        )]
         let (primitive, shape) = self
             .shape(&m.shape, "moving.shape", Role::Moving(&name), 1)?
             .pieces
@@ -99,6 +103,10 @@ impl Checker<'_> {
     ) -> R<Vec<FixedPiece>> {
         let made = self.shape(s, &format!("{key}.shape"), Role::Fixed(part_name), budget)?;
         if !made.decomposed {
+            #[allow(
+                clippy::expect_used,
+                reason = "a shape that is not decomposed is one piece"
+            )]
             let (primitive, local) = made.pieces.into_iter().next().expect("one");
             return Ok(vec![FixedPiece::new(
                 part_name.to_string(),
@@ -145,6 +153,10 @@ impl Checker<'_> {
                     format!("the piece name `{piece_name}` is used twice in `{part_name}`"),
                 );
             }
+            #[allow(
+                clippy::expect_used,
+                reason = "shape() with a budget of one piece returns exactly one convex piece or an error"
+            )]
             let (primitive, local) = self
                 .shape(&piece.shape, &format!("{pkey}.shape"), Role::Piece, 1)?
                 .pieces
