@@ -124,6 +124,10 @@ fn simulate_refuses_bad_input_with_exit_2_and_writes_nothing() {
             "--report",
             "/nonexistent/dir/r.json",
         ],
+        // A trial outside the campaign was replayed as if it were one of it.
+        vec![
+            "simulate", TASK, "--no-map", "--trials", "3", "--trial", "7", "--report", r,
+        ],
     ] {
         let out = comply(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);

@@ -38,6 +38,14 @@ pub struct SimulateArgs {
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
+    if args.trial >= args.trials {
+        return Err(bad_flag(format!(
+            "--trial {} is not one of the campaign's trials 0…{} (give --trials {} or more to run it)",
+            args.trial,
+            args.trials.saturating_sub(1),
+            args.trial.saturating_add(1)
+        )));
+    }
     let task = super::load_task(&args.task)?;
     if task.goal.is_none() {
         return Err(bad_flag(format!(
