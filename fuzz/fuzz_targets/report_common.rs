@@ -8,6 +8,9 @@
 //! the same report in the reverse order (but for the backend list and timing, which follow the
 //! order), and reads back.
 
+// Each target and the test use a part of this file.
+#![allow(dead_code)]
+
 use comply::merge::Input;
 use comply::{Report, Task};
 use std::sync::OnceLock;
