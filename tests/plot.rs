@@ -208,13 +208,18 @@ fn the_graph_is_drawn_by_dot_on_path_and_skipped_with_a_note_without_it() {
     );
     assert!(out.exists() && !graph.exists());
 
-    // A `dot` on PATH draws it, asked for SVG of the given file.
-    let fake = fake_dot("echo \"<svg>$1 $2</svg>\"");
+    // A `dot` on PATH draws it, asked for SVG of the given file's text (comply reads the file,
+    // bounded, and hands it to `dot` on its standard input).
+    // (PATH holds the fake alone, so it echoes its input with shell built-ins, not `cat`.)
+    let fake = fake_dot(
+        "printf '<svg>%s ' \"$1\"; while IFS= read -r l; do printf '%s\\n' \"$l\"; done; printf '</svg>'",
+    );
     let o = run(&args, Some(fake.path()));
     ok(&o, "fake dot");
+    let text = std::fs::read_to_string(g).unwrap();
     assert_eq!(
-        std::fs::read_to_string(&graph).unwrap().trim(),
-        format!("<svg>-Tsvg {}</svg>", g.display())
+        std::fs::read_to_string(&graph).unwrap(),
+        format!("<svg>-Tsvg {text}</svg>")
     );
     assert!(String::from_utf8_lossy(&o.stdout).contains("graph: "));
 
@@ -235,7 +240,7 @@ fn the_graph_is_drawn_by_dot_on_path_and_skipped_with_a_note_without_it() {
     ok(&o, "beside");
     let drawn = std::fs::read_to_string(dir.path().join("p-graph.png")).unwrap();
     assert!(
-        drawn.contains("-Tpng") && drawn.contains("build.dot"),
+        drawn.contains("-Tpng") && drawn.contains(text.trim()),
         "{drawn}"
     );
 
