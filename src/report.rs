@@ -1,6 +1,6 @@
 //! The report (docs/design.md §11, `format = "comply-report/1"`).
 
-use crate::contact::{ContactLabel, ContactState, StateId, form};
+use crate::contact::{ContactLabel, ContactState, StateId, form, state_key};
 use crate::sample::{SampleRange, Shard, StateHistogram, report_order};
 use crate::solve::StateInput;
 use crate::task::Task;
@@ -81,8 +81,13 @@ pub struct Report {
 /// One contact state of a report.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct StateReport {
-    /// The report id: the state's position in [`Report::states`], from 0.
+    /// The report id: the state's position in [`Report::states`], from 0. It ranks states by
+    /// count, so it changes with the samples; [`StateReport::key`] does not.
     pub id: StateId,
+    /// The state's key, derived from its contacts alone ([`state_key`](crate::contact::state_key)):
+    /// the same in every run of the task. Reports written before keys existed get it on reading.
+    #[serde(default)]
+    pub key: String,
     /// Samples whose first touch was in this state (0 for a goal no sample reached).
     pub count: u64,
     /// `count / samples`.
@@ -307,6 +312,12 @@ impl Report {
             .enumerate()
             .map(|(id, e)| StateReport {
                 id: StateId::from_index(id),
+                key: state_key(
+                    &e.contacts
+                        .iter()
+                        .map(ToString::to_string)
+                        .collect::<Vec<_>>(),
+                ),
                 count: e.count,
                 fraction: e.count as f64 / total,
                 contacts: e.contacts,

@@ -213,8 +213,9 @@ fn shard_only(args: &BuildArgs, task: &Task, shard: Shard) -> anyhow::Result<Exi
 fn print_summary(task: &Task, r: &Report) {
     super::sample::print_header(task, r, Shard::WHOLE);
     say!(
-        "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7}  contacts",
+        "{:>4} {:<11} {:>9}  {:<8} {:<13} {:>5} {:>7}  contacts",
         "id",
+        "key",
         "count",
         "form",
         "command",
@@ -225,8 +226,9 @@ fn print_summary(task: &Task, r: &Report) {
     let line = |s: &comply::report::StateReport| {
         let contacts: Vec<String> = s.contacts.iter().map(|c| c.to_string()).collect();
         say!(
-            "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7}  {}{}",
+            "{:>4} {:<11} {:>9}  {:<8} {:<13} {:>5} {:>7}  {}{}",
             s.id,
+            s.key,
             s.count,
             s.form,
             s.command.as_deref().unwrap_or(""),

@@ -38,6 +38,8 @@ struct InspectJson<'a> {
 #[derive(Serialize)]
 struct StateJson<'a> {
     id: StateId,
+    /// Derived from the contacts: the same in every run of the task.
+    key: String,
     count: u64,
     form: &'a str,
     contacts: &'a [String],
@@ -122,6 +124,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
                 .iter()
                 .map(|s| StateJson {
                     id: s.id,
+                    key: s.key(),
                     count: s.count,
                     form: &s.form,
                     contacts: &s.contacts,
@@ -176,8 +179,9 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
         map.ambiguous_entries()
     );
     say!(
-        "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7} {:>7} {:>8}  contacts",
+        "{:>4} {:<11} {:>9}  {:<8} {:<13} {:>5} {:>7} {:>7} {:>8}  contacts",
         "id",
+        "key",
         "count",
         "form",
         "command",
@@ -188,8 +192,9 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
     );
     for s in &body.states {
         say!(
-            "{:>4} {:>9}  {:<8} {:<13} {:>5} {:>7} {:>7.4} {:>8}  {}{}",
+            "{:>4} {:<11} {:>9}  {:<8} {:<13} {:>5} {:>7} {:>7.4} {:>8}  {}{}",
             s.id,
+            s.key(),
             s.count,
             s.form,
             s.command.kind(),

@@ -47,6 +47,9 @@ struct QueryJson {
     /// `[v; ω]` (m/s, rad/s), `‖S v‖ = 1`; null when there is no entry or no command.
     velocity: Option<[f64; 6]>,
     state: Option<StateId>,
+    /// The state's key: derived from its contacts, the same in every run of the task (the id is
+    /// a rank by count).
+    key: Option<String>,
     /// Scaled distance (N) to the state's nearest representative contact wrench.
     distance: Option<f64>,
     ambiguous: bool,
@@ -64,6 +67,7 @@ struct QueryJson {
 #[derive(Serialize)]
 struct CandidateJson {
     state: StateId,
+    key: String,
     weight: f64,
 }
 
@@ -79,6 +83,7 @@ fn to_json(map: &ComplianceMap, hit: Option<&Hit>) -> QueryJson {
         None => QueryJson {
             velocity: None,
             state: None,
+            key: None,
             distance: None,
             ambiguous: false,
             inside: false,
@@ -92,6 +97,7 @@ fn to_json(map: &ComplianceMap, hit: Option<&Hit>) -> QueryJson {
             QueryJson {
                 velocity: h.twist.map(Into::into),
                 state: Some(h.state),
+                key: Some(s.key()),
                 distance: Some(h.distance),
                 ambiguous: h.ambiguous,
                 inside: h.inside,
@@ -104,6 +110,7 @@ fn to_json(map: &ComplianceMap, hit: Option<&Hit>) -> QueryJson {
                     .iter()
                     .map(|c| CandidateJson {
                         state: c.state,
+                        key: map.state(c.state).key(),
                         weight: c.weight,
                     })
                     .collect(),
@@ -129,8 +136,9 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
     };
     let s = map.state(h.state);
     say!(
-        "state {} {}{}: {}",
+        "state {} [{}] {}{}: {}",
         s.id,
+        s.key(),
         s.form,
         if s.goal { " (goal)" } else { "" },
         s.contacts.join(", ")

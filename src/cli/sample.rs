@@ -112,8 +112,9 @@ pub fn sample_and_report(
 fn print_summary(task: &Task, r: &Report, shard: Shard) {
     print_header(task, r, shard);
     say!(
-        "{:>4} {:>10} {:>9}  {:<14} contacts",
+        "{:>4} {:<11} {:>10} {:>9}  {:<14} contacts",
         "id",
+        "key",
         "count",
         "fraction",
         "form"
@@ -122,8 +123,9 @@ fn print_summary(task: &Task, r: &Report, shard: Shard) {
     for s in r.states.iter().take(SHOWN) {
         let contacts: Vec<String> = s.contacts.iter().map(|c| c.to_string()).collect();
         say!(
-            "{:>4} {:>10} {:>9.6}  {:<14} {}{}",
+            "{:>4} {:<11} {:>10} {:>9.6}  {:<14} {}{}",
             s.id,
+            s.key,
             s.count,
             s.fraction,
             s.form,

@@ -44,6 +44,13 @@ pub struct MapState {
     pub class: u32,
 }
 
+impl MapState {
+    /// The state's key, as its report entry gives it ([`crate::contact::state_key`]).
+    pub fn key(&self) -> String {
+        crate::contact::state_key(&self.contacts)
+    }
+}
+
 /// One cell: a range of [`MapBody::cell_points`] and, when states with different commands reach
 /// it, the resolution to use where they conflict.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

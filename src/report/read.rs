@@ -37,8 +37,25 @@ impl Report {
                 )));
             }
         }
-        serde_json::from_value(value)
-            .map_err(|e| Error::bad_input(format!("`{name}` is a damaged {FORMAT} report: {e}")))
+        let mut report: Report = serde_json::from_value(value)
+            .map_err(|e| Error::bad_input(format!("`{name}` is a damaged {FORMAT} report: {e}")))?;
+        for s in &mut report.states {
+            let key = crate::contact::state_key(
+                &s.contacts
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>(),
+            );
+            if s.key.is_empty() {
+                s.key = key;
+            } else if s.key != key {
+                return Err(Error::bad_input(format!(
+                    "`{name}` is a damaged {FORMAT} report: state {} has the key `{}`, but its contacts' key is `{key}`",
+                    s.id, s.key
+                )));
+            }
+        }
+        Ok(report)
     }
 }
 
