@@ -217,6 +217,10 @@ pub struct Candidate {
 struct Found {
     n: usize,
     states: [(StateId, u64); MAX_CANDIDATES * 4],
+    /// The state of the previous call: a cell lists its points state by state, so a repeat is
+    /// the common case and needs no search — also once the list is full, when a state that is
+    /// not listed would otherwise be searched for at each of its points.
+    previous: StateId,
 }
 
 impl Default for Found {
@@ -224,6 +228,7 @@ impl Default for Found {
         Found {
             n: 0,
             states: [(StateId(u32::MAX), 0); MAX_CANDIDATES * 4],
+            previous: StateId(u32::MAX),
         }
     }
 }
@@ -231,8 +236,11 @@ impl Default for Found {
 impl Found {
     /// Notes `state` (its count from `count`, read once) unless it is already listed.
     fn add(&mut self, state: StateId, count: impl FnOnce() -> u64) {
-        let listed = &self.states[..self.n];
-        if listed.last().is_some_and(|l| l.0 == state) || listed.iter().any(|l| l.0 == state) {
+        if state == self.previous {
+            return;
+        }
+        self.previous = state;
+        if self.states[..self.n].iter().any(|l| l.0 == state) {
             return;
         }
         if self.n < self.states.len() {
@@ -415,7 +423,14 @@ impl ComplianceMap {
             let mut found = Found::default();
             for &p in self.candidates(ci) {
                 let pt = &self.points[p as usize];
-                let d = (pt.w - q).norm();
+                // Most listed points are out of reach: the squared distance tells them without a
+                // square root, with a margin far above rounding, so that exactly the points with
+                // `d > reach` are passed over, as the test on `d` itself decides.
+                let d2 = (pt.w - q).norm_squared();
+                if d2 > pt.reach * pt.reach * (1.0 + 1e-12) {
+                    continue;
+                }
+                let d = d2.sqrt();
                 if d > pt.reach {
                     continue;
                 }
