@@ -23,12 +23,13 @@
 //!
 //! The stages are modules of their own: [`task`] → [`mod@sample`] (CPU, or [`gpu`]) →
 //! [`contact`] states → [`solve`] → [`map`] → [`sim`], with [`report`] and [`merge`] for the
-//! JSON reports.
+//! JSON reports; [`features()`] lists the parts' feature labels that contacts are named by.
 
 #![warn(missing_docs)]
 
 pub mod contact;
 mod error;
+mod features;
 pub mod geometry;
 pub mod gpu;
 pub mod input;
@@ -44,7 +45,11 @@ pub mod sim;
 pub mod solve;
 pub mod task;
 
+/// The version of this comply library, e.g. `0.1.0` (what a map's `built_by` names).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 pub use error::{Error, Result};
+pub use features::{BoundaryFeature, features};
 pub use map::{ComplianceMap as Map, Hit};
 pub use pipeline::{
     BuildOptions, Built, Merged, Progress, SampleOptions, Sampled, SimOptions, build, build_from,

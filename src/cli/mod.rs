@@ -26,6 +26,7 @@ macro_rules! say {
 
 mod bench;
 mod build;
+mod features;
 mod inspect;
 mod merge;
 mod plot;
@@ -61,6 +62,8 @@ enum Command {
     Query(query::QueryArgs),
     /// Show what a map holds.
     Inspect(inspect::InspectArgs),
+    /// List every vertex, edge and face of a task's parts by the labels contacts use.
+    Features(features::FeaturesArgs),
     /// Run the task in closed loop under a map (or the nominal baseline) and report success.
     Simulate(simulate::SimulateArgs),
     /// Combine shard reports (`sample --shard k/K`) of one run into the report of that run.
@@ -104,6 +107,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Build(args) => build::run(args),
         Command::Query(args) => query::run(args),
         Command::Inspect(args) => inspect::run(args),
+        Command::Features(args) => features::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Plot(args) => report_plot::run(args),
