@@ -25,6 +25,11 @@
 #define COMPLY_MAX_CANDIDATES 8
 
 /**
+ * Bytes of [`ComplyHit::key`]: the 11 characters of a key and its NUL.
+ */
+#define COMPLY_KEY_LEN 12
+
+/**
  * What a call did. Negative values are errors; `COMPLY_OK` and `COMPLY_NO_ENTRY` are answers.
  */
 enum ComplyStatus
@@ -143,6 +148,11 @@ typedef struct ComplyHit {
    */
   uint32_t state;
   /**
+   * The state's key (`s` and 10 hexadecimal digits, NUL-terminated), derived from its
+   * contacts: the same in every run of the task, where `state`, a rank by count, is not.
+   */
+  char key[COMPLY_KEY_LEN];
+  /**
    * The state's command.
    */
   ComplyCommand command;
@@ -226,6 +236,16 @@ struct ComplyMap *comply_map_open(const char *path, char *err, size_t err_len);
  * doubles; `out` is null or points to a writable [`ComplyHit`].
  */
 ComplyStatus comply_map_query(const struct ComplyMap *map, const double *w, struct ComplyHit *out);
+
+/**
+ * The key of state `state` (a NUL-terminated `s` and 10 hexadecimal digits, as
+ * [`ComplyHit::key`]), owned by the map and valid until [`comply_map_close`]; NULL for a null
+ * map or a state the map does not have. Allocates nothing.
+ *
+ * # Safety
+ * `map` is null or a map from [`comply_map_open`] not yet closed.
+ */
+const char *comply_map_key(const struct ComplyMap *map, uint32_t state);
 
 /**
  * How many representative contact wrenches the map holds (0 for a null map): the points that

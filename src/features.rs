@@ -73,8 +73,10 @@ pub fn features(task: &Task) -> Vec<BoundaryFeature> {
 /// moved back by the pose with the mesh's own corners (exact, not round-tripped through it).
 fn local_polyhedron(primitive: &Primitive, world: &Polyhedron, pose: &Pose) -> Polyhedron {
     match primitive {
+        // A loaded task's box always makes a polyhedron; were it not to, its world polyhedron
+        // moved back serves (exact up to round-off).
         Primitive::Box(size) => {
-            box_polyhedron(*size).expect("a loaded task's box makes a polyhedron")
+            box_polyhedron(*size).unwrap_or_else(|_| world.transformed(&pose.inverse()))
         }
         Primitive::Convex(mesh) => {
             let mut local = world.transformed(&pose.inverse());

@@ -76,6 +76,9 @@ pub struct ComplyHit {
     /// The state's report id (its position in the build report's `states`); for an ambiguous
     /// wrench resolved by the majority, the majority state.
     pub state: u32,
+    /// The state's key (`s` and 10 hexadecimal digits, NUL-terminated), derived from its
+    /// contacts: the same in every run of the task, where `state`, a rank by count, is not.
+    pub key: [c_char; COMPLY_KEY_LEN],
     /// The state's command.
     pub command: ComplyCommand,
     /// For `COMPLY_TRANSITION`, the state the motion leads to; `UINT32_MAX` otherwise.
@@ -109,11 +112,32 @@ pub struct ComplyHit {
 /// An open compliance map (opaque): from [`comply_map_open`], released by [`comply_map_close`].
 pub struct ComplyMap {
     map: Map,
+    /// Each state's key, made at open so that a query copies it without allocating.
+    keys: Vec<[c_char; COMPLY_KEY_LEN]>,
+}
+
+/// Bytes of [`ComplyHit::key`]: the 11 characters of a key and its NUL.
+pub const COMPLY_KEY_LEN: usize = 12;
+
+/// Every state's key as C strings.
+fn state_keys(map: &Map) -> Vec<[c_char; COMPLY_KEY_LEN]> {
+    map.body()
+        .states
+        .iter()
+        .map(|s| {
+            let mut key = [0 as c_char; COMPLY_KEY_LEN];
+            for (k, b) in s.key().bytes().take(COMPLY_KEY_LEN - 1).enumerate() {
+                key[k] = b as c_char;
+            }
+            key
+        })
+        .collect()
 }
 
 const EMPTY_HIT: ComplyHit = ComplyHit {
     found: false,
     state: 0,
+    key: [0; COMPLY_KEY_LEN],
     command: ComplyCommand::ComplyTransition,
     next: u32::MAX,
     has_twist: false,
@@ -176,7 +200,8 @@ pub unsafe extern "C" fn comply_map_open(
             )
         })?;
         let map = Map::read(Path::new(path)).map_err(|e| e.to_string())?;
-        Ok(Box::new(ComplyMap { map }))
+        let keys = state_keys(&map);
+        Ok(Box::new(ComplyMap { map, keys }))
     }));
     let message = match opened {
         Ok(Ok(map)) => return Box::into_raw(map),
@@ -209,7 +234,7 @@ pub unsafe extern "C" fn comply_map_query(
     }
     // SAFETY: non-null pointers as the caller's contract says; `ComplyHit` is plain data, so a
     // write through `out` needs no drop of what was there.
-    let (map, out) = unsafe { (&(*map).map, &mut *out) };
+    let (map, out) = unsafe { (&*map, &mut *out) };
     // SAFETY: `w` points to 6 doubles.
     let wrench: [f64; 6] = unsafe { std::ptr::read_unaligned(w.cast::<[f64; 6]>()) };
     *out = EMPTY_HIT;
@@ -226,13 +251,15 @@ pub unsafe extern "C" fn comply_map_query(
 }
 
 /// The query, written into `out` (cleared by the caller).
-fn fill(map: &Map, wrench: &[f64; 6], out: &mut ComplyHit) -> ComplyStatus {
+fn fill(opened: &ComplyMap, wrench: &[f64; 6], out: &mut ComplyHit) -> ComplyStatus {
+    let map = &opened.map;
     let Some(hit) = map.query(wrench) else {
         return ComplyStatus::ComplyNoEntry;
     };
     let command = &map.state(hit.state).command;
     out.found = true;
     out.state = hit.state.0;
+    out.key = opened.keys[hit.state.index()];
     out.command = match command {
         Command::Transition { .. } => ComplyCommand::ComplyTransition,
         Command::Track { .. } => ComplyCommand::ComplyTrack,
@@ -260,6 +287,23 @@ fn fill(map: &Map, wrench: &[f64; 6], out: &mut ComplyHit) -> ComplyStatus {
         out.candidate_weights[k] = c.weight;
     }
     ComplyStatus::ComplyOk
+}
+
+/// The key of state `state` (a NUL-terminated `s` and 10 hexadecimal digits, as
+/// [`ComplyHit::key`]), owned by the map and valid until [`comply_map_close`]; NULL for a null
+/// map or a state the map does not have. Allocates nothing.
+///
+/// # Safety
+/// `map` is null or a map from [`comply_map_open`] not yet closed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn comply_map_key(map: *const ComplyMap, state: u32) -> *const c_char {
+    if map.is_null() {
+        return std::ptr::null();
+    }
+    // SAFETY: the caller's contract.
+    let keys = unsafe { &(*map).keys };
+    keys.get(state as usize)
+        .map_or(std::ptr::null(), |k| k.as_ptr())
 }
 
 /// How many representative contact wrenches the map holds (0 for a null map): the points that

@@ -47,9 +47,9 @@ static const char *command_name(ComplyCommand c) {
 
 /* One answer as `comply query --json` prints it (numbers with 17 significant digits, so that
  * each reads back as the same double). */
-static void print_json(const ComplyHit *h) {
+static void print_json(const ComplyMap *map, const ComplyHit *h) {
     if (!h->found) {
-        printf("{\"velocity\":null,\"state\":null,\"distance\":null,\"ambiguous\":false,"
+        printf("{\"velocity\":null,\"state\":null,\"key\":null,\"distance\":null,\"ambiguous\":false,"
                "\"inside\":false,\"resolution\":null,\"command\":null,\"next\":null,"
                "\"candidates\":[]}\n");
         return;
@@ -62,8 +62,10 @@ static void print_json(const ComplyHit *h) {
     } else {
         printf("null");
     }
-    printf(",\"state\":%u,\"distance\":%.17g,\"ambiguous\":%s,\"inside\":%s,\"resolution\":",
-           h->state, h->distance, h->ambiguous ? "true" : "false", h->inside ? "true" : "false");
+    printf(",\"state\":%u,\"key\":\"%s\",\"distance\":%.17g,\"ambiguous\":%s,\"inside\":%s,"
+           "\"resolution\":",
+           h->state, h->key, h->distance, h->ambiguous ? "true" : "false",
+           h->inside ? "true" : "false");
     if (h->resolution == COMPLY_RESOLUTION_JOINT) printf("\"joint\"");
     else if (h->resolution == COMPLY_RESOLUTION_MAJORITY) printf("\"majority\"");
     else printf("null");
@@ -72,7 +74,8 @@ static void print_json(const ComplyHit *h) {
     else printf("%u", h->next);
     printf(",\"candidates\":[");
     for (uint32_t k = 0; k < h->candidate_count; k++)
-        printf("%s{\"state\":%u,\"weight\":%.17g}", k ? "," : "", h->candidate_states[k],
+        printf("%s{\"state\":%u,\"key\":\"%s\",\"weight\":%.17g}", k ? "," : "",
+               h->candidate_states[k], comply_map_key(map, h->candidate_states[k]),
                h->candidate_weights[k]);
     printf("]}\n");
 }
@@ -92,7 +95,7 @@ static int answer_file(const ComplyMap *map, const char *file) {
             fclose(f);
             return 1;
         }
-        print_json(&hit);
+        print_json(map, &hit);
     }
     fclose(f);
     return 0;

@@ -57,6 +57,7 @@ class Hit:
     """The answer to `Map.query`."""
 
     state: int
+    key: str
     twist: Optional[List[float]]
     distance: float
     signature: List[float]

@@ -215,8 +215,10 @@ struct Map {
 /// The answer to `Map.query`.
 #[pyclass(module = "comply", frozen, get_all)]
 struct Hit {
-    /// The state's report id.
+    /// The state's report id (its rank by count: it changes with the samples).
     state: u32,
+    /// The state's key, derived from its contacts: the same in every run of the task.
+    key: String,
     /// The corrective twist `[vx, vy, vz, wx, wy, wz]` (m/s, rad/s), or None (unrecoverable).
     twist: Option<[f64; 6]>,
     /// Scaled distance (N) to the state's nearest representative wrench.
@@ -251,8 +253,9 @@ impl Hit {
             .map(|(s, w)| format!("({s}, {w:.4})"))
             .collect();
         format!(
-            "Hit(state={}, command='{}', twist={twist}, distance={:.6}, inside={}, ambiguous={}, candidates=[{}])",
+            "Hit(state={}, key='{}', command='{}', twist={twist}, distance={:.6}, inside={}, ambiguous={}, candidates=[{}])",
             self.state,
+            self.key,
             self.command,
             self.distance,
             py_bool(self.inside),
@@ -433,6 +436,7 @@ impl Map {
             let command = &self.map.state(h.state).command;
             Hit {
                 state: h.state.0,
+                key: self.map.state(h.state).key(),
                 twist: h.twist.map(Into::into),
                 distance: h.distance,
                 signature: h.signature.into(),

@@ -64,6 +64,7 @@ def test_query_batch_equals_per_row_query_and_the_cli(block_map, cli):
             assert want["state"] is None and batch["state"][i] == -1
             continue
         assert want["state"] == hit.state == batch["state"][i]
+        assert want["key"] == hit.key
         assert want["velocity"] == hit.twist
         assert want["distance"] == hit.distance
         assert (want["inside"], want["ambiguous"]) == (hit.inside, hit.ambiguous)
