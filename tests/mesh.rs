@@ -22,11 +22,11 @@ fn hull_mm(mesh: comply::geometry::mesh::TriangleMesh) -> Polyhedron {
 #[test]
 fn shipped_box_meshes_are_boxes_with_8_vertices_12_edges_and_6_faces() {
     // block.stl splits every face into four triangles around a centre point; peg.stl into two.
-    let block = read_stl(&part("block.stl")).unwrap();
+    let block = read_stl(&part("block.stl")).unwrap().0;
     assert_eq!((block.vertices.len(), block.triangles.len()), (14, 24));
     for (mesh, size) in [
         (block, [0.2, 0.2, 0.05]),
-        (read_stl(&part("peg.stl")).unwrap(), [0.03, 0.035, 0.1]),
+        (read_stl(&part("peg.stl")).unwrap().0, [0.03, 0.035, 0.1]),
     ] {
         let h = hull_mm(mesh);
         assert_eq!((h.vertices.len(), h.edges.len(), h.faces.len()), (8, 12, 6));
@@ -38,11 +38,11 @@ fn shipped_box_meshes_are_boxes_with_8_vertices_12_edges_and_6_faces() {
 
 #[test]
 fn the_peg_reads_the_same_from_binary_stl_ascii_stl_and_obj() {
-    let ascii = hull_mm(read_stl(&part("peg.stl")).unwrap());
-    let obj = hull_mm(read_obj(&part("peg.obj")).unwrap());
+    let ascii = hull_mm(read_stl(&part("peg.stl")).unwrap().0);
+    let obj = hull_mm(read_obj(&part("peg.obj")).unwrap().0);
     assert_eq!(ascii, obj);
     // The same triangles as binary STL.
-    let m = read_stl(&part("peg.stl")).unwrap();
+    let m = read_stl(&part("peg.stl")).unwrap().0;
     let tris: Vec<stl_io::Triangle> = m
         .triangles
         .iter()
@@ -56,7 +56,7 @@ fn the_peg_reads_the_same_from_binary_stl_ascii_stl_and_obj() {
         .collect();
     let mut binary = Vec::new();
     stl_io::write_stl(&mut binary, tris.iter()).unwrap();
-    assert_eq!(hull_mm(read_stl(&binary).unwrap()), ascii);
+    assert_eq!(hull_mm(read_stl(&binary).unwrap().0), ascii);
 }
 
 #[test]
@@ -118,7 +118,7 @@ fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_cpu() {
 
 #[test]
 fn a_non_convex_fixed_mesh_is_decomposed_with_a_small_volume_error() {
-    let slot = read_obj(&part("slot.obj")).unwrap().scaled_down(1000.0);
+    let slot = read_obj(&part("slot.obj")).unwrap().0.scaled_down(1000.0);
     assert!((slot.volume() - 84_000e-9).abs() < 1e-15);
     let d = decompose(&slot, 64).unwrap();
     assert!(d.pieces.len() >= 3, "{} pieces", d.pieces.len());

@@ -1,4 +1,4 @@
-//! Any bytes as an STL file (binary or ASCII): a mesh or a `MeshError`, never a panic.
+//! Any bytes as an STL file (binary or ASCII): a repaired mesh or a `MeshError`, never a panic.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -7,7 +7,7 @@ use libfuzzer_sys::fuzz_target;
 mod mesh_common;
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(mesh) = comply::geometry::mesh::read_stl(data) {
+    if let Ok((mesh, _repair)) = comply::geometry::mesh::read_stl(data) {
         mesh_common::exercise(mesh);
     }
 });

@@ -110,9 +110,11 @@ pub fn run() -> anyhow::Result<ExitCode> {
     }
 }
 
-/// Loads and validates a task file, printing its warnings (one `warning: ` line each) on stderr.
+/// Loads and validates a task file, printing its notes and warnings (one `note: ` or
+/// `warning: ` line each) on stderr.
 pub fn load_task(path: &std::path::Path) -> anyhow::Result<comply::Task> {
     let task = comply::Task::load(path)?;
+    note(&task.notes);
     warn(&task.warnings);
     Ok(task)
 }

@@ -45,6 +45,9 @@ pub struct Task {
     /// Things the user should be told that do not stop the task (a non-convex moving mesh, the
     /// volume error of a decomposition), one sentence each.
     pub warnings: Vec<String>,
+    /// Things the user is told that need no action (what the repair of a mesh file changed:
+    /// `` `parts/tray.obj`: split 18 triangles at T-junctions ``), one clause each.
+    pub notes: Vec<String>,
     /// The task file it was read from (for text, `base_dir/<task text>`): errors found later,
     /// by sampling or solving, name it.
     pub file: PathBuf,

@@ -2,6 +2,8 @@
 //! convex pieces a shape table makes (docs/design.md §3, §10).
 //!
 //! A mesh path is relative to the task file's folder; `units` is `"m"` (the default) or `"mm"`.
+//! A mesh is repaired as it is read (near-duplicate vertices, T-junctions, degenerate triangles),
+//! with a note saying what was repaired.
 //! The moving part is the mesh's convex hull (with a warning when the mesh is not convex). A
 //! fixed part's mesh that is convex is one piece; one that is not is decomposed with VHACD into
 //! pieces `part.hull0`, `part.hull1`, … with a warning stating the volume error. A piece in
@@ -122,10 +124,13 @@ impl Checker<'_> {
             .borrow_mut()
             .insert(key.to_string(), fingerprint::digest(&bytes));
         let fail = |e: mesh::MeshError| self.err(m.span(), &mkey, format!("`{shown}`: {e}"));
-        let file_mesh = match mesh::read_mesh(&bytes, format) {
+        let (file_mesh, repair) = match mesh::read_mesh(&bytes, format) {
             Ok(x) => x,
             Err(e) => return fail(e),
         };
+        if !repair.is_none() {
+            self.notes.borrow_mut().push(format!("`{shown}`: {repair}"));
+        }
         let mesh: TriangleMesh = file_mesh.scaled_down(divisor);
         let size = mesh.extent();
         if shape.units.is_none() && size > LARGE {

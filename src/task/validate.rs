@@ -41,11 +41,13 @@ pub fn parse(path: &Path, source: &str) -> Result<Task, TaskError> {
         path,
         source,
         warnings: Default::default(),
+        notes: Default::default(),
         mesh_digests: Default::default(),
     };
     let mut task = checker.task(&file)?;
     task.fingerprint = fingerprint::of(&file, &checker.mesh_digests.borrow());
     task.warnings = checker.warnings.into_inner();
+    task.notes = checker.notes.into_inner();
     Ok(task)
 }
 
@@ -147,6 +149,8 @@ pub(super) struct Checker<'a> {
     /// Things the user should know that do not stop the task (a non-convex moving mesh, a
     /// decomposition's volume error).
     pub(super) warnings: RefCell<Vec<String>>,
+    /// What the user is told that needs no action (what a mesh's repair changed).
+    pub(super) notes: RefCell<Vec<String>>,
     /// FNV-1a digests of the mesh files read, by shape key (`moving.shape`, `fixed[0].shape`).
     pub(super) mesh_digests: RefCell<HashMap<String, u64>>,
 }
@@ -271,6 +275,7 @@ impl Checker<'_> {
             sim,
             fingerprint: String::new(),
             warnings: Vec::new(),
+            notes: Vec::new(),
             file: self.path.to_path_buf(),
             text: self.source.to_string(),
         })

@@ -1,15 +1,18 @@
-//! Triangle meshes read from STL and OBJ files (docs/design.md §3): checked to be closed, oriented
-//! manifolds enclosing a volume, then turned into labelled convex polyhedra — a convex hull with
-//! coplanar triangles merged into planar faces ([`convex_hull`]), or for a non-convex fixed part,
-//! convex pieces from parry's VHACD ([`decompose`]).
+//! Triangle meshes read from STL and OBJ files (docs/design.md §3): repaired as CAD exports need
+//! ([`Repair`]: near-duplicate vertices welded, T-junctions split, degenerate triangles dropped),
+//! checked to be closed, oriented manifolds enclosing a volume, then turned into labelled convex
+//! polyhedra — a convex hull with coplanar triangles merged into planar faces ([`convex_hull`]),
+//! or for a non-convex fixed part, convex pieces from parry's VHACD ([`decompose`]).
 
 mod decompose;
 mod hull;
 mod read;
+mod repair;
 
 pub use decompose::{Decomposition, decompose};
 pub use hull::{CONVEX_TOLERANCE, FLATNESS, convex_hull};
 pub use read::{MeshFormat, read_mesh, read_obj, read_stl};
+pub use repair::{REPAIR_TOLERANCE, Repair};
 
 use crate::math::{Pt3, Vec3};
 use std::collections::HashMap;
@@ -30,7 +33,7 @@ pub enum MeshError {
         why: String,
     },
     /// No triangle is left: the file has none, or each repeats a vertex once equal points are
-    /// welded.
+    /// welded (or, in a repair, is degenerate).
     #[error("it holds no triangles")]
     Empty,
     /// Point `.0` (its position among the points read) has a NaN or infinite coordinate.
@@ -68,10 +71,53 @@ fn point(p: &[f64; 3]) -> String {
     format!("({}, {}, {})", p[0], p[1], p[2])
 }
 
+/// Refuses a non-finite coordinate or one beyond ±[`MAX_COORDINATE`], naming the point.
+fn check_coordinates(points: &[[f64; 3]]) -> Result<(), MeshError> {
+    if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+        return Err(MeshError::NonFinite(i));
+    }
+    if let Some(i) = points
+        .iter()
+        .position(|p| p.iter().any(|c| c.abs() > MAX_COORDINATE))
+    {
+        return Err(MeshError::TooFar(i));
+    }
+    Ok(())
+}
+
+/// The points that `triangles` use, exactly equal ones welded (`+ 0.0` turns −0 into +0), in
+/// order of first use, and the triangles as indices into them (some may now repeat a vertex).
+fn weld_exactly(points: &[[f64; 3]], triangles: &[[usize; 3]]) -> (Vec<Pt3>, Vec<[u32; 3]>) {
+    let mut index: HashMap<[u64; 3], u32> = HashMap::new();
+    let mut vertices: Vec<Pt3> = Vec::new();
+    let mut remap = vec![u32::MAX; points.len()];
+    let mut tris = Vec::with_capacity(triangles.len());
+    for t in triangles {
+        let mut w = [0u32; 3];
+        for (k, &v) in t.iter().enumerate() {
+            if remap[v] == u32::MAX {
+                let p = points[v].map(|c| c + 0.0);
+                remap[v] = *index.entry(p.map(f64::to_bits)).or_insert_with(|| {
+                    vertices.push(Pt3::new(p[0], p[1], p[2]));
+                    (vertices.len() - 1) as u32
+                });
+            }
+            w[k] = remap[v];
+        }
+        tris.push(w);
+    }
+    (vertices, tris)
+}
+
+fn repeats_a_vertex(t: [u32; 3]) -> bool {
+    t[0] == t[1] || t[1] == t[2] || t[2] == t[0]
+}
+
 /// A closed, consistently oriented triangle mesh (outward normals) enclosing a positive volume.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TriangleMesh {
-    /// Distinct vertices (exactly equal coordinates welded), in order of first use.
+    /// Distinct vertices (exactly equal coordinates welded; in a [repaired](TriangleMesh::repaired)
+    /// mesh, those within its tolerance too), in order of first use.
     pub vertices: Vec<Pt3>,
     /// Counter-clockwise seen from outside.
     pub triangles: Vec<[u32; 3]>,
@@ -80,44 +126,25 @@ pub struct TriangleMesh {
 impl TriangleMesh {
     /// Welds exactly equal vertices, drops triangles that repeat a vertex, and checks that the
     /// result is a closed, consistently oriented manifold with a positive volume; a mesh whose
-    /// triangles all face inward is turned outward.
+    /// triangles all face inward is turned outward. Nothing else is repaired: for meshes as CAD
+    /// exporters write them (near-duplicate vertices, T-junctions, slivers) use
+    /// [`TriangleMesh::repaired`].
     pub fn new(points: Vec<[f64; 3]>, triangles: Vec<[usize; 3]>) -> Result<Self, MeshError> {
-        if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
-            return Err(MeshError::NonFinite(i));
-        }
-        if let Some(i) = points
-            .iter()
-            .position(|p| p.iter().any(|c| c.abs() > MAX_COORDINATE))
-        {
-            return Err(MeshError::TooFar(i));
-        }
-        // Weld by exact value (`+ 0.0` turns −0 into +0), keeping the order of first use.
-        let mut index: HashMap<[u64; 3], u32> = HashMap::new();
-        let mut vertices: Vec<Pt3> = Vec::new();
-        let mut remap = vec![u32::MAX; points.len()];
-        let mut tris = Vec::with_capacity(triangles.len());
-        for t in &triangles {
-            let mut w = [0u32; 3];
-            for (k, &v) in t.iter().enumerate() {
-                if remap[v] == u32::MAX {
-                    let p = points[v].map(|c| c + 0.0);
-                    remap[v] = *index.entry(p.map(f64::to_bits)).or_insert_with(|| {
-                        vertices.push(Pt3::new(p[0], p[1], p[2]));
-                        (vertices.len() - 1) as u32
-                    });
-                }
-                w[k] = remap[v];
-            }
-            if w[0] != w[1] && w[1] != w[2] && w[2] != w[0] {
-                tris.push(w);
-            }
-        }
-        if tris.is_empty() {
+        check_coordinates(&points)?;
+        let (vertices, mut tris) = weld_exactly(&points, &triangles);
+        tris.retain(|&t| !repeats_a_vertex(t));
+        TriangleMesh::closed(vertices, tris)
+    }
+
+    /// The mesh of `vertices` and `triangles` (indices into them, none repeating a vertex), if
+    /// it is a closed, consistently oriented manifold with a positive volume; turned outward.
+    fn closed(vertices: Vec<Pt3>, triangles: Vec<[u32; 3]>) -> Result<Self, MeshError> {
+        if triangles.is_empty() {
             return Err(MeshError::Empty);
         }
         let mut mesh = TriangleMesh {
             vertices,
-            triangles: tris,
+            triangles,
         };
         mesh.check_manifold()?;
         let volume = mesh.volume();

@@ -1,7 +1,9 @@
 //! Reading meshes from bytes: STL, binary or ASCII (stl_io), and Wavefront OBJ (tobj). Readers
 //! take bytes, not paths, so that the fuzz targets drive exactly the code the task loader runs.
+//! Each returns the mesh [repaired](TriangleMesh::repaired), as files from CAD exporters need,
+//! with what the repair changed.
 
-use super::{MeshError, TriangleMesh};
+use super::{MeshError, Repair, TriangleMesh};
 use std::io::Cursor;
 use std::path::Path;
 
@@ -34,8 +36,8 @@ impl MeshFormat {
     }
 }
 
-/// Reads a mesh in `format` from `bytes`, in the file's own units.
-pub fn read_mesh(bytes: &[u8], format: MeshFormat) -> Result<TriangleMesh, MeshError> {
+/// Reads a mesh in `format` from `bytes`, in the file's own units, and repairs it.
+pub fn read_mesh(bytes: &[u8], format: MeshFormat) -> Result<(TriangleMesh, Repair), MeshError> {
     match format {
         MeshFormat::Stl => read_stl(bytes),
         MeshFormat::Obj => read_obj(bytes),
@@ -52,7 +54,7 @@ fn unreadable(format: &'static str, why: impl ToString) -> MeshError {
 /// Binary STL: an 80-byte header of free text, a little-endian `u32` triangle count, then 50
 /// bytes per triangle. ASCII STL starts `solid `. A binary file whose header happens to start with
 /// `solid ` (some CAD exporters write that) is recognised by its size.
-pub fn read_stl(bytes: &[u8]) -> Result<TriangleMesh, MeshError> {
+pub fn read_stl(bytes: &[u8]) -> Result<(TriangleMesh, Repair), MeshError> {
     let binary_size = bytes
         .get(80..84)
         .map(|c| 84 + 50 * u32::from_le_bytes([c[0], c[1], c[2], c[3]]) as u64);
@@ -93,7 +95,7 @@ pub fn read_stl(bytes: &[u8]) -> Result<TriangleMesh, MeshError> {
         .map(|v| v.0.map(|c| c as f64))
         .collect();
     let triangles = mesh.faces.iter().map(|f| f.vertices).collect();
-    TriangleMesh::new(points, triangles)
+    TriangleMesh::repaired(points, triangles)
 }
 
 /// The statements of an OBJ file that make its geometry — `v`, `f`, `o`, `g` — with each face
@@ -138,7 +140,7 @@ fn obj_geometry(bytes: &[u8]) -> Vec<u8> {
 
 /// Wavefront OBJ: the `v` and `f` lines of every object and group (polygons fanned into
 /// triangles); normals, texture coordinates, materials, points and lines are ignored.
-pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, MeshError> {
+pub fn read_obj(bytes: &[u8]) -> Result<(TriangleMesh, Repair), MeshError> {
     let bytes = &obj_geometry(bytes)[..];
     // Options behind tobj features that another crate might enable keep their defaults.
     #[allow(clippy::needless_update)]
@@ -171,7 +173,7 @@ pub fn read_obj(bytes: &[u8]) -> Result<TriangleMesh, MeshError> {
             triangles.push(t.map(|i| base + i));
         }
     }
-    TriangleMesh::new(points, triangles)
+    TriangleMesh::repaired(points, triangles)
 }
 
 #[cfg(test)]
@@ -195,7 +197,7 @@ mod tests {
 
     #[test]
     fn binary_stl_with_a_solid_header_is_read_as_binary() {
-        let m = read_stl(&binary_cube(b"solid exported by a CAD tool")).unwrap();
+        let (m, _) = read_stl(&binary_cube(b"solid exported by a CAD tool")).unwrap();
         assert_eq!((m.vertices.len(), m.triangles.len()), (8, 12));
     }
 
@@ -225,7 +227,7 @@ mod tests {
             }
             .into_bytes(),
         );
-        let a = read_stl(&stl.collect::<Vec<u8>>()).unwrap();
+        let (a, _) = read_stl(&stl.collect::<Vec<u8>>()).unwrap();
         let (p, t) = crate::geometry::mesh::tests::cube();
         let mut obj = String::new();
         for v in &p {
@@ -234,7 +236,7 @@ mod tests {
         for t in &t {
             obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
         }
-        let b = read_obj(obj.as_bytes()).unwrap();
+        let (b, _) = read_obj(obj.as_bytes()).unwrap();
         assert_eq!(a.vertices, b.vertices);
         assert!((a.volume() - 1.0).abs() < 1e-12 && (b.volume() - 1.0).abs() < 1e-12);
     }
@@ -243,7 +245,7 @@ mod tests {
     fn obj_texture_and_normal_references_are_cut_before_tobj_sees_them() {
         let obj = b"mtllib x.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 \\\n 1\nvt 0 0\nvn 0 0 1\n\
             usemtl m\nf 1/1/1 3/99999999999999999999/1 2//1\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
-        let m = read_obj(obj).unwrap();
+        let (m, _) = read_obj(obj).unwrap();
         assert_eq!((m.vertices.len(), m.triangles.len()), (4, 4));
         assert!((m.volume() - 1.0 / 6.0).abs() < 1e-12);
     }
