@@ -214,7 +214,7 @@ fn outer_walls_and_bottom(m: &mut Mesh, fanned: bool) {
         [0.0, 1.0, 0.0],
         [-1.0, 0.0, 0.0],
     ];
-    for k in 0..4 {
+    for (k, &out) in outward.iter().enumerate() {
         m.polygon(
             &[
                 corner(k, 0.0),
@@ -222,7 +222,7 @@ fn outer_walls_and_bottom(m: &mut Mesh, fanned: bool) {
                 corner(k + 1, HEIGHT),
                 corner(k, HEIGHT),
             ],
-            outward[k],
+            out,
         );
     }
     let down = [0.0, 0.0, -1.0];
