@@ -32,6 +32,9 @@ class Task:
     @property
     def fingerprint(self) -> str: ...
     @property
+    def notes(self) -> List[str]:
+        """What loading repaired or noted, one sentence each (the CLI's `note:` lines)."""
+    @property
     def file(self) -> "pathlib.Path": ...
     def sample(
         self, samples: Optional[int] = None, seed: Optional[int] = None, backend: _Backend = "auto"

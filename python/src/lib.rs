@@ -189,6 +189,13 @@ impl Task {
         to_python(py, &report)
     }
 
+    /// What loading did that the user may want to know, one sentence each (a mesh's repair:
+    /// `…: welded 2 vertices, split 18 triangles at T-junctions`), as the CLI's `note:` lines.
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.task.notes.clone()
+    }
+
     /// Every vertex, edge and face of the parts by the labels contacts use (`comply features
     /// --json`): a list of dicts.
     fn features<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {

@@ -223,3 +223,34 @@ def test_features_equal_the_cli_and_name_every_contact_label(block_task, cli, ro
         for contact in state["contacts"]:
             for label in contact.replace(" x ", " / ").split(" / "):
                 assert label in labels, label
+
+
+def test_a_repaired_mesh_is_noted_on_the_task(root):
+    parts = root / "tasks" / "parts"
+    text = f"""
+name = "rect-peg-in-tray"
+[moving]
+name = "peg"
+shape = {{ mesh = "{parts / 'rect_peg.obj'}" }}
+pose = {{ position = [0.020, 0.020, 0.014] }}
+[[fixed]]
+name = "tray"
+shape = {{ mesh = "{parts / 'rect_tray.obj'}" }}
+[motion]
+direction = [0.0, 0.0, -1.0]
+travel = 0.02
+[uncertainty]
+position = 0.001
+orientation = 0.02
+velocity = 0.02
+force = 0.5
+[contact]
+tolerance = 0.0002
+applied_force = 10.0
+length_scale = 0.05
+"""
+    # The tray is not convex: today it is decomposed, which is a warning of its own.
+    with pytest.warns(comply.ComplyWarning, match="not convex"):
+        task = comply.Task.from_toml(text, str(root))
+    assert task.notes == [f"`{parts / 'rect_tray.obj'}`: split 18 triangles at T-junctions"]
+    assert comply.Task.load(root / "tasks" / "block_tracking.toml").notes == []

@@ -36,6 +36,17 @@ pub enum MeshError {
     /// welded (or, in a repair, is degenerate).
     #[error("it holds no triangles")]
     Empty,
+    /// Triangle `triangle` names point `vertex`, past the `points` there are (a library caller's
+    /// mesh; the readers check their files' indices).
+    #[error("triangle {triangle} names vertex {vertex}, but there are only {points} vertices")]
+    BadIndex {
+        /// The triangle's position.
+        triangle: usize,
+        /// The index it names.
+        vertex: usize,
+        /// How many points there are.
+        points: usize,
+    },
     /// Point `.0` (its position among the points read) has a NaN or infinite coordinate.
     #[error("vertex {0} has a coordinate that is not a finite number")]
     NonFinite(usize),
@@ -71,8 +82,20 @@ fn point(p: &[f64; 3]) -> String {
     format!("({}, {}, {})", p[0], p[1], p[2])
 }
 
-/// Refuses a non-finite coordinate or one beyond ±[`MAX_COORDINATE`], naming the point.
-fn check_coordinates(points: &[[f64; 3]]) -> Result<(), MeshError> {
+/// Refuses a triangle naming a point that does not exist, and a non-finite coordinate or one
+/// beyond ±[`MAX_COORDINATE`], naming the point.
+fn check_coordinates(points: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result<(), MeshError> {
+    if let Some((t, &v)) = triangles
+        .iter()
+        .enumerate()
+        .find_map(|(t, tri)| tri.iter().find(|&&v| v >= points.len()).map(|v| (t, v)))
+    {
+        return Err(MeshError::BadIndex {
+            triangle: t,
+            vertex: v,
+            points: points.len(),
+        });
+    }
     if let Some(i) = points.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
         return Err(MeshError::NonFinite(i));
     }
@@ -130,7 +153,7 @@ impl TriangleMesh {
     /// exporters write them (near-duplicate vertices, T-junctions, slivers) use
     /// [`TriangleMesh::repaired`].
     pub fn new(points: Vec<[f64; 3]>, triangles: Vec<[usize; 3]>) -> Result<Self, MeshError> {
-        check_coordinates(&points)?;
+        check_coordinates(&points, &triangles)?;
         let (vertices, mut tris) = weld_exactly(&points, &triangles);
         tris.retain(|&t| !repeats_a_vertex(t));
         TriangleMesh::closed(vertices, tris)
@@ -318,5 +341,18 @@ mod tests {
         let p = p.into_iter().map(|v| v.map(|c| c * 15.0)).collect();
         let m = TriangleMesh::new(p, t).unwrap().scaled_down(1000.0);
         assert!(m.vertices.iter().any(|v| v.x == 0.015));
+    }
+
+    #[test]
+    fn a_triangle_naming_a_point_that_does_not_exist_is_an_error_not_a_panic() {
+        let points = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let bad = vec![[0, 1, 2], [0, 2, 7]];
+        let want = || MeshError::BadIndex {
+            triangle: 1,
+            vertex: 7,
+            points: 3,
+        };
+        assert_eq!(TriangleMesh::new(points.clone(), bad.clone()), Err(want()));
+        assert_eq!(TriangleMesh::repaired(points, bad).map(|_| ()), Err(want()));
     }
 }

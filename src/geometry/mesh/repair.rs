@@ -89,7 +89,7 @@ impl TriangleMesh {
         points: Vec<[f64; 3]>,
         triangles: Vec<[usize; 3]>,
     ) -> Result<(TriangleMesh, Repair), MeshError> {
-        check_coordinates(&points)?;
+        check_coordinates(&points, &triangles)?;
         let (vertices, tris) = weld_exactly(&points, &triangles);
         let tolerance = REPAIR_TOLERANCE * diagonal(&vertices);
         let (vertices, remap, welded) = weld_near(vertices, tolerance);
