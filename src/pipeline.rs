@@ -9,7 +9,7 @@ use crate::map::{ComplianceMap, MapMeta, MapSettings, build_map, state_clouds};
 use crate::merge::{Input, is_complete, merge, missing_ranges};
 use crate::report::{Report, state_inputs};
 use crate::sample::{Backend, CpuSampler, SampleRange, Sampler, Shard, StateHistogram};
-use crate::sim::{MapPolicy, Nominal, Policy, SimReport, TrialResult, run_campaign, run_trial};
+use crate::sim::{Baseline, MapPolicy, Policy, SimReport, TrialResult, run_campaign, run_trial};
 use crate::solve::{
     Command, DEFAULT_MARGIN, DotNode, ForceMethod, SolveSettings, StateInput, Synthesis,
     synthesise, to_dot,
@@ -637,6 +637,9 @@ pub struct SimOptions {
     /// Seed of the trials' starts and sensor noise (default: the task's `sampling.seed` + 1, so
     /// trials do not replay the map's own samples).
     pub seed: Option<u32>,
+    /// The controller a campaign without a map runs (default: [`Baseline::Push`]); ignored when
+    /// a map is given.
+    pub baseline: Baseline,
 }
 
 impl Default for SimOptions {
@@ -644,6 +647,7 @@ impl Default for SimOptions {
         SimOptions {
             trials: 100,
             seed: None,
+            baseline: Baseline::Push,
         }
     }
 }
@@ -654,10 +658,9 @@ impl SimOptions {
     }
 }
 
-/// The controller a campaign runs: the map's policy, or with no map the baseline (the nominal
-/// motion with the same force regulation). A map must have been built from this task (the same
-/// fingerprint).
-fn policy(task: &Task, map: Option<&ComplianceMap>) -> Result<Box<dyn Policy>> {
+/// The controller a campaign runs: the map's policy, or with no map the baseline. A map must
+/// have been built from this task (the same fingerprint).
+fn policy(task: &Task, map: Option<&ComplianceMap>, baseline: Baseline) -> Result<Box<dyn Policy>> {
     if task.goal.is_none() {
         return Err(Error::bad_input(format!(
             "{}: simulating needs a [goal] table",
@@ -665,7 +668,7 @@ fn policy(task: &Task, map: Option<&ComplianceMap>) -> Result<Box<dyn Policy>> {
         )));
     }
     let Some(map) = map else {
-        return Ok(Box::new(Nominal::of(task)));
+        return Ok(baseline.policy(task));
     };
     let meta = &map.body().meta;
     if meta.task_fingerprint != task.fingerprint {
@@ -698,15 +701,20 @@ pub fn simulate(
     map: Option<&ComplianceMap>,
     options: &SimOptions,
 ) -> Result<SimReport> {
-    let policy = policy(task, map)?;
+    let policy = policy(task, map, options.baseline)?;
     let name = if map.is_some() { "map" } else { "none" };
-    Ok(run_campaign(
+    let mut report = run_campaign(
         task,
         policy.as_ref(),
         name,
         options.seed_for(task),
         options.trials,
-    ))
+    );
+    report.controller = match map {
+        Some(_) => "map".to_string(),
+        None => options.baseline.name().to_string(),
+    };
+    Ok(report)
 }
 
 /// Trial `trial` of the campaign [`simulate`] runs with the same options, with its trace: one
@@ -717,7 +725,7 @@ pub fn simulate_trial(
     options: &SimOptions,
     trial: u64,
 ) -> Result<TrialResult> {
-    let policy = policy(task, map)?;
+    let policy = policy(task, map, options.baseline)?;
     Ok(run_trial(
         task,
         policy.as_ref(),

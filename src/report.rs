@@ -84,7 +84,7 @@ pub struct StateReport {
     /// The report id: the state's position in [`Report::states`], from 0. It ranks states by
     /// count, so it changes with the samples; [`StateReport::key`] does not.
     pub id: StateId,
-    /// The state's key, derived from its contacts alone ([`state_key`](crate::contact::state_key)):
+    /// The state's key, derived from its contacts alone ([`state_key`]):
     /// the same in every run of the task. Reports written before keys existed get it on reading.
     #[serde(default)]
     pub key: String,

@@ -163,3 +163,35 @@ fn the_block_tracking_map_closes_the_loop_where_the_baseline_does_not() {
         "baseline {baseline} vs map {with_map}"
     );
 }
+
+/// `--baseline spiral` runs the spiral search on the same seeds and says so in the report;
+/// `--baseline` with `--map` is a usage error.
+#[test]
+fn a_baseline_is_chosen_by_name_and_named_in_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("s.json");
+    let peg = concat!(env!("CARGO_MANIFEST_DIR"), "/tasks/peg_in_hole.toml");
+    let out = comply(&[
+        "simulate",
+        peg,
+        "--baseline",
+        "spiral",
+        "--trials",
+        "2",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("with baseline spiral"));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    assert_eq!(
+        (r["map"].as_str(), r["controller"].as_str()),
+        (Some("none"), Some("spiral"))
+    );
+    let clash = comply(&["simulate", peg, "--baseline", "spiral", "--map", "m.cmap"]);
+    assert_eq!(clash.status.code(), Some(2));
+}

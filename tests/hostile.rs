@@ -371,6 +371,9 @@ fn keys() -> Vec<Key> {
         });
     }
     keys.extend([
+        sim("sim.spiral_pitch", (0.0, true, M), &[]),
+        sim("sim.spiral_speed", (0.0, true, M), &[]),
+        sim("sim.drop", (0.0, true, M), &[]),
         // A period above the time limit runs no period; one below 2e-5 s runs more than 10⁶.
         sim(
             "sim.period",

@@ -1,8 +1,8 @@
-//! `comply simulate TASK (--map M.cmap | --no-map) [--trials N] [--seed S] [--trial K]
-//! [--trace T.csv] [--plot P.svg] [--report R.json]`
+//! `comply simulate TASK (--map M.cmap | --no-map | --baseline push|spiral) [--trials N]
+//! [--seed S] [--trial K] [--trace T.csv] [--plot P.svg] [--report R.json]`
 
 use super::bad_flag;
-use comply::sim::{SimReport, TrialResult};
+use comply::sim::{Baseline, SimReport, TrialResult};
 use comply::{Map, SimOptions, Task};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,11 +13,14 @@ pub struct SimulateArgs {
     /// The task file (TOML); its `[sim]` table sets the controller.
     task: PathBuf,
     /// The compliance map to run (from `comply build`).
-    #[arg(long, required_unless_present = "no_map", conflicts_with = "no_map")]
+    #[arg(long, required_unless_present_any = ["no_map", "baseline"], conflicts_with_all = ["no_map", "baseline"])]
     map: Option<PathBuf>,
-    /// Run the baseline instead: the nominal motion with the same force regulation.
-    #[arg(long)]
+    /// Run the `push` baseline instead (the same as `--baseline push`).
+    #[arg(long, conflicts_with = "baseline")]
     no_map: bool,
+    /// Run a baseline instead of a map, on the same seeds:
+    #[arg(long, value_enum)]
+    baseline: Option<BaselineArg>,
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
     trials: u64,
     /// Seed of the trials' starts and sensor noise [default: the task's `sampling.seed` + 1].
@@ -35,6 +38,17 @@ pub struct SimulateArgs {
     /// Write the campaign's JSON report (`comply-sim/1`).
     #[arg(long)]
     report: Option<PathBuf>,
+}
+
+/// `--baseline`: what an industrial cell would run instead of a map.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum BaselineArg {
+    /// The nominal motion (`goal.track` in contact, else keep approaching) with the force
+    /// regulation.
+    Push,
+    /// Press at `sim.f_ref`, search along an Archimedean spiral (`sim.spiral_pitch`,
+    /// `sim.spiral_speed`), push home after a drop of `sim.drop`.
+    Spiral,
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
@@ -78,6 +92,10 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let options = SimOptions {
         trials: args.trials,
         seed: args.seed,
+        baseline: match args.baseline {
+            Some(BaselineArg::Spiral) => Baseline::Spiral,
+            Some(BaselineArg::Push) | None => Baseline::Push,
+        },
     };
     let map_name = args
         .map
@@ -127,11 +145,15 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn print_summary(r: &SimReport, wall: f64) {
+    let controller = if r.controller == "map" {
+        format!("map {}", r.map)
+    } else {
+        format!("baseline {}", r.controller)
+    };
     say!(
-        "{}: {} trials with map {}, seed {}: {} succeeded ({:.1} %)",
+        "{}: {} trials with {controller}, seed {}: {} succeeded ({:.1} %)",
         r.task,
         r.trials,
-        r.map,
         r.seed,
         r.successes,
         100.0 * r.success_rate

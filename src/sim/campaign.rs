@@ -32,8 +32,11 @@ pub struct SimReport {
     pub format: String,
     /// The task's `name`.
     pub task: String,
-    /// The map used, or `"none"` for the nominal baseline.
+    /// The map used, or `"none"` for a baseline.
     pub map: String,
+    /// What controlled the trials: `map`, or the baseline `push` or `spiral`.
+    #[serde(default)]
+    pub controller: String,
     /// The simulation seed the trials' starts and sensor noise are drawn under (docs/design.md
     /// §5 draws 0–2 and 16 + 2j, 17 + 2j); `simulate` defaults it to `sampling.seed + 1`.
     pub seed: u32,
@@ -111,6 +114,8 @@ pub fn run_campaign(
         format: FORMAT.to_string(),
         task: task.name.clone(),
         map: map.to_string(),
+        // The caller that knows the baseline names it (`comply::simulate` does).
+        controller: if map == "none" { "push" } else { "map" }.to_string(),
         seed,
         trials,
         successes,

@@ -1,6 +1,6 @@
 //! The compliance map as the simulator's policy.
 
-use super::trial::{Answer, MotionCommand, Policy};
+use super::trial::{Answer, MotionCommand, Observation, Policy};
 use crate::map::ComplianceMap;
 use crate::math::{Vec3, Wrench};
 use crate::task::Task;
@@ -40,7 +40,7 @@ const RAY_LOW: f64 = 0.7;
 const RAY_STEPS: usize = 10;
 
 impl Policy for MapPolicy {
-    fn answer(&self, sensed: &Wrench) -> Option<Answer> {
+    fn answer(&self, sensed: &Wrench, _: &Observation) -> Option<Answer> {
         let f_n = -self.approach.dot(&sensed.fixed_rows::<3>(0));
         let hit = if f_n > 0.0 {
             (0..=RAY_STEPS)

@@ -52,13 +52,34 @@ impl MotionCommand {
     }
 }
 
+/// What the controller knows each control period besides the sensed wrench: the time and the
+/// robot's own (measured) pose of the moving part.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    /// Time since the trial began (s).
+    pub t: f64,
+    /// The moving part's pose: the reference point's position and the rotation, world frame.
+    pub pose: Pose,
+    /// When the press first brought the push-back along `−d₀` to `0.8 f_ref` (s), and the pose
+    /// then: where a search begins.
+    pub pressed: Option<(f64, Pose)>,
+}
+
 /// The controller's look-up: sensed wrench `[f; m]` (N, N·m, about the reference point, world
 /// axes) to an answer; `None` for a wrench it does not know.
 pub trait Policy: Sync {
-    /// The answer for `sensed`, or `None` when the policy does not know it (before tracking the
-    /// trial then fails with [`Failure::UnknownWrench`]). Asked only in contact, after the press
-    /// has brought the push-back along `−d₀` to `0.8 f_ref` (docs/design.md §9).
-    fn answer(&self, sensed: &Wrench) -> Option<Answer>;
+    /// The answer for `sensed` when the part is where `seen` says, or `None` when the policy
+    /// does not know it (before tracking the trial then fails with [`Failure::UnknownWrench`]).
+    /// Asked only in contact, after the press has brought the push-back along `−d₀` to
+    /// `0.8 f_ref` (docs/design.md §9).
+    fn answer(&self, sensed: &Wrench, seen: &Observation) -> Option<Answer>;
+
+    /// Whether the first press also waits (up to 8 s) for the sensed moment to settle near zero
+    /// before asking: a map's signatures are wrenches under a push with no moment. A search that
+    /// needs no signature starts at once.
+    fn waits_for_moment(&self) -> bool {
+        true
+    }
 }
 
 /// Wrench regulation: a twist correction `−G (w_target − w_sensed)` with `G = k_f` (m/s per N) on
@@ -120,7 +141,7 @@ impl Nominal {
 }
 
 impl Policy for Nominal {
-    fn answer(&self, _: &Wrench) -> Option<Answer> {
+    fn answer(&self, _: &Wrench, _: &Observation) -> Option<Answer> {
         Some(Answer::Move(MotionCommand::twist(self.twist)))
     }
 }
@@ -270,7 +291,7 @@ pub fn run_trial(
     let mut last: Option<MotionCommand> = None;
     let mut dwell: Option<(MotionCommand, f64)> = None;
     let mut arrived: Option<StateId> = None;
-    let mut pressed_since: Option<f64> = None;
+    let mut pressed: Option<(f64, Pose)> = None;
     // Long enough for a point at L from the reference point to move 2δ under a unit twist.
     let dwell_time = 2.0 * delta / sim.speed;
     let servo = Servo::new(sim.k_f, &sim.stiffness);
@@ -376,13 +397,14 @@ pub fn run_trial(
             // push-back near f_ref and the moment near zero (within twice the sensor ball), or
             // after PRESS_SETTLE seconds at that push-back where the moment cannot be zeroed (a
             // peg straddling a hole's rim).
-            if f_n >= RAMP * sim.f_ref && pressed_since.is_none() {
-                pressed_since = Some(t);
+            if f_n >= RAMP * sim.f_ref && pressed.is_none() {
+                pressed = Some((t, settled.pose));
             }
             let unsettled = !tracking
+                && policy.waits_for_moment()
                 && (sensed.fixed_rows::<3>(3) / l).norm() > 2.0 * task.uncertainty.force
                 && last.is_none()
-                && pressed_since.is_none_or(|t0| t - t0 < PRESS_SETTLE);
+                && pressed.is_none_or(|(t0, _)| t - t0 < PRESS_SETTLE);
             let low = f_n < RAMP * sim.f_ref || unsettled;
             let answer = if low && tracking {
                 // Sliding off the goal's face: keep tracking until contact is lost.
@@ -391,7 +413,12 @@ pub fn run_trial(
                 // Until the regulation has brought the push-back near f_ref, only press.
                 Some(Answer::Move(MotionCommand::twist(Vector6::zeros())))
             } else {
-                let asked = policy.answer(&sensed);
+                let seen = Observation {
+                    t,
+                    pose: settled.pose,
+                    pressed,
+                };
+                let asked = policy.answer(&sensed, &seen);
                 // Sliding off the goal face passes through contacts no approach ever makes (the
                 // goal's edge over the block's edge): once the goal has been held, a wrench the
                 // map does not know keeps the last command.

@@ -105,6 +105,9 @@ pub struct SimFile {
     pub max_force: Option<S<f64>>,
     pub time_limit: Option<S<f64>>,
     pub goal: Option<S<String>>,
+    pub spiral_pitch: Option<S<f64>>,
+    pub spiral_speed: Option<S<f64>>,
+    pub drop: Option<S<f64>>,
 }
 
 #[derive(Deserialize)]

@@ -121,6 +121,33 @@ pub struct SimSettings {
     /// What a trial must do to succeed (default: `Track` when `goal.track` is given, else
     /// `Insert`); `"track"` needs `goal.track`.
     pub goal: GoalCondition,
+    /// The spiral-search baseline's parameters (`spiral_pitch`, `spiral_speed`, `drop`).
+    pub spiral: SpiralSettings,
+}
+
+/// The spiral search an industrial cell runs instead of a map (`simulate --baseline spiral`):
+/// press along the approach at `f_ref`, move along an Archimedean spiral in the plane across the
+/// approach, and push straight home once the part has dropped by `drop`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpiralSettings {
+    /// The spiral's radial step per turn (m) (default: 0.0005). At most the hole's diametral
+    /// clearance, or the spiral can step over the hole.
+    pub pitch: f64,
+    /// The speed along the spiral (m/s) (default: 0.005).
+    pub speed: f64,
+    /// How far along the approach the part must sink below where the search began before it
+    /// is pushed home (m) (default: 0.001).
+    pub drop: f64,
+}
+
+impl Default for SpiralSettings {
+    fn default() -> Self {
+        SpiralSettings {
+            pitch: 0.0005,
+            speed: 0.005,
+            drop: 0.001,
+        }
+    }
 }
 
 /// The nominal approach of the moving part (`[motion]`): the free motion that ends in the first

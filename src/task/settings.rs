@@ -3,7 +3,10 @@
 
 use super::file::{ContactFile, Integer, MotionFile, S, SamplingFile, SimFile, UncertaintyFile};
 use super::validate::{Checker, MAX_MAGNITUDE, R};
-use super::{Approach, ContactSettings, Goal, GoalCondition, Sampling, SimSettings, Uncertainty};
+use super::{
+    Approach, ContactSettings, Goal, GoalCondition, Sampling, SimSettings, SpiralSettings,
+    Uncertainty,
+};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The most control periods one simulated trial may run (`sim.time_limit / sim.period`): a
@@ -178,6 +181,14 @@ impl Checker<'_> {
             max_force: value(&s.max_force, "sim.max_force", 5.0 * f_ref, true)?,
             time_limit,
             goal,
+            spiral: {
+                let d = SpiralSettings::default();
+                SpiralSettings {
+                    pitch: value(&s.spiral_pitch, "sim.spiral_pitch", d.pitch, true)?,
+                    speed: value(&s.spiral_speed, "sim.spiral_speed", d.speed, true)?,
+                    drop: value(&s.drop, "sim.drop", d.drop, true)?,
+                }
+            },
         })
     }
 
