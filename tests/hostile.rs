@@ -700,21 +700,14 @@ struct OutputArg {
 
 fn output_args(f: &Fixtures) -> Vec<OutputArg> {
     let task = || ("task.toml", f.task.clone());
-    let build = |flag: &'static str, name: &'static str| {
-        let mut args = vec![
-            "build",
-            "@/task.toml",
-            "--samples",
-            "500",
-            "--backend",
-            "cpu",
-        ];
+    // A command of several outputs with `flag`'s output at `{}` and the others at their names.
+    let several = |command: &[&'static str],
+                   outputs: [(&'static str, &'static str); 3],
+                   flag: &'static str,
+                   name: &'static str| {
+        let mut args = command.to_vec();
         let mut others = Vec::new();
-        for (fl, n) in [
-            ("--out", "m.cmap"),
-            ("--report", "r.json"),
-            ("--dot", "g.dot"),
-        ] {
+        for (fl, n) in outputs {
             args.push(fl);
             if fl == flag {
                 args.push("{}");
@@ -724,37 +717,34 @@ fn output_args(f: &Fixtures) -> Vec<OutputArg> {
             }
         }
         OutputArg {
-            what: Box::leak(format!("build {flag}").into_boxed_str()),
+            what: Box::leak(format!("{} {flag}", command[0]).into_boxed_str()),
             args,
             name,
             other_outputs: others,
             inputs: vec![task()],
         }
     };
-    let simulate = |flag: &'static str, name: &'static str| {
-        let mut args = vec!["simulate", "@/task.toml", "--no-map", "--trials", "2"];
-        let mut others = Vec::new();
-        for (fl, n) in [
-            ("--report", "s.json"),
-            ("--trace", "t.csv"),
-            ("--plot", "p.svg"),
-        ] {
-            args.push(fl);
-            if fl == flag {
-                args.push("{}");
-            } else {
-                args.push(Box::leak(format!("@/{n}").into_boxed_str()));
-                others.push(n);
-            }
-        }
-        OutputArg {
-            what: Box::leak(format!("simulate {flag}").into_boxed_str()),
-            args,
-            name,
-            other_outputs: others,
-            inputs: vec![task()],
-        }
-    };
+    let build_command = [
+        "build",
+        "@/task.toml",
+        "--samples",
+        "500",
+        "--backend",
+        "cpu",
+    ];
+    let build_outputs = [
+        ("--out", "m.cmap"),
+        ("--report", "r.json"),
+        ("--dot", "g.dot"),
+    ];
+    let build = |flag, name| several(&build_command, build_outputs, flag, name);
+    let simulate_command = ["simulate", "@/task.toml", "--no-map", "--trials", "2"];
+    let simulate_outputs = [
+        ("--report", "s.json"),
+        ("--trace", "t.csv"),
+        ("--plot", "p.svg"),
+    ];
+    let simulate = |flag, name| several(&simulate_command, simulate_outputs, flag, name);
     vec![
         OutputArg {
             what: "sample --report",
