@@ -647,6 +647,8 @@ fn a_report_state_with_no_contacts_is_refused() {
     let mut r: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
     r["states"][0]["contacts"] = serde_json::json!([]);
+    // Without its key, which would otherwise be refused first as contradicting the contacts.
+    r["states"][0].as_object_mut().unwrap().remove("key");
     std::fs::write(&report, serde_json::to_vec(&r).unwrap()).unwrap();
     let map = dir.path().join("m.cmap");
     let o = run(&[
