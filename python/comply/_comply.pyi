@@ -50,9 +50,14 @@ class Task:
     ) -> "Map":
         """Samples, solves and builds the compliance map (GIL released)."""
     def simulate(
-        self, map: Optional["Map"] = None, trials: int = 100, seed: Optional[int] = None
+        self,
+        map: Optional["Map"] = None,
+        trials: int = 100,
+        seed: Optional[int] = None,
+        baseline: Literal["push", "spiral"] = "push",
     ) -> Dict[str, Any]:
-        """Closed-loop campaign (GIL released); the report `comply simulate --report` writes."""
+        """Closed-loop campaign under `map`, or without one the `baseline`, on the same seeds
+        (GIL released); the report `comply simulate --report` writes."""
     def features(self) -> List[Dict[str, Any]]:
         """Every vertex, edge and face of the parts by their contact labels (`comply features --json`)."""
 

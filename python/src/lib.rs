@@ -171,17 +171,28 @@ impl Task {
         })
     }
 
-    /// Runs `trials` closed-loop trials under `map` (or the nominal baseline when `None`);
-    /// returns the campaign report (`comply simulate --report`) as a dict.
-    #[pyo3(signature = (map = None, trials = 100, seed = None))]
+    /// Runs `trials` closed-loop trials under `map`, or without one the `baseline` (`"push"`,
+    /// the nominal motion, or `"spiral"`, the spiral search) on the same seeds; returns the
+    /// campaign report (`comply simulate --report`) as a dict.
+    #[pyo3(signature = (map = None, trials = 100, seed = None, baseline = "push"))]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
         map: Option<PyRef<'py, Map>>,
         trials: u64,
         seed: Option<u32>,
+        baseline: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let options = SimOptions { trials, seed };
+        let baseline = comply::sim::Baseline::parse(baseline).ok_or_else(|| {
+            to_py(comply::Error::bad_input(format!(
+                "baseline `{baseline}`: must be `push` or `spiral`"
+            )))
+        })?;
+        let options = SimOptions {
+            trials,
+            seed,
+            baseline,
+        };
         let map = map.as_deref().map(|m| &m.map);
         let report = py
             .detach(|| comply::simulate(&self.task, map, &options))

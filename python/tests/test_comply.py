@@ -195,7 +195,11 @@ def test_simulate_returns_the_campaign_report(block_task, block_map):
     assert 0.0 <= report["success_rate"] <= 1.0
     assert report["map"] == "map"
     baseline = block_task.simulate(None, trials=4)
-    assert baseline["map"] == "none"
+    assert (baseline["map"], baseline["controller"]) == ("none", "push")
+    spiral = block_task.simulate(trials=4, baseline="spiral")
+    assert spiral["controller"] == "spiral" and spiral["seed"] == baseline["seed"]
+    with pytest.raises(comply.BadInput, match="tilt"):
+        block_task.simulate(trials=1, baseline="tilt")
     other = comply.Task.load(block_task.file.parent / "peg_in_hole.toml")
     with pytest.raises(comply.BadInput, match="another task"):
         other.simulate(cmap, trials=1)
