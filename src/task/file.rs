@@ -90,7 +90,8 @@ pub struct ContactFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalFile {
-    pub contacts: S<Vec<S<String>>>,
+    pub contacts: Option<S<Vec<S<String>>>>,
+    pub pose: Option<S<PoseFile>>,
     pub track: Option<S<[S<f64>; 3]>>,
 }
 

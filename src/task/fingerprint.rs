@@ -108,8 +108,11 @@ pub(super) fn of(f: &TaskFile, meshes: &HashMap<String, u64>) -> String {
     h.f64("contact.applied_force", *c.applied_force.get_ref());
     h.f64("contact.length_scale", *c.length_scale.get_ref());
     if let Some(g) = &f.goal {
-        for (i, l) in g.contacts.get_ref().iter().enumerate() {
+        for (i, l) in g.contacts.iter().flat_map(|c| c.get_ref()).enumerate() {
             h.str(&format!("goal.contacts[{i}]"), l.get_ref());
+        }
+        if let Some(p) = &g.pose {
+            h.pose("goal.pose", p.get_ref());
         }
         if let Some(t) = &g.track {
             h.vector("goal.track", Some(t));

@@ -1,36 +1,73 @@
-//! `[goal]`: the goal contact state, by its elementary contacts' labels, and the direction to
-//! track there.
+//! `[goal]`: the goal contact state, by its elementary contacts' labels or by the moving part's
+//! assembled pose, and the direction to track there.
 
 use super::Goal;
-use super::file::GoalFile;
+use super::file::{GoalFile, PoseFile, S};
 use super::validate::{Checker, R};
-use crate::contact::{ContactState, MAX_CONTACTS, parse_contact_label};
+use crate::contact::{Classifier, ContactLabel, ContactState, MAX_CONTACTS, parse_contact_label};
 use crate::geometry::Scene;
 
 impl Checker<'_> {
-    /// `[goal]`: one to [`MAX_CONTACTS`] contact labels of `scene`, and an optional unit
-    /// `track` direction.
-    pub(super) fn goal(&self, g: &GoalFile, scene: &Scene) -> R<Goal> {
-        let list = g.contacts.get_ref();
-        if list.is_empty() {
-            return self.err(
-                g.contacts.span(),
-                "goal.contacts",
-                "must list at least one contact",
-            );
-        }
+    /// `[goal]`: the goal state, by one to [`MAX_CONTACTS`] contact labels of `scene`
+    /// (`contacts`) or as the contacts (within δ = `tolerance`) of the moving part at the
+    /// assembled `pose`, and an optional unit `track` direction.
+    pub(super) fn goal(&self, g: &GoalFile, scene: &Scene, tolerance: f64) -> R<Goal> {
+        let (labels, state) = match (&g.contacts, &g.pose) {
+            (Some(list), None) => self.goal_by_labels(list, scene)?,
+            (None, Some(pose)) => self.goal_by_pose(pose, scene, tolerance)?,
+            (Some(list), Some(_)) => {
+                return self.err(
+                    list.span(),
+                    "goal.contacts",
+                    "give the goal by `contacts` or by `pose`, not both",
+                );
+            }
+            (None, None) => {
+                return Err(super::TaskError::at(
+                    self.path,
+                    self.source,
+                    None,
+                    "goal",
+                    "needs `contacts` (the goal's contact labels) or `pose` (the moving part's pose once assembled)".into(),
+                ));
+            }
+        };
+        let track = g
+            .track
+            .as_ref()
+            .map(|t| self.unit_vector(t, "goal.track"))
+            .transpose()?;
+        Ok(Goal {
+            labels,
+            state,
+            track,
+        })
+    }
+
+    fn goal_by_labels(
+        &self,
+        list: &S<Vec<S<String>>>,
+        scene: &Scene,
+    ) -> R<(Vec<String>, ContactState)> {
         let too_many = || {
             self.err(
-                g.contacts.span(),
+                list.span(),
                 "goal.contacts",
                 format!("at most {MAX_CONTACTS} contacts"),
             )
         };
-        if list.len() > MAX_CONTACTS {
+        if list.get_ref().is_empty() {
+            return self.err(
+                list.span(),
+                "goal.contacts",
+                "must list at least one contact",
+            );
+        }
+        if list.get_ref().len() > MAX_CONTACTS {
             return too_many();
         }
         let mut ids = Vec::new();
-        for (i, label) in list.iter().enumerate() {
+        for (i, label) in list.get_ref().iter().enumerate() {
             match parse_contact_label(scene, label.get_ref()) {
                 Ok(id) => ids.push(id),
                 Err(e) => {
@@ -38,18 +75,47 @@ impl Checker<'_> {
                 }
             }
         }
-        let track = g
-            .track
-            .as_ref()
-            .map(|t| self.unit_vector(t, "goal.track"))
-            .transpose()?;
         let Some(state) = ContactState::from_ids(ids) else {
             return too_many();
         };
-        Ok(Goal {
-            labels: list.iter().map(|l| l.get_ref().clone()).collect(),
-            state,
-            track,
-        })
+        let labels = list.get_ref().iter().map(|l| l.get_ref().clone()).collect();
+        Ok((labels, state))
+    }
+
+    /// The state the moving part is in at `pose`, classified as every sample's first touch is.
+    fn goal_by_pose(
+        &self,
+        pose: &S<PoseFile>,
+        scene: &Scene,
+        tolerance: f64,
+    ) -> R<(Vec<String>, ContactState)> {
+        let at = self.pose(pose.get_ref(), "goal.pose")?;
+        let mut classifier = Classifier::new(scene, tolerance);
+        let contacts = classifier.classify(&at);
+        if contacts.is_empty() {
+            return self.err(
+                pose.span(),
+                "goal.pose",
+                format!(
+                    "at this pose the moving part touches nothing within contact.tolerance ({} m): it is not the assembled pose",
+                    super::show_number(tolerance)
+                ),
+            );
+        }
+        let Some(state) = ContactState::from_ids(contacts.iter().map(|c| c.id)) else {
+            return self.err(
+                pose.span(),
+                "goal.pose",
+                format!(
+                    "at this pose the moving part touches through {} elementary contacts, more than the {MAX_CONTACTS} a state holds",
+                    contacts.len()
+                ),
+            );
+        };
+        let labels = state
+            .ids()
+            .map(|id| ContactLabel::of(scene, id).to_string())
+            .collect();
+        Ok((labels, state))
     }
 }

@@ -187,7 +187,8 @@ pub struct ContactSettings {
 /// The goal contact state and what to do there.
 #[derive(Clone, Debug)]
 pub struct Goal {
-    /// The goal's elementary contacts, as written in the task.
+    /// The goal's elementary contacts, as written in the task (`goal.contacts`), or as the
+    /// contacts at `goal.pose` are labelled.
     pub labels: Vec<String>,
     /// The set of those contacts as ids: the state a sample must classify into to be the goal.
     pub state: ContactState,

@@ -76,7 +76,12 @@ pub fn error_at_key(path: &Path, source: &str, key: &str, message: String) -> Ta
             .or(f.moving.pose.rotation.as_ref())
             .map(|p| p.span())
             .or(Some(f.moving.name.span())),
-        "goal.contacts" => f.goal.as_ref().map(|g| g.contacts.span()),
+        "goal.contacts" => f.goal.as_ref().and_then(|g| {
+            g.contacts
+                .as_ref()
+                .map(|c| c.span())
+                .or(g.pose.as_ref().map(|p| p.span()))
+        }),
         _ => None,
     };
     match span {
@@ -258,7 +263,11 @@ impl Checker<'_> {
         let motion = self.approach(&f.motion)?;
         let uncertainty = self.uncertainty(&f.uncertainty)?;
         let contact = self.contact(&f.contact)?;
-        let goal = f.goal.as_ref().map(|g| self.goal(g, &scene)).transpose()?;
+        let goal = f
+            .goal
+            .as_ref()
+            .map(|g| self.goal(g, &scene, contact.tolerance))
+            .transpose()?;
         let sampling = match &f.sampling {
             None => Sampling::default(),
             Some(s) => self.sampling(s)?,
