@@ -47,8 +47,9 @@ impl Baseline {
 /// Spiral search: from where the press first reached the regulated force, the commanded motion
 /// follows the Archimedean spiral `r = p θ / 2π` in the plane across the approach `d₀` at the
 /// speed `v_s` along it (while the force regulation keeps pressing along `d₀`), until the part
-/// has sunk `drop` along `d₀` below that start; then it pushes straight home along `d₀`, the
-/// regulation bringing the lateral force and the moments to zero. The spiral's angle at time τ
+/// has sunk `drop` along `d₀` below that start; then it stops its own motion and the force
+/// regulation pushes it home at `f_ref` along `d₀`, bringing the lateral force and the moments
+/// to zero. The spiral's angle at time τ
 /// into the search solves the arc length `s(θ) = (p / 4π) (θ √(1 + θ²) + asinh θ) = v_s τ`.
 pub struct SpiralSearch {
     d0: Vec3,
@@ -102,10 +103,10 @@ impl Policy for SpiralSearch {
         };
         let sunk = (seen.pose.translation.vector - start.translation.vector).dot(&self.d0);
         if sunk > self.spiral.drop {
-            let d = self.d0;
-            return Some(Answer::Move(MotionCommand::twist(Vector6::new(
-                d.x, d.y, d.z, 0.0, 0.0, 0.0,
-            ))));
+            // Home at the regulated force: no twist of its own, so the servo presses along d₀
+            // at f_ref (and brings the lateral force and moments to zero). A twist along d₀
+            // would settle at f_ref + speed / k_f against the floor: 30 N for a 10 N press.
+            return Some(Answer::Move(MotionCommand::twist(Vector6::zeros())));
         }
         let theta = self.angle_at(self.spiral.speed * (seen.t - t0));
         // d/dθ of θ (cos θ e₁ + sin θ e₂), normalised: the spiral's direction of travel.

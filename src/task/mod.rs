@@ -127,7 +127,7 @@ pub struct SimSettings {
 
 /// The spiral search an industrial cell runs instead of a map (`simulate --baseline spiral`):
 /// press along the approach at `f_ref`, move along an Archimedean spiral in the plane across the
-/// approach, and push straight home once the part has dropped by `drop`.
+/// approach, and push home at `f_ref` once the part has dropped by `drop`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpiralSettings {
     /// The spiral's radial step per turn (m) (default: 0.0005). At most the hole's diametral
