@@ -6,6 +6,7 @@
 
 mod common;
 
+use common::{fuzz_corpus, splitmix};
 use comply::map::{
     ComplianceMap, FORMAT_VERSION, MAGIC, MapBody, MapProblem, decode, encode, read_map, write_map,
 };
@@ -140,21 +141,6 @@ fn a_sealed_but_inconsistent_body_is_malformed_not_a_panic() {
     assert!(matches!(decode(&bytes), Err(MapProblem::Malformed(_))));
 }
 
-fn corpus() -> Vec<(String, Vec<u8>)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/cmap_loader");
-    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
-        .expect("the cmap_loader corpus")
-        .map(|e| {
-            let path = e.unwrap().path();
-            let name = path.file_name().unwrap().to_string_lossy().into_owned();
-            (name, std::fs::read(&path).unwrap())
-        })
-        .filter(|(name, _)| !name.starts_with('.'))
-        .collect();
-    files.sort();
-    files
-}
-
 /// What the fuzz target does with one input: decode, and when that works, index and query.
 fn load_and_query(bytes: &[u8]) -> bool {
     let Ok(body) = decode(bytes) else {
@@ -180,18 +166,9 @@ fn load_and_query(bytes: &[u8]) -> bool {
     true
 }
 
-/// splitmix64: a reproducible stream of mutations.
-fn next(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
 #[test]
 fn the_fuzz_corpus_and_its_mutations_load_or_fail_cleanly() {
-    let files = corpus();
+    let files = fuzz_corpus("cmap_loader");
     let valid: Vec<&(String, Vec<u8>)> = files
         .iter()
         .filter(|(name, _)| name.starts_with("cube_on_plane"))
@@ -216,18 +193,18 @@ fn the_fuzz_corpus_and_its_mutations_load_or_fail_cleanly() {
     for (name, bytes) in valid {
         for _ in 0..1500 {
             let mut m = bytes.clone();
-            match next(&mut rng) % 3 {
-                0 => m.truncate((next(&mut rng) % bytes.len() as u64) as usize),
+            match splitmix(&mut rng) % 3 {
+                0 => m.truncate((splitmix(&mut rng) % bytes.len() as u64) as usize),
                 1 => {
-                    for _ in 0..1 + next(&mut rng) % 4 {
-                        let at = (next(&mut rng) % m.len() as u64) as usize;
-                        m[at] ^= 1 << (next(&mut rng) % 8);
+                    for _ in 0..1 + splitmix(&mut rng) % 4 {
+                        let at = (splitmix(&mut rng) % m.len() as u64) as usize;
+                        m[at] ^= 1 << (splitmix(&mut rng) % 8);
                     }
                 }
                 _ => {
                     // Past the checksum: flip body bytes, then seal again.
-                    let at = 16 + (next(&mut rng) % (m.len() as u64 - 20)) as usize;
-                    m[at] = next(&mut rng) as u8;
+                    let at = 16 + (splitmix(&mut rng) % (m.len() as u64 - 20)) as usize;
+                    m[at] = splitmix(&mut rng) as u8;
                     reseal(&mut m);
                 }
             }

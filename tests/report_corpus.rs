@@ -3,48 +3,24 @@
 //! emptied), read and merged through the targets' own checks (`fuzz/fuzz_targets/
 //! report_common.rs`): on stable, in every test run, what the fuzzer checks at length.
 
+mod common;
 #[path = "../fuzz/fuzz_targets/report_common.rs"]
 mod report_common;
 
+use common::{fuzz_corpus, splitmix};
+
 use report_common::{SEPARATOR, exercise_merge, exercise_report, split};
 use serde_json::Value;
-use std::path::Path;
-
-fn corpus(target: &str) -> Vec<(String, Vec<u8>)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fuzz/corpus")
-        .join(target);
-    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| {
-            let path = e.unwrap().path();
-            let name = path.file_name().unwrap().to_string_lossy().into_owned();
-            (name, std::fs::read(&path).unwrap())
-        })
-        .filter(|(name, _)| !name.starts_with('.'))
-        .collect();
-    files.sort();
-    files
-}
-
-/// splitmix64: a reproducible stream of mutations.
-fn next(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
 
 /// A truncation or a few flipped bits.
 fn mutate_bytes(bytes: &[u8], rng: &mut u64) -> Vec<u8> {
     let mut m = bytes.to_vec();
-    if next(rng).is_multiple_of(2) {
-        m.truncate((next(rng) % bytes.len() as u64) as usize);
+    if splitmix(rng).is_multiple_of(2) {
+        m.truncate((splitmix(rng) % bytes.len() as u64) as usize);
     } else {
-        for _ in 0..1 + next(rng) % 4 {
-            let at = (next(rng) % m.len() as u64) as usize;
-            m[at] ^= 1 << (next(rng) % 8);
+        for _ in 0..1 + splitmix(rng) % 4 {
+            let at = (splitmix(rng) % m.len() as u64) as usize;
+            m[at] ^= 1 << (splitmix(rng) % 8);
         }
     }
     m
@@ -85,7 +61,7 @@ fn mutate_value(bytes: &[u8], rng: &mut u64) -> Vec<u8> {
     let mut v: Value = serde_json::from_slice(bytes).unwrap();
     let mut all = Vec::new();
     paths(&v, &mut Vec::new(), &mut all);
-    let path = &all[1 + (next(rng) % (all.len() as u64 - 1)) as usize];
+    let path = &all[1 + (splitmix(rng) % (all.len() as u64 - 1)) as usize];
     let hostile = [
         Value::from(0),
         Value::from(-1),
@@ -95,7 +71,7 @@ fn mutate_value(bytes: &[u8], rng: &mut u64) -> Vec<u8> {
         Value::Null,
         Value::Array(Vec::new()),
     ];
-    let choice = next(rng) % (hostile.len() as u64 + 1);
+    let choice = splitmix(rng) % (hostile.len() as u64 + 1);
     if choice == hostile.len() as u64 {
         // Remove the key (or array element).
         let (last, parent) = path.split_last().unwrap();
@@ -116,7 +92,7 @@ fn mutate_value(bytes: &[u8], rng: &mut u64) -> Vec<u8> {
 
 #[test]
 fn the_report_corpus_and_its_mutations_read_or_fail_cleanly() {
-    let files = corpus("report_reader");
+    let files = fuzz_corpus("report_reader");
     assert_eq!(
         files.len(),
         3,
@@ -141,7 +117,7 @@ fn the_report_corpus_and_its_mutations_read_or_fail_cleanly() {
 
 #[test]
 fn the_merge_corpus_and_its_mutations_merge_or_fail_cleanly() {
-    let files = corpus("merge_reports");
+    let files = fuzz_corpus("merge_reports");
     assert_eq!(
         files.len(),
         3,
@@ -156,8 +132,8 @@ fn the_merge_corpus_and_its_mutations_merge_or_fail_cleanly() {
         assert!(parts.len() >= 2, "{name} holds several reports");
         for _ in 0..150 {
             // One shard mutated, the others kept: the merge's own checks, not the parser, decide.
-            let k = (next(&mut rng) % parts.len() as u64) as usize;
-            let mutated = if next(&mut rng).is_multiple_of(4) {
+            let k = (splitmix(&mut rng) % parts.len() as u64) as usize;
+            let mutated = if splitmix(&mut rng).is_multiple_of(4) {
                 mutate_bytes(parts[k], &mut rng)
             } else {
                 mutate_value(parts[k], &mut rng)
