@@ -205,12 +205,15 @@ fn a_mesh_of_metres_that_looks_like_millimetres_gets_a_hint() {
     );
     let path = dir.path().join("task.toml");
     let t = comply::task::parse(&path, &text).unwrap();
-    assert_eq!(t.warnings.len(), 1, "{:?}", t.warnings);
+    // A 200 m block also makes a 100 m track, which no default time limit covers: that warning
+    // follows from the first.
+    assert_eq!(t.warnings.len(), 2, "{:?}", t.warnings);
     let w = &t.warnings[0];
     assert!(
         w.contains("block.stl") && w.contains("200 m across") && w.contains("units = \"mm\""),
         "{w}"
     );
+    assert!(t.warnings[1].contains("more than the 600 s a default time limit may be"));
     // The shipped task, in millimetres, has no warning.
     assert!(task("mesh_block_tracking").warnings.is_empty());
 }

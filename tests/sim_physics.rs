@@ -4,7 +4,7 @@
 
 use comply::contact::ContactKind;
 use comply::math::{Pose, Vec3, pose_from};
-use comply::sim::{Settled, SimError, Stiffness, settle};
+use comply::sim::{Settled, SimError, StepLimit, Stiffness, settle};
 use comply::task::Task;
 use nalgebra::Vector6;
 
@@ -17,7 +17,15 @@ fn stiffness() -> Stiffness {
 
 /// The settled pose for `commanded`, linearised first at `guess`, with the simulator's reach 4δ.
 fn settle_at(t: &Task, commanded: &Pose, guess: &Pose) -> Result<Settled, SimError> {
-    settle(&t.scene, commanded, guess, &stiffness(), DELTA, 4.0 * DELTA)
+    settle(
+        &t.scene,
+        commanded,
+        guess,
+        &stiffness(),
+        DELTA,
+        4.0 * DELTA,
+        StepLimit::NONE,
+    )
 }
 
 #[test]
@@ -153,4 +161,80 @@ fn a_vertex_that_slid_past_the_edge_is_not_held_up() {
     assert!(on_edge > 0.5, "the block's edge carries {on_edge} N");
     assert!((s.wrench[2] - 2.0).abs() < 1e-3, "fz = {}", s.wrench[2]);
     assert!(s.displacement.fixed_rows::<3>(3).norm() < 1e-3);
+}
+
+/// The plane of the first test, and the box resting on it at `z` = 0.025 with nothing pressed.
+fn plane() -> Task {
+    task(
+        r#"[[fixed]]
+name = "plane"
+shape = { box = [1.0, 1.0, 0.02] }
+pose = { position = [0.0, 0.0, -0.01] }"#,
+    )
+}
+
+#[test]
+fn a_step_moves_the_part_no_farther_than_its_limit() {
+    // Free of contact, commanded 10 mm sideways and 5 mm up from where it was: unlimited, the part
+    // goes there; limited to 1 mm and 0.01 rad a component, it stops 1 mm along each axis.
+    let t = plane();
+    let from = pose_from(Vec3::new(0.0, 0.0, 0.030), Vec3::zeros());
+    let to = pose_from(Vec3::new(0.010, 0.0, 0.035), Vec3::new(0.0, 0.0, 0.2));
+    let free = settle_at(&t, &to, &from).unwrap();
+    assert!((free.pose.translation.vector - to.translation.vector).norm() < 1e-9);
+    let limit = StepLimit {
+        translation: 0.001,
+        rotation: 0.01,
+    };
+    let s = settle(
+        &t.scene,
+        &to,
+        &from,
+        &stiffness(),
+        DELTA,
+        4.0 * DELTA,
+        limit,
+    )
+    .unwrap();
+    let moved = s.pose.translation.vector - from.translation.vector;
+    assert!(
+        (moved.x - 0.001).abs() < 1e-9 && (moved.z - 0.001).abs() < 1e-9,
+        "{moved:?}"
+    );
+    let turned = (s.pose.rotation * from.rotation.inverse()).scaled_axis();
+    assert!((turned.z - 0.01).abs() < 1e-9, "{turned:?}");
+    assert!(!s.held && s.contacts.is_empty());
+}
+
+#[test]
+fn a_limited_press_approaches_the_plane_without_passing_it() {
+    // Commanded 1 mm into the plane from 0.5 mm above it, in steps of at most 0.2 mm: the part
+    // comes down 0.2 mm a period and stops on the plane, never through it.
+    let t = plane();
+    let commanded = pose_from(Vec3::new(0.0, 0.0, 0.025 - 0.001), Vec3::zeros());
+    let mut pose = pose_from(Vec3::new(0.0, 0.0, 0.0255), Vec3::zeros());
+    let limit = StepLimit {
+        translation: 0.0002,
+        rotation: 0.01,
+    };
+    let mut heights = Vec::new();
+    for _ in 0..5 {
+        let s = settle(
+            &t.scene,
+            &commanded,
+            &pose,
+            &stiffness(),
+            DELTA,
+            4.0 * DELTA,
+            limit,
+        )
+        .unwrap();
+        let dz = s.pose.translation.vector.z - pose.translation.vector.z;
+        assert!(dz >= -0.0002 - 1e-9, "moved {dz}");
+        assert!(s.penetration < DELTA / 10.0);
+        pose = s.pose;
+        heights.push(pose.translation.vector.z);
+    }
+    assert!((heights[0] - 0.0253).abs() < 1e-6, "{heights:?}");
+    assert!((heights[4] - 0.025).abs() < DELTA / 10.0, "{heights:?}");
 }

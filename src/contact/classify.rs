@@ -163,16 +163,14 @@ impl<'s> Classifier<'s> {
                     );
                     if let Some((point, normal, gap)) = edge_edge(p1, q1, p2, q2, delta) {
                         let [fa, fb] = fedge.faces.map(|f| fixed.faces[f].normal);
-                        let s = oriented_sign(&normal, &(fa + fb), &point, fixed);
-                        // The line–line normal of two edges that cross in a face–face contact's
-                        // boundary, or of nearly parallel edges, can leave the fixed edge's
-                        // normal cone; the contact pushes along the cone's nearest normal.
-                        let n = clamp_to_normal_cone(&(normal * s), &fa, &fb);
+                        let [ma, mb] = edge.faces.map(|f| pose.rotation * moving.faces[f].normal);
+                        let (n, gap) =
+                            edge_edge_normal(&normal, gap, [fa, fb], [ma, mb], &point, fixed);
                         self.contacts.push(Contact {
                             id: ContactId::new(ContactKind::EdgeEdge, pi, fj, ei),
                             point,
                             normal: n,
-                            gap: gap * s * n.dot(&(normal * s)),
+                            gap,
                         });
                     }
                 }
@@ -198,8 +196,49 @@ pub(super) fn clamp_to_normal_cone(n: &Vec3, a: &Vec3, b: &Vec3) -> Vec3 {
     }
 }
 
-/// `+1` or `−1`: the sign that turns `normal` away from the fixed piece's interior, judged by the
-/// fixed edge's outward direction (the sum of its faces' normals), else by the centroid.
+/// Below this `|n̂ · b̂|` (the line–line normal against the edges' outward bisector) an `EE`
+/// contact's orientation is ambiguous: two nearly parallel edges, one lying across the other.
+const AMBIGUOUS_ORIENTATION: f64 = 0.1;
+
+/// The normal and gap of an `EE` contact from the line–line normal `normal` (unoriented) and the
+/// lines' separation `gap` along it, the fixed edge's face normals `fixed_faces` and the moving
+/// edge's (world): the line–line normal turned away from the fixed piece and clamped to the fixed
+/// edge's normal cone, the gap projected on it. Where the orientation is ambiguous (nearly
+/// parallel edges, the line–line normal nearly perpendicular to both edges' bisectors, as a peg's
+/// bottom edge lying across a hole's rim), the sign of the line–line normal flips with a
+/// nanometre of motion, and with it the contact's side: there the contact pushes along the fixed
+/// edge's bisector, its gap the closest points' separation along it, taken as ≥ 0 (the vertex
+/// contacts at the edges' ends bound the penetration).
+pub(super) fn edge_edge_normal(
+    normal: &Vec3,
+    gap: f64,
+    fixed_faces: [Vec3; 2],
+    moving_faces: [Vec3; 2],
+    point: &Pt3,
+    fixed: &Polyhedron,
+) -> (Vec3, f64) {
+    let [fa, fb] = fixed_faces;
+    let [ma, mb] = moving_faces;
+    let outward = fa + fb - ma - mb;
+    if outward.norm() > 1e-9 && normal.dot(&outward).abs() < AMBIGUOUS_ORIENTATION * outward.norm()
+    {
+        let bisector = (fa + fb).try_normalize(1e-12).unwrap_or(fa);
+        return (bisector, (gap * normal.dot(&bisector)).abs());
+    }
+    let s = oriented_sign(normal, &outward, point, fixed);
+    // The line–line normal of two edges that cross in a face–face contact's boundary, or of
+    // nearly parallel edges, can leave the fixed edge's normal cone; the contact pushes along the
+    // cone's nearest normal.
+    let n = clamp_to_normal_cone(&(normal * s), &fa, &fb);
+    (n, gap * s * n.dot(&(normal * s)))
+}
+
+/// `+1` or `−1`: the sign that turns `normal` away from the fixed piece's interior, judged by
+/// `outward`, the fixed edge's outward direction less the moving edge's (the sums of their faces'
+/// normals), else by the fixed piece's centroid. The moving edge's share keeps the sign when the
+/// line–line normal is nearly perpendicular to the fixed edge's bisector (a peg's bottom edge
+/// across a hole's rim at a small tilt), where the fixed edge's alone flips with a nanometre of
+/// motion and a contact's gap with it.
 pub(super) fn oriented_sign(normal: &Vec3, outward: &Vec3, point: &Pt3, fixed: &Polyhedron) -> f64 {
     let by_faces = normal.dot(outward);
     let score = if by_faces.abs() > 1e-9 {
@@ -283,5 +322,38 @@ mod tests {
             0.01,
         );
         assert!(hit.is_none());
+    }
+
+    #[test]
+    fn nearly_parallel_edges_across_each_other_keep_their_side() {
+        // A peg's bottom edge (faces −x, −z, tilted 0.01 rad about z) lying across a wall's top
+        // inner edge (faces +x, +z), both along y: the line–line normal is nearly perpendicular
+        // to both bisectors, and its sign flips with a nanometre of motion. The contact must not:
+        // it pushes along the wall edge's bisector with a gap ≥ 0, whichever sign it was given.
+        let fixed = crate::geometry::box_polyhedron([0.01, 0.08, 0.02]).unwrap();
+        let (fa, fb) = (Vec3::x(), Vec3::z());
+        let tilt = 0.01f64;
+        let (ma, mb) = (
+            -Vec3::new(tilt.cos(), tilt.sin(), 0.0),
+            Vec3::new(0.0, 0.0, -1.0),
+        );
+        let normal = Vec3::new(0.7037, 0.0, -0.7105).normalize();
+        let point = Pt3::new(0.005, 0.0, 0.01);
+        let a = edge_edge_normal(&normal, 1.3e-4, [fa, fb], [ma, mb], &point, &fixed);
+        let b = edge_edge_normal(&-normal, -1.3e-4, [fa, fb], [ma, mb], &point, &fixed);
+        let c = edge_edge_normal(&normal, -1.3e-4, [fa, fb], [ma, mb], &point, &fixed);
+        assert_eq!(a, b);
+        assert!(
+            (a.0 - Vec3::new(1.0, 0.0, 1.0).normalize()).norm() < 1e-12,
+            "{a:?}"
+        );
+        assert!(a.1 >= 0.0 && a.1 < 1e-5 && c.1 >= 0.0, "{a:?} {c:?}");
+        // A clear crossing (normal along the bisector) keeps its line–line normal and gap.
+        let clear = Vec3::new(1.0, 0.0, 1.0).normalize();
+        let d = edge_edge_normal(&-clear, -2e-4, [fa, fb], [ma, mb], &point, &fixed);
+        assert!(
+            (d.0 - clear).norm() < 1e-12 && (d.1 - 2e-4).abs() < 1e-12,
+            "{d:?}"
+        );
     }
 }

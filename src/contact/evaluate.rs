@@ -10,13 +10,14 @@
 //!   vertex projects inside the face;
 //! - `EE`: the point is the midpoint of the closest points of the two *segments* (clamped to the
 //!   segments when the lines' closest points fall outside), the normal `±(ê₁ × ê₂)` turned away
-//!   from the fixed piece as `classify.rs` turns it, the gap measured along it.
+//!   from the fixed piece as `classify.rs` turns it (along the fixed edge's bisector where that
+//!   turn is ambiguous), the gap measured along it.
 //!   For (near-)parallel edges, where `ê₁ × ê₂` vanishes, the normal is the direction from the
 //!   fixed closest point to the moving one, or — when they coincide — the fixed edge's outward
 //!   direction (the sum of its faces' normals). When the closest points are clamped, the gap
 //!   along `±(ê₁ × ê₂)` is not the separation (only `h`, from point and normal, is used).
 
-use super::classify::{Contact, clamp_to_normal_cone, oriented_sign};
+use super::classify::{Contact, edge_edge_normal};
 use super::id::{ContactId, ContactKind};
 use crate::geometry::Scene;
 use crate::math::{Pose, Pt3};
@@ -64,25 +65,32 @@ pub fn evaluate(scene: &Scene, id: ContactId, pose: &Pose) -> Contact {
             let (d1, d2) = (q1 - p1, q2 - p2);
             let cross = d1.cross(&d2);
             let between = c1 - c2;
-            let normal = if cross.norm() > DEGENERATE_CROSS * d1.norm() * d2.norm() {
+            let (normal, gap) = if cross.norm() > DEGENERATE_CROSS * d1.norm() * d2.norm() {
                 let raw = cross.normalize();
-                let [fa, fb] = fedge.faces.map(|f| fixed.faces[f].normal);
-                clamp_to_normal_cone(
-                    &(raw * oriented_sign(&raw, &outward, &point, fixed)),
-                    &fa,
-                    &fb,
+                let fixed_faces = fedge.faces.map(|f| fixed.faces[f].normal);
+                let moving_faces = moving.edges[moving_index]
+                    .faces
+                    .map(|f| pose.rotation * moving.faces[f].normal);
+                edge_edge_normal(
+                    &raw,
+                    raw.dot(&between),
+                    fixed_faces,
+                    moving_faces,
+                    &point,
+                    fixed,
                 )
             } else if between.norm() > 1e-12 {
                 // From the fixed closest point to the moving one: already oriented.
-                between.normalize()
+                (between.normalize(), between.norm())
             } else {
-                outward.normalize()
+                let n = outward.normalize();
+                (n, n.dot(&between))
             };
             Contact {
                 id,
                 point,
                 normal,
-                gap: normal.dot(&between),
+                gap,
             }
         }
     }

@@ -9,7 +9,7 @@ mod trial;
 
 pub use baseline::{Baseline, SpiralSearch};
 pub use campaign::{FORMAT, LISTED_FAILURES, Quantiles, SimReport, run_campaign};
-pub use physics::{Settled, SimError, Stiffness, displaced, displacement, settle};
+pub use physics::{Settled, SimError, StepLimit, Stiffness, displaced, displacement, settle};
 pub use policy::MapPolicy;
 pub use trial::{
     Answer, Failure, MotionCommand, Nominal, Observation, Policy, TraceRow, TrialResult, run_trial,

@@ -9,6 +9,7 @@ use crate::contact::{Classifier, Contact, ContactKind};
 use crate::geometry::{Face, Scene, Side};
 use crate::math::{Pose, Pt3, Twist, Vec3, Wrench};
 use crate::solve::conic::{Cone, ConicProblem, ConicStatus, Sparse, Tolerances, solve_conic};
+use crate::solve::nnls;
 use nalgebra::{Translation3, UnitQuaternion, Vector6};
 
 /// The diagonal stiffness `K` of the controller: `[kx, ky, kz]` in N/m for the reference point's
@@ -31,6 +32,9 @@ pub struct Settled {
     pub penetration: f64,
     /// The linearisation (1 … 30) whose QP gave this pose.
     pub iterations: usize,
+    /// Whether no linearisation gave a pose that does not penetrate, so the part was held where
+    /// it was (the guess), its contacts pushing back the spring as far as they can.
+    pub held: bool,
 }
 
 /// Why [`settle`] found no actual pose; a trial ends as [`Failure::Physics`](super::Failure).
@@ -64,9 +68,41 @@ pub fn displaced(commanded: &Pose, d: &Twist) -> Pose {
 
 const MAX_LINEARISATIONS: usize = 30;
 
+/// How far the actual pose may move from the previous one in one period (docs/design.md §9): a
+/// quasi-static step is bounded by the commanded motion plus δ, so that a contact set the
+/// linearisation gets wrong cannot throw the part across the scene in one period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepLimit {
+    /// The largest change of each translation component (m).
+    pub translation: f64,
+    /// The largest change of each rotation-vector component (rad).
+    pub rotation: f64,
+}
+
+impl StepLimit {
+    /// No limit.
+    pub const NONE: StepLimit = StepLimit {
+        translation: f64::INFINITY,
+        rotation: f64::INFINITY,
+    };
+
+    /// The limit of a period whose commanded pose moved from `from` to `to`: that motion plus
+    /// `delta` for the translation, plus `delta / length` for the rotation (`length` the
+    /// task's length scale L, m).
+    pub fn of_command(from: &Pose, to: &Pose, delta: f64, length: f64) -> Self {
+        let d = displacement(from, to);
+        StepLimit {
+            translation: d.fixed_rows::<3>(0).norm() + delta,
+            rotation: d.fixed_rows::<3>(3).norm() + delta / length,
+        }
+    }
+}
+
 /// Settles the part: the actual pose for `commanded`, starting the linearisation at `guess`
-/// (the previous period's actual pose). Contacts within `reach` (m) of touching are
-/// constrained; the result penetrates by less than `delta / 10`.
+/// (the previous period's actual pose) and moving from it at most `limit`. Contacts within
+/// `reach` (m) of touching are constrained; the result penetrates by less than `delta / 10`.
+/// Within the limit the pose minimises the spring energy; a pose the limit holds back is not in
+/// equilibrium with the spring, and its wrench is the contacts' alone.
 pub fn settle(
     scene: &Scene,
     commanded: &Pose,
@@ -74,40 +110,83 @@ pub fn settle(
     stiffness: &Stiffness,
     delta: f64,
     reach: f64,
+    limit: StepLimit,
 ) -> Result<Settled, SimError> {
     let mut classifier = Classifier::within(scene, reach, delta / 10.0);
-    let mut lin = displacement(commanded, guess);
-    // At an edge the contact set can cycle between linearisations (an edge–edge contact that
-    // exists at one iterate and not at the next); the best iterate that does not penetrate, the
-    // one that moved least, is then the answer.
-    let mut best: Option<(f64, Settled)> = None;
+    let start = displacement(commanded, guess);
+    let slack = delta / 10.0;
+    // A sequential QP that accepts only iterates that do not penetrate (by more than δ/10): an
+    // iterate that does is rejected, its contacts become constraints linearised there, and the
+    // trust region around the accepted point halves. Every contact met in this period stays a
+    // constraint, linearised where it was last seen (a cutting plane in Δ): without them the
+    // contact set can cycle, an edge–edge contact that exists at one iterate and not at the
+    // next, its rotation pushing a vertex through a wall, which pushes it back. The answer is the
+    // last accepted iterate: the spring's minimum when the steps have converged, else where the
+    // step limit or the trust region held the part.
+    let mut cuts: Vec<Cut> = Vec::new();
+    let mut lin = start;
+    let mut seen = contacts_at(scene, &mut classifier, commanded, &lin, delta);
+    let mut feasible = seen.iter().all(|c| c.gap > -slack);
+    let start_feasible = feasible;
+    let start_contacts = seen.clone();
+    let mut accepted: Option<Settled> = None;
+    let mut radius = 1.0;
     let mut penetration = 0.0;
     for iteration in 1..=MAX_LINEARISATIONS {
-        let at = displaced(commanded, &lin);
-        let contacts = separating(scene, &at, classifier.classify(&at), delta);
-        let reference = Pt3::from(at.translation.vector);
-        let h: Vec<Vector6<f64>> = contacts.iter().map(|c| c.h(&reference)).collect();
-        let (d, forces) = solve_qp(stiffness, &contacts, &h, &lin)?;
+        add_cuts(&mut cuts, &seen, commanded, &lin, iteration);
+        let region = Region {
+            start,
+            limit,
+            centre: lin,
+            radius: if feasible { radius } else { f64::INFINITY },
+        };
+        // Stale cuts can contradict the fresh ones (a contact seen two iterates ago on the far
+        // side of an edge): then only the latest contacts constrain it.
+        let solved = match solve_qp(stiffness, &cuts, &region) {
+            Err(_) if cuts.iter().any(|k| k.iteration < iteration) => {
+                cuts.retain(|k| k.iteration == iteration);
+                solve_qp(stiffness, &cuts, &region)
+            }
+            solved => solved,
+        };
+        let (d, forces) = match (solved, accepted) {
+            (Ok(solved), kept) => {
+                accepted = kept;
+                solved
+            }
+            (Err(_), Some(settled)) => return Ok(settled),
+            (Err(e), None) => return Err(e),
+        };
         let pose = displaced(commanded, &d);
-        let after = separating(scene, &pose, classifier.classify(&pose), delta);
+        let after = contacts_at(scene, &mut classifier, commanded, &d, delta);
         penetration = after.iter().map(|c| -c.gap).fold(0.0, f64::max);
         let moved = (d - lin).norm();
+        if penetration >= slack && feasible {
+            // Rejected: learn its contacts, shrink the region around the accepted point.
+            add_cuts(&mut cuts, &after, commanded, &d, iteration);
+            radius *= 0.5;
+            continue;
+        }
         lin = d;
-        if penetration >= delta / 10.0 {
+        seen = after;
+        if penetration >= slack {
+            // No accepted point yet (the guess penetrated): linearise again where it went.
             continue;
         }
-        if best.as_ref().is_some_and(|(m, _)| *m <= moved) && moved >= delta / 100.0 {
-            continue;
-        }
+        feasible = true;
         let reference = Pt3::from(pose.translation.vector);
-        // Forces belong to the contacts of this linearisation; report them at the settled
-        // pose, where the same features touch (within reach).
-        let active: Vec<(Contact, f64)> = contacts
+        // Forces belong to the cuts; report them at the settled pose, where the same features
+        // touch (within reach), or where the cut's contact was last seen.
+        let active: Vec<(Contact, f64)> = cuts
             .iter()
             .zip(&forces)
             .filter(|(_, f)| **f > 1e-9)
-            .map(|(c, f)| {
-                let now = after.iter().find(|a| a.id == c.id).copied().unwrap_or(*c);
+            .map(|(k, f)| {
+                let now = seen
+                    .iter()
+                    .find(|a| a.id == k.contact.id)
+                    .copied()
+                    .unwrap_or(k.contact);
                 (now, *f)
             })
             .collect();
@@ -122,15 +201,117 @@ pub fn settle(
             wrench,
             penetration,
             iterations: iteration,
+            held: false,
         };
         // Settled when nothing penetrates and the linearisation point no longer moves.
         if moved < delta / 100.0 {
             return Ok(settled);
         }
-        best = Some((moved, settled));
+        accepted = Some(settled);
     }
-    best.map(|(_, s)| s)
-        .ok_or(SimError::NotSettled(penetration, MAX_LINEARISATIONS))
+    match accepted {
+        Some(settled) => Ok(settled),
+        None if start_feasible => Ok(held_at(guess, &start, &start_contacts, stiffness)),
+        None => Err(SimError::NotSettled(penetration, MAX_LINEARISATIONS)),
+    }
+}
+
+/// The part held at `pose` (displaced by `d` from the commanded pose): the contact forces
+/// `λ ≥ 0` that balance the spring best, in the energy norm: `min ‖K^{-1/2}(Σλh − KΔ)‖` (in
+/// equilibrium the contact wrench is `KΔ`).
+fn held_at(pose: &Pose, d: &Twist, contacts: &[Contact], stiffness: &Stiffness) -> Settled {
+    let reference = Pt3::from(pose.translation.vector);
+    let root = stiffness.0.map(f64::sqrt);
+    let inverse = root.map(|r| if r > 0.0 { 1.0 / r } else { 0.0 });
+    let columns: Vec<Vector6<f64>> = contacts
+        .iter()
+        .map(|c| c.h(&reference).component_mul(&inverse))
+        .collect();
+    let target = d.component_mul(&root);
+    let forces = nnls(&columns, &target).unwrap_or_else(|| vec![0.0; contacts.len()]);
+    let active: Vec<(Contact, f64)> = contacts
+        .iter()
+        .zip(&forces)
+        .filter(|(_, f)| **f > 1e-9)
+        .map(|(c, f)| (*c, *f))
+        .collect();
+    let wrench = active
+        .iter()
+        .map(|(c, f)| c.h(&reference) * *f)
+        .sum::<Vector6<f64>>();
+    Settled {
+        pose: *pose,
+        displacement: *d,
+        contacts: active,
+        wrench,
+        penetration: contacts.iter().map(|c| -c.gap).fold(0.0, f64::max),
+        iterations: MAX_LINEARISATIONS,
+        held: true,
+    }
+}
+
+/// The contacts within reach at the pose displaced from `commanded` by `d` whose face separates
+/// the parts there ([`separating`]).
+fn contacts_at(
+    scene: &Scene,
+    classifier: &mut Classifier,
+    commanded: &Pose,
+    d: &Twist,
+    delta: f64,
+) -> Vec<Contact> {
+    let pose = displaced(commanded, d);
+    separating(scene, &pose, classifier.classify(&pose), delta)
+}
+
+/// Adds (or refreshes) the cuts of `contacts`, seen at the pose displaced by `lin`.
+fn add_cuts(
+    cuts: &mut Vec<Cut>,
+    contacts: &[Contact],
+    commanded: &Pose,
+    lin: &Twist,
+    iteration: usize,
+) {
+    let reference = Pt3::from(displaced(commanded, lin).translation.vector);
+    for c in contacts {
+        let cut = Cut {
+            contact: *c,
+            h: c.h(&reference),
+            lin: *lin,
+            iteration,
+        };
+        match cuts.iter_mut().find(|k| k.contact.id == c.id) {
+            Some(k) => *k = cut,
+            None => cuts.push(cut),
+        }
+    }
+}
+
+/// Where a settle's QP may put Δ: within `limit` of the guess's `start`, and within `radius`
+/// times the limit of the accepted point `centre` (the trust region; infinite before a point is
+/// accepted).
+#[derive(Clone, Copy, Debug)]
+struct Region {
+    start: Twist,
+    limit: StepLimit,
+    centre: Twist,
+    radius: f64,
+}
+
+impl Region {
+    /// The interval of component `j`.
+    fn interval(&self, j: usize) -> (f64, f64) {
+        let r = if j < 3 {
+            self.limit.translation
+        } else {
+            self.limit.rotation
+        };
+        let (mut lo, mut hi) = (self.start[j] - r, self.start[j] + r);
+        if self.radius.is_finite() && r.is_finite() {
+            lo = lo.max(self.centre[j] - self.radius * r);
+            hi = hi.min(self.centre[j] + self.radius * r);
+        }
+        (lo, hi)
+    }
 }
 
 /// The contacts whose face separates the two parts at `pose`: a vertex–face contact is kept only
@@ -171,44 +352,66 @@ const QP_TOLERANCES: Tolerances = Tolerances {
     feas: 1e-10,
 };
 
-/// `min ½ ΔᵀKΔ` s.t. `gᵢ + hᵢᵀ(Δ − Δ_lin) ≥ 0`; returns Δ and the multipliers.
-fn solve_qp(
-    k: &Stiffness,
-    contacts: &[Contact],
-    h: &[Vector6<f64>],
-    lin: &Twist,
-) -> Result<(Twist, Vec<f64>), SimError> {
-    let m = contacts.len();
-    if m == 0 {
+/// One contact's non-penetration, linearised at `lin`: `g + hᵀ(Δ − Δ_lin) ≥ 0`, `h` about the
+/// reference point of the pose displaced by `lin`.
+#[derive(Clone, Copy, Debug)]
+struct Cut {
+    contact: Contact,
+    h: Vector6<f64>,
+    lin: Twist,
+    /// The linearisation that last saw the contact (1 …).
+    iteration: usize,
+}
+
+/// `min ½ ΔᵀKΔ` s.t. every cut and Δ within `region`, component by component; returns Δ and the
+/// cuts' multipliers.
+fn solve_qp(k: &Stiffness, cuts: &[Cut], region: &Region) -> Result<(Twist, Vec<f64>), SimError> {
+    let m = cuts.len();
+    let intervals: Vec<(usize, f64, f64)> = (0..6)
+        .map(|j| {
+            let (lo, hi) = region.interval(j);
+            (j, lo, hi)
+        })
+        .filter(|(_, lo, hi)| lo.is_finite() || hi.is_finite())
+        .collect();
+    if m == 0 && intervals.is_empty() {
         return Ok((Vector6::zeros(), Vec::new()));
     }
     let mut p = Sparse::new(6, 6);
     for (j, kj) in k.0.iter().enumerate() {
         p.put(j, j, *kj);
     }
-    let mut a = Sparse::new(m, 6);
-    for (i, hi) in h.iter().enumerate() {
+    let rows = m + 2 * intervals.len();
+    let mut a = Sparse::new(rows, 6);
+    for (i, cut) in cuts.iter().enumerate() {
         for j in 0..6 {
-            a.put(i, j, -hi[j]);
+            a.put(i, j, -cut.h[j]);
         }
     }
-    let b: Vec<f64> = contacts
+    let mut b: Vec<f64> = cuts
         .iter()
-        .zip(h)
-        .map(|(c, hi)| c.gap - hi.dot(lin))
+        .map(|c| c.contact.gap - c.h.dot(&c.lin))
         .collect();
+    // Δⱼ ≤ hiⱼ and −Δⱼ ≤ −loⱼ (an empty interval is a box no Δ satisfies: infeasible).
+    for (k, &(j, lo, hi)) in intervals.iter().enumerate() {
+        a.put(m + 2 * k, j, 1.0);
+        b.push(hi.min(1e6));
+        a.put(m + 2 * k + 1, j, -1.0);
+        b.push((-lo).min(1e6));
+    }
     let problem = ConicProblem {
         p,
         q: vec![0.0; 6],
         a,
         b,
-        cones: vec![Cone::Nonnegative(m)],
+        cones: vec![Cone::Nonnegative(rows)],
     };
     let solved = solve_conic(&problem, QP_TOLERANCES);
     match solved.status {
-        ConicStatus::Solved | ConicStatus::AlmostSolved => {
-            Ok((Vector6::from_iterator(solved.x.iter().copied()), solved.z))
-        }
+        ConicStatus::Solved | ConicStatus::AlmostSolved => Ok((
+            Vector6::from_iterator(solved.x.iter().copied()),
+            solved.z[..m].to_vec(),
+        )),
         ConicStatus::Rejected(e) => Err(SimError::Solver(format!("setup: {e}"))),
         ConicStatus::Unsolved(other) => Err(SimError::Solver(format!("{other:?}"))),
     }

@@ -3,7 +3,7 @@
 //! compliance map, or the nominal baseline) gives the corrective twist, plus force regulation
 //! along the nominal approach; the commanded pose advances by the twist and the part settles.
 
-use super::physics::{Settled, Stiffness, settle};
+use super::physics::{Settled, SimError, StepLimit, Stiffness, settle};
 use crate::contact::{Classifier, Contact, ContactKind, ContactState, StateId};
 use crate::geometry::Side;
 use crate::math::{Pose, Twist, Vec3, Wrench};
@@ -243,6 +243,10 @@ fn holds(goal: &ContactState, touching: &[Contact], settled: &Settled, loaded: f
             .all(|(c, f)| *f <= loaded || goal.ids().any(|g| g == c.id))
 }
 
+/// A trial whose part is held (no linearisation settles it without penetrating, [`Settled::held`])
+/// this many periods in a row ends as [`Failure::Physics`]: the contact model cannot move it.
+const HELD_PERIODS: u32 = 10;
+
 /// Draw numbers of the sensor noise at step k: `SENSOR_DRAWS + 2k` and the next.
 const SENSOR_DRAWS: u32 = 16;
 
@@ -273,6 +277,7 @@ pub fn run_trial(
         wrench: Vector6::zeros(),
         penetration: 0.0,
         iterations: 0,
+        held: false,
     };
     let mut result = TrialResult {
         outcome: Err(Failure::Timeout),
@@ -292,6 +297,7 @@ pub fn run_trial(
     let mut dwell: Option<(MotionCommand, f64)> = None;
     let mut arrived: Option<StateId> = None;
     let mut pressed: Option<(f64, Pose)> = None;
+    let mut held = 0;
     // Long enough for a point at L from the reference point to move 2δ under a unit twist.
     let dwell_time = 2.0 * delta / sim.speed;
     let servo = Servo::new(sim.k_f, &sim.stiffness);
@@ -483,15 +489,29 @@ pub fn run_trial(
         if record {
             result.trace.push(row(t, &settled.pose, sensed, state, v));
         }
+        let before = commanded;
         commanded = advance(&commanded, &v, sim.period);
-        settled = match settle(
+        let limit = StepLimit::of_command(&before, &commanded, delta, l);
+        let next = settle(
             &task.scene,
             &commanded,
             &settled.pose,
             &stiffness,
             delta,
             reach,
-        ) {
+            limit,
+        );
+        held = match &next {
+            Ok(s) if s.held => held + 1,
+            _ => 0,
+        };
+        settled = match next.and_then(|s| {
+            if held > HELD_PERIODS {
+                Err(SimError::NotSettled(s.penetration, s.iterations))
+            } else {
+                Ok(s)
+            }
+        }) {
             Ok(s) => s,
             Err(_) => {
                 result.outcome = Err(Failure::Physics);

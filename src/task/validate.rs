@@ -18,6 +18,44 @@ use std::path::Path;
 /// with (a direction of norm 1e308 became 0/0 and was blamed on the travel).
 pub(super) const MAX_MAGNITUDE: f64 = 1e6;
 
+/// The longest default `sim.time_limit` (s): ten minutes of simulated time, 21 429 periods of
+/// 28 ms. A task that needs more (a very slow `sim.speed`) is warned about and must say so.
+const MAX_DEFAULT_TIME_LIMIT: f64 = 600.0;
+
+/// The longest the first press may wait for the moment to settle (s): the simulator's allowance
+/// for the press in [`covering_time`].
+const PRESS_ALLOWANCE: f64 = 8.0;
+
+/// The time a trial needs to cover the task (docs/design.md §9): three times the commanded
+/// travel at `sim.speed` — the approach's `motion.travel`, plus for a tracking goal the distance
+/// along `goal.track` from the moving part's nominal reference point to the farthest corner of
+/// the goal's faces — plus the press.
+fn covering_time(
+    scene: &crate::geometry::Scene,
+    motion: &super::Approach,
+    goal: Option<&super::Goal>,
+    sim: &super::SimSettings,
+) -> f64 {
+    let reference = scene.moving.pose.translation.vector;
+    let track = goal
+        .and_then(|g| g.track.map(|u| (g, u)))
+        .map(|(g, u)| {
+            g.ids()
+                .filter(|id| id.kind() == crate::contact::ContactKind::FixedFaceMovingVertex)
+                .flat_map(|id| {
+                    let piece = scene.polyhedron(crate::geometry::Side::Fixed(id.piece()));
+                    let face = &piece.faces[id.fixed_feature().index];
+                    face.vertices
+                        .iter()
+                        .map(|&v| u.dot(&(piece.vertices[v].coords - reference)))
+                        .collect::<Vec<_>>()
+                })
+                .fold(0.0, f64::max)
+        })
+        .unwrap_or(0.0);
+    3.0 * (motion.travel + track) / sim.speed + PRESS_ALLOWANCE
+}
+
 /// Reads and validates the task file at `path`.
 pub fn load(path: &Path) -> Result<Task, TaskError> {
     let whole = |message: String| TaskError {
@@ -272,7 +310,29 @@ impl Checker<'_> {
             None => Sampling::default(),
             Some(s) => self.sampling(s)?,
         };
-        let sim = self.sim(f.sim.as_ref(), &contact, goal.as_ref())?;
+        let mut sim = self.sim(f.sim.as_ref(), &contact, goal.as_ref())?;
+        let needed = covering_time(&scene, &motion, goal.as_ref(), &sim);
+        match f.sim.as_ref().and_then(|s| s.time_limit.as_ref()) {
+            None if needed > MAX_DEFAULT_TIME_LIMIT => {
+                sim.time_limit = sim.time_limit.max(MAX_DEFAULT_TIME_LIMIT);
+                self.warnings.borrow_mut().push(format!(
+                    "the task's approach and tracking take {} s at `sim.speed` (three times the \
+                     travel, plus the press), more than the {} s a default time limit may be: \
+                     trials stop at {} s unless `sim.time_limit` says otherwise",
+                    show_number((needed * 10.0).round() / 10.0),
+                    show_number(MAX_DEFAULT_TIME_LIMIT),
+                    show_number(sim.time_limit)
+                ));
+            }
+            None => sim.time_limit = sim.time_limit.max(needed),
+            Some(_) if sim.time_limit < needed => self.warnings.borrow_mut().push(format!(
+                "`sim.time_limit` = {} s cannot cover the task: its approach and tracking take {} s \
+                 at `sim.speed` (three times the travel, plus the press); trials may time out",
+                show_number(sim.time_limit),
+                show_number((needed * 10.0).round() / 10.0)
+            )),
+            Some(_) => {}
+        }
         Ok(Task {
             name,
             scene,
