@@ -55,6 +55,30 @@ fn a_spiral_search_finds_a_hole_off_centre_that_the_push_misses() {
 }
 
 #[test]
+fn a_tilt_insertion_enters_a_chamfer_less_hole_whose_clearance_is_below_the_position_error() {
+    // `peg_in_hole` with its 1 mm position error alone (the hole's 0.5 mm clearance is below
+    // it): pushing straight down leaves the pegs that land across a rim there; tilted 5° toward
+    // the hole's axis, slid until the leading edge catches, and turned upright, every one goes in.
+    let text = std::fs::read_to_string(common::tasks_dir().join("peg_in_hole.toml"))
+        .unwrap()
+        .replace("orientation = 0.02", "orientation = 0.0")
+        .replace("velocity = 0.02", "velocity = 0.0")
+        .replace("force = 0.5", "force = 0.0");
+    let task = Task::from_toml(&text, common::tasks_dir()).unwrap();
+    let options = |baseline| SimOptions {
+        trials: 16,
+        baseline,
+        ..Default::default()
+    };
+    let tilt = comply::simulate(&task, None, &options(Baseline::Tilt)).unwrap();
+    let push = comply::simulate(&task, None, &options(Baseline::Push)).unwrap();
+    assert_eq!(tilt.successes, 16, "{:?}", tilt.failures);
+    assert!(push.successes <= 12, "push {} of 16", push.successes);
+    // Deterministic: the same trial twice is the same trial.
+    assert_eq!(trial(&task, Baseline::Tilt), trial(&task, Baseline::Tilt));
+}
+
+#[test]
 fn the_campaign_report_names_its_controller() {
     let task = common::shipped("peg_in_hole");
     let options = |baseline| SimOptions {
@@ -73,11 +97,13 @@ fn the_campaign_report_names_its_controller() {
 }
 
 #[test]
-fn spiral_parameters_out_of_range_are_bad_input_naming_the_key_and_line() {
+fn search_parameters_out_of_range_are_bad_input_naming_the_key_and_line() {
     for (setting, key) in [
         ("spiral_pitch = -0.001", "sim.spiral_pitch"),
         ("spiral_speed = 0.0", "sim.spiral_speed"),
         ("drop = 1e308", "sim.drop"),
+        ("tilt_angle = 0.8", "sim.tilt_angle"),
+        ("tilt_angle = -0.1", "sim.tilt_angle"),
     ] {
         let text = std::fs::read_to_string(common::tasks_dir().join("peg_in_hole.toml")).unwrap();
         let text = format!("{text}\n[sim]\n{setting}\n");

@@ -374,6 +374,11 @@ fn keys() -> Vec<Key> {
         sim("sim.spiral_pitch", (0.0, true, M), &[]),
         sim("sim.spiral_speed", (0.0, true, M), &[]),
         sim("sim.drop", (0.0, true, M), &[]),
+        sim(
+            "sim.tilt_angle",
+            (0.0, true, std::f64::consts::FRAC_PI_4),
+            &[],
+        ),
         // A period above the time limit runs no period; one below 2e-5 s runs more than 10⁶.
         sim(
             "sim.period",

@@ -238,3 +238,22 @@ fn a_limited_press_approaches_the_plane_without_passing_it() {
     assert!((heights[0] - 0.0253).abs() < 1e-6, "{heights:?}");
     assert!((heights[4] - 0.025).abs() < DELTA / 10.0, "{heights:?}");
 }
+
+#[test]
+fn a_peg_seated_at_a_walls_foot_is_not_pushed_down_by_the_walls_bottom_face() {
+    // `peg_in_hole`'s walls stand on its floor: their bottom faces lie on the floor's top face.
+    // A peg seated on the floor against the left wall has its bottom corners on the edge of the
+    // wall's bottom face; that hidden face must not push it down (it once did, with the load
+    // the floor carried), so the wrench is the floor's alone, the spring's 1 N.
+    let t = common::shipped("peg_in_hole");
+    let resting = pose_from(Vec3::new(-0.0005, 0.0004, 0.010), Vec3::zeros());
+    let commanded = pose_from(Vec3::new(-0.0005, 0.0004, 0.010 - 0.0005), Vec3::zeros());
+    let s = settle_at(&t, &commanded, &resting).unwrap();
+    assert!(
+        s.contacts.iter().all(|(c, _)| c.normal.z > -0.5),
+        "{:?}",
+        s.contacts
+    );
+    assert!((s.wrench[2] - 1.0).abs() < 1e-3, "{:?}", s.wrench);
+    assert!(s.wrench.fixed_rows::<2>(0).norm() < 1e-3, "{:?}", s.wrench);
+}

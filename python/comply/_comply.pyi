@@ -54,7 +54,7 @@ class Task:
         map: Optional["Map"] = None,
         trials: int = 100,
         seed: Optional[int] = None,
-        baseline: Literal["push", "spiral"] = "push",
+        baseline: Literal["push", "spiral", "tilt"] = "push",
     ) -> Dict[str, Any]:
         """Closed-loop campaign under `map`, or without one the `baseline`, on the same seeds
         (GIL released); the report `comply simulate --report` writes."""

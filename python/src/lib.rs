@@ -172,7 +172,8 @@ impl Task {
     }
 
     /// Runs `trials` closed-loop trials under `map`, or without one the `baseline` (`"push"`,
-    /// the nominal motion, or `"spiral"`, the spiral search) on the same seeds; returns the
+    /// the nominal motion, `"spiral"`, the spiral search, or `"tilt"`, the tilt insertion) on
+    /// the same seeds; returns the
     /// campaign report (`comply simulate --report`) as a dict.
     #[pyo3(signature = (map = None, trials = 100, seed = None, baseline = "push"))]
     fn simulate<'py>(
@@ -185,7 +186,7 @@ impl Task {
     ) -> PyResult<Bound<'py, PyAny>> {
         let baseline = comply::sim::Baseline::parse(baseline).ok_or_else(|| {
             to_py(comply::Error::bad_input(format!(
-                "baseline `{baseline}`: must be `push` or `spiral`"
+                "baseline `{baseline}`: must be `push`, `spiral` or `tilt`"
             )))
         })?;
         let options = SimOptions {

@@ -198,8 +198,10 @@ def test_simulate_returns_the_campaign_report(block_task, block_map):
     assert (baseline["map"], baseline["controller"]) == ("none", "push")
     spiral = block_task.simulate(trials=4, baseline="spiral")
     assert spiral["controller"] == "spiral" and spiral["seed"] == baseline["seed"]
-    with pytest.raises(comply.BadInput, match="tilt"):
-        block_task.simulate(trials=1, baseline="tilt")
+    tilt = block_task.simulate(trials=4, baseline="tilt")
+    assert tilt["controller"] == "tilt" and tilt["seed"] == baseline["seed"]
+    with pytest.raises(comply.BadInput, match="wiggle"):
+        block_task.simulate(trials=1, baseline="wiggle")
     other = comply.Task.load(block_task.file.parent / "peg_in_hole.toml")
     with pytest.raises(comply.BadInput, match="another task"):
         other.simulate(cmap, trials=1)

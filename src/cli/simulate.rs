@@ -1,4 +1,4 @@
-//! `comply simulate TASK (--map M.cmap | --no-map | --baseline push|spiral) [--trials N]
+//! `comply simulate TASK (--map M.cmap | --no-map | --baseline push|spiral|tilt) [--trials N]
 //! [--seed S] [--trial K] [--trace T.csv] [--plot P.svg] [--report R.json]`
 
 use super::bad_flag;
@@ -49,6 +49,9 @@ enum BaselineArg {
     /// Press at `sim.f_ref`, search along an Archimedean spiral (`sim.spiral_pitch`,
     /// `sim.spiral_speed`), push home after a drop of `sim.drop`.
     Spiral,
+    /// Press, tilt by `sim.tilt_angle` toward the hole's nominal axis, slide until the leading
+    /// edge catches (a drop of `sim.drop`), turn upright while pushing.
+    Tilt,
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
@@ -94,6 +97,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         seed: args.seed,
         baseline: match args.baseline {
             Some(BaselineArg::Spiral) => Baseline::Spiral,
+            Some(BaselineArg::Tilt) => Baseline::Tilt,
             Some(BaselineArg::Push) | None => Baseline::Push,
         },
     };

@@ -34,7 +34,7 @@ pub struct SimReport {
     pub task: String,
     /// The map used, or `"none"` for a baseline.
     pub map: String,
-    /// What controlled the trials: `map`, or the baseline `push` or `spiral`.
+    /// What controlled the trials: `map`, or the baseline `push`, `spiral` or `tilt`.
     #[serde(default)]
     pub controller: String,
     /// The simulation seed the trials' starts and sensor noise are drawn under (docs/design.md

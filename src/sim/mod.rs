@@ -7,7 +7,7 @@ mod physics;
 mod policy;
 mod trial;
 
-pub use baseline::{Baseline, SpiralSearch};
+pub use baseline::{Baseline, SpiralSearch, TiltInsertion};
 pub use campaign::{FORMAT, LISTED_FAILURES, Quantiles, SimReport, run_campaign};
 pub use physics::{Settled, SimError, StepLimit, Stiffness, displaced, displacement, settle};
 pub use policy::MapPolicy;

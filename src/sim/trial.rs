@@ -80,6 +80,13 @@ pub trait Policy: Sync {
     fn waits_for_moment(&self) -> bool {
         true
     }
+
+    /// Whether, once the press has first reached `0.8 f_ref`, the policy is asked whatever the
+    /// push-back (a search that turns a part wedged in a hole upright must keep turning it while
+    /// the walls take some of the push); otherwise a push-back below `0.8 f_ref` only presses.
+    fn asked_below_ramp(&self) -> bool {
+        false
+    }
 }
 
 /// Wrench regulation: a twist correction `−G (w_target − w_sensed)` with `G = k_f` (m/s per N) on
@@ -235,12 +242,49 @@ const LOADED: f64 = 1e-2;
 /// no force is not in contact as far as forces (and the sensor) go: the peg of the block-tracking
 /// task resting on its edge `-x-z`, its far vertices 0.1 mm above the block, is in the line
 /// contact the goal names, although those vertices are within δ of the block.
-fn holds(goal: &ContactState, touching: &[Contact], settled: &Settled, loaded: f64) -> bool {
+///
+/// A loaded contact with *another piece* on the plane of a goal face, pushing along its normal,
+/// belongs to the same face contact (`planes`, [`goal_planes`]): a fixed part of pieces has seams
+/// there — the walls' bottom edges and corners resting on a hole's floor touch a peg seated on
+/// that floor, and the QP shares the load among every coincident support. (The goal face's own
+/// piece is not excused: another vertex loaded on it is another state, a flat peg where the goal
+/// is its edge.)
+fn holds(
+    goal: &ContactState,
+    touching: &[Contact],
+    settled: &Settled,
+    loaded: f64,
+    planes: &[(usize, Vec3, f64)],
+    delta: f64,
+) -> bool {
+    let on_goal_plane = |c: &Contact| {
+        planes.iter().any(|(piece, n, offset)| {
+            c.id.piece() != *piece
+                && c.normal.dot(n) > 1.0 - 1e-9
+                && (n.dot(&c.point.coords) - offset).abs() <= delta
+        })
+    };
     goal.ids().all(|g| touching.iter().any(|c| c.id == g))
         && settled
             .contacts
             .iter()
-            .all(|(c, f)| *f <= loaded || goal.ids().any(|g| g == c.id))
+            .all(|(c, f)| *f <= loaded || goal.ids().any(|g| g == c.id) || on_goal_plane(c))
+}
+
+/// The pieces and planes `(piece, n, offset)` (`n·x = offset`, world) of the fixed faces in the
+/// goal's face–vertex contacts.
+fn goal_planes(task: &Task) -> Vec<(usize, Vec3, f64)> {
+    let Some(goal) = &task.goal else {
+        return Vec::new();
+    };
+    goal.ids()
+        .filter(|id| id.kind() == ContactKind::FixedFaceMovingVertex)
+        .map(|id| {
+            let face =
+                &task.scene.polyhedron(Side::Fixed(id.piece())).faces[id.fixed_feature().index];
+            (id.piece(), face.normal, face.offset)
+        })
+        .collect()
 }
 
 /// A trial whose part is held (no linearisation settles it without penetrating, [`Settled::held`])
@@ -269,6 +313,7 @@ pub fn run_trial(
     let l = task.contact.length_scale;
     let mut classifier = Classifier::new(&task.scene, delta);
     let goal_state = task.goal.as_ref().map(|g| g.state);
+    let planes = goal_planes(task);
     let mut commanded = draw.start;
     let mut settled = Settled {
         pose: draw.start,
@@ -325,7 +370,8 @@ pub fn run_trial(
         let touching = classifier.classify(&settled.pose);
         let state =
             ContactState::from_ids(touching.iter().map(|c| c.id)).unwrap_or(ContactState::EMPTY);
-        let in_goal = goal_state.is_some_and(|g| holds(&g, touching, &settled, loaded));
+        let in_goal =
+            goal_state.is_some_and(|g| holds(&g, touching, &settled, loaded, &planes, delta));
         if in_goal && result.time_to_goal.is_none() {
             result.time_to_goal = Some(t);
         }
@@ -411,7 +457,8 @@ pub fn run_trial(
                 && (sensed.fixed_rows::<3>(3) / l).norm() > 2.0 * task.uncertainty.force
                 && last.is_none()
                 && pressed.is_none_or(|(t0, _)| t - t0 < PRESS_SETTLE);
-            let low = f_n < RAMP * sim.f_ref || unsettled;
+            let low = (f_n < RAMP * sim.f_ref && !(pressed.is_some() && policy.asked_below_ramp()))
+                || unsettled;
             let answer = if low && tracking {
                 // Sliding off the goal's face: keep tracking until contact is lost.
                 last.map(Answer::Move)

@@ -109,6 +109,7 @@ pub struct SimFile {
     pub spiral_pitch: Option<S<f64>>,
     pub spiral_speed: Option<S<f64>>,
     pub drop: Option<S<f64>>,
+    pub tilt_angle: Option<S<f64>>,
 }
 
 #[derive(Deserialize)]

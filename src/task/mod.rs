@@ -123,6 +123,9 @@ pub struct SimSettings {
     pub goal: GoalCondition,
     /// The spiral-search baseline's parameters (`spiral_pitch`, `spiral_speed`, `drop`).
     pub spiral: SpiralSettings,
+    /// The tilt-insertion baseline's tilt (rad) (`tilt_angle`, default 0.087 = 5°, at most π/4);
+    /// it shares `drop` with the spiral search.
+    pub tilt_angle: f64,
 }
 
 /// The spiral search an industrial cell runs instead of a map (`simulate --baseline spiral`):

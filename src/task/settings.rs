@@ -21,6 +21,10 @@ pub const MIN_TOLERANCE: f64 = 1e-9;
 /// the force part of every wrench negligible (and a larger one, up to 10⁶ m, the moment part).
 pub const MIN_LENGTH_SCALE: f64 = 1e-6;
 
+/// The tilt insertion's default tilt (rad): 5°, within the 3–10° common practice gives for a
+/// chamfer-less hole.
+pub const DEFAULT_TILT_ANGLE: f64 = 0.087;
+
 /// The largest controller stiffness (N/m and N·m/rad): a position-controlled arm is ~10⁷ N/m.
 pub const MAX_STIFFNESS: f64 = 1e9;
 
@@ -188,6 +192,12 @@ impl Checker<'_> {
                     speed: value(&s.spiral_speed, "sim.spiral_speed", d.speed, true)?,
                     drop: value(&s.drop, "sim.drop", d.drop, true)?,
                 }
+            },
+            tilt_angle: match &s.tilt_angle {
+                Some(x) => {
+                    self.number(x, "sim.tilt_angle", 0.0, true, std::f64::consts::FRAC_PI_4)?
+                }
+                None => DEFAULT_TILT_ANGLE,
             },
         })
     }
