@@ -158,7 +158,10 @@ pub fn settle(
             (Err(e), None) => return Err(e),
         };
         let pose = displaced(commanded, &d);
-        let after = contacts_at(scene, &mut classifier, commanded, &d, delta);
+        let mut after = contacts_at(scene, &mut classifier, commanded, &d, delta);
+        if feasible {
+            after.retain(|c| reachable(c, &displaced(commanded, &lin), &lin, &d, slack));
+        }
         penetration = after.iter().map(|c| -c.gap).fold(0.0, f64::max);
         let moved = (d - lin).norm();
         if penetration >= slack && feasible {
@@ -254,6 +257,20 @@ fn held_at(pose: &Pose, d: &Twist, contacts: &[Contact], stiffness: &Stiffness) 
         iterations: MAX_LINEARISATIONS,
         held: true,
     }
+}
+
+/// Whether contact `c`, found at the pose displaced by `d`, can have been reached from the
+/// accepted pose `from` (displaced by `lin`, where nothing penetrated by more than `slack`): its
+/// point moved at most `|δp| + |δθ| ρ` (`ρ` its distance from `from`'s reference point), so it
+/// cannot penetrate deeper than that. A deeper one is the `EE` test's discontinuity — a pair of
+/// edges whose closest points move off an edge's end (where the vertex contacts take over) shows
+/// up 0.3 mm deep after a move of 10⁻⁷ m — and rejecting the move for it froze a peg sliding down
+/// a wall.
+fn reachable(c: &Contact, from: &Pose, lin: &Twist, d: &Twist, slack: f64) -> bool {
+    let step = d - lin;
+    let rho = (c.point - Pt3::from(from.translation.vector)).norm();
+    let bound = step.fixed_rows::<3>(0).norm() + step.fixed_rows::<3>(3).norm() * rho;
+    c.gap >= -slack - 2.0 * bound
 }
 
 /// The contacts within reach at the pose displaced from `commanded` by `d` whose face separates
@@ -442,5 +459,34 @@ fn solve_qp(k: &Stiffness, cuts: &[Cut], region: &Region) -> Result<(Twist, Vec<
         )),
         ConicStatus::Rejected(e) => Err(SimError::Solver(format!("setup: {e}"))),
         ConicStatus::Unsolved(other) => Err(SimError::Solver(format!("{other:?}"))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::ContactId;
+
+    #[test]
+    fn no_contact_penetrates_deeper_than_the_step_that_found_it() {
+        // From an accepted pose at the origin, a step of 10⁻⁷ m and 10⁻⁶ rad: a contact 10 mm
+        // from the reference point moves at most ~1.1·10⁻⁸ m, so 0.3 mm of penetration is not a
+        // contact the step made, while a graze within δ/10 is.
+        let from = Pose::identity();
+        let lin = Twist::zeros();
+        let d = Vector6::new(1e-7, 0.0, 0.0, 0.0, 1e-6, 0.0);
+        let contact = |gap: f64| Contact {
+            id: ContactId::new(ContactKind::EdgeEdge, 1, 2, 3),
+            point: Pt3::new(0.01, 0.0, 0.0),
+            normal: Vec3::x(),
+            gap,
+        };
+        let slack = 2e-5;
+        assert!(!reachable(&contact(-3e-4), &from, &lin, &d, slack));
+        assert!(reachable(&contact(-1e-5), &from, &lin, &d, slack));
+        assert!(reachable(&contact(1e-4), &from, &lin, &d, slack));
+        // A long step can reach deep: 1 mm of translation, 0.3 mm of penetration.
+        let far = Vector6::new(1e-3, 0.0, 0.0, 0.0, 0.0, 0.0);
+        assert!(reachable(&contact(-3e-4), &from, &lin, &far, slack));
     }
 }

@@ -170,7 +170,8 @@ pub enum Failure {
     /// The policy knew no answer for the sensed wrench, and there was no last command to keep
     /// (once tracking, an unknown wrench keeps the last one).
     UnknownWrench,
-    /// The contact QP failed or the pose did not settle.
+    /// The contact QP failed, the part was held (no settle without penetration) in ten of
+    /// twenty periods, or a held part's wrench passed `sim.max_force`.
     Physics,
 }
 
@@ -288,8 +289,14 @@ fn goal_planes(task: &Task) -> Vec<(usize, Vec3, f64)> {
 }
 
 /// A trial whose part is held (no linearisation settles it without penetrating, [`Settled::held`])
-/// this many periods in a row ends as [`Failure::Physics`]: the contact model cannot move it.
+/// in this many of the last [`HELD_WINDOW`] periods ends as [`Failure::Physics`]: the contact
+/// model cannot move it. (A part held every other period still creeps, while the commanded pose
+/// runs ahead and winds up the spring: a peg that slid down a wall so, held, hit the floor with
+/// the wound-up 52 N and failed `over_force`.)
 const HELD_PERIODS: u32 = 10;
+
+/// The periods over which [`HELD_PERIODS`] are counted.
+const HELD_WINDOW: u32 = 20;
 
 /// Draw numbers of the sensor noise at step k: `SENSOR_DRAWS + 2k` and the next.
 const SENSOR_DRAWS: u32 = 16;
@@ -342,7 +349,8 @@ pub fn run_trial(
     let mut dwell: Option<(MotionCommand, f64)> = None;
     let mut arrived: Option<StateId> = None;
     let mut pressed: Option<(f64, Pose)> = None;
-    let mut held = 0;
+    // Bit k: whether the part was held k periods ago.
+    let mut held: u32 = 0;
     // Long enough for a point at L from the reference point to move 2δ under a unit twist.
     let dwell_time = 2.0 * delta / sim.speed;
     let servo = Servo::new(sim.k_f, &sim.stiffness);
@@ -384,7 +392,14 @@ pub fn run_trial(
             result.outcome = outcome;
         };
         if force > sim.max_force {
-            finish(Err(Failure::OverForce), Vector6::zeros(), &mut result);
+            // A held part's wrench is the best balance of a spring the contact model could not
+            // settle, not a force the part felt: that is a failure of the physics.
+            let reason = if settled.held {
+                Failure::Physics
+            } else {
+                Failure::OverForce
+            };
+            finish(Err(reason), Vector6::zeros(), &mut result);
             return result;
         }
         if in_goal && sim.goal == GoalCondition::Insert {
@@ -548,12 +563,10 @@ pub fn run_trial(
             reach,
             limit,
         );
-        held = match &next {
-            Ok(s) if s.held => held + 1,
-            _ => 0,
-        };
+        held = ((held << 1) | u32::from(next.as_ref().is_ok_and(|s| s.held)))
+            & ((1 << HELD_WINDOW) - 1);
         settled = match next.and_then(|s| {
-            if held > HELD_PERIODS {
+            if held.count_ones() >= HELD_PERIODS {
                 Err(SimError::NotSettled(s.penetration, s.iterations))
             } else {
                 Ok(s)
