@@ -56,6 +56,7 @@ fn moved(task: &Task, t: &Pose) -> Task {
                 primitive: p.primitive.clone(),
                 pose: t * p.pose,
                 aabb: Aabb::from_points(&world.vertices),
+                hidden: p.hidden.clone(),
                 world,
             }
         })

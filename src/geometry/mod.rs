@@ -11,4 +11,5 @@ pub use boxes::box_polyhedron;
 pub use polyhedron::{Edge, Face, Feature, FeatureKind, GeometryError, Polyhedron};
 pub use scene::{
     ConvexMesh, FixedPiece, LabelError, MovingPart, Primitive, ResolvedFeature, Scene, Side,
+    mark_hidden_faces,
 };

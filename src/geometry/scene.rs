@@ -95,6 +95,8 @@ pub struct FixedPiece {
     pub world: Polyhedron,
     /// The bounds of `world` (m, world axes), for the classifier's and the sweep's culls.
     pub aabb: Aabb,
+    /// By face of `world`: whether it lies inside the fixed solid ([`mark_hidden_faces`]).
+    pub hidden: Vec<bool>,
 }
 
 impl FixedPiece {
@@ -107,9 +109,48 @@ impl FixedPiece {
             label,
             primitive,
             pose,
+            hidden: vec![false; world.faces.len()],
             world,
             aabb,
         }
+    }
+}
+
+/// How far (m) two coincident faces may be apart and still hide each other.
+const HIDDEN_SLACK: f64 = 1e-9;
+
+/// Marks each piece's faces that lie inside the fixed solid: another piece has a face on the same
+/// plane, facing the other way, whose polygon covers it. The walls of a hole built from boxes
+/// stand on its floor: their bottom faces lie on the floor's top face, and a peg seated on the
+/// floor at a wall's foot was pushed down by the wall's bottom face as hard as the floor pushed
+/// it up. The simulator does not constrain hidden faces (docs/design.md §9); the classifier
+/// still names them in states (§4).
+pub fn mark_hidden_faces(pieces: &mut [FixedPiece]) {
+    let hidden: Vec<Vec<bool>> = pieces
+        .iter()
+        .enumerate()
+        .map(|(i, own)| {
+            own.world
+                .faces
+                .iter()
+                .map(|f| {
+                    pieces.iter().enumerate().any(|(j, other)| {
+                        j != i
+                            && other.aabb.overlaps(&own.aabb, HIDDEN_SLACK)
+                            && other.world.faces.iter().any(|g| {
+                                g.normal.dot(&f.normal) < -1.0 + 1e-9
+                                    && (g.offset + f.offset).abs() <= HIDDEN_SLACK
+                                    && f.vertices
+                                        .iter()
+                                        .all(|&v| g.covers(&own.world.vertices[v], HIDDEN_SLACK))
+                            })
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    for (piece, h) in pieces.iter_mut().zip(hidden) {
+        piece.hidden = h;
     }
 }
 

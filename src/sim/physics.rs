@@ -357,7 +357,7 @@ fn separating(scene: &Scene, pose: &Pose, contacts: &[Contact], delta: f64) -> V
             ContactKind::FixedFaceMovingVertex => {
                 let piece = scene.polyhedron(Side::Fixed(c.id.piece()));
                 c.gap >= farthest(&piece.faces, &c.point) - slack
-                    && !hidden(scene, c.id.piece(), c.id.fixed_feature().index, slack)
+                    && !scene.pieces[c.id.piece()].hidden[c.id.fixed_feature().index]
             }
             ContactKind::MovingFaceFixedVertex => {
                 let local = pose.inverse_transform_point(&c.point);
@@ -367,27 +367,6 @@ fn separating(scene: &Scene, pose: &Pose, contacts: &[Contact], delta: f64) -> V
         })
         .copied()
         .collect()
-}
-
-/// Whether face `face` of fixed piece `piece` lies inside the solid: another piece has a face on
-/// the same plane, facing the other way, whose polygon covers it (within `slack`, m). The walls of
-/// a hole built from boxes stand on its floor: their bottom faces lie on the floor's top face, and
-/// a peg seated on the floor at a wall's foot was pushed down by the wall's bottom face as hard
-/// as the floor pushed it up. (docs/design.md §9; the classifier still names such faces, §4.)
-fn hidden(scene: &Scene, piece: usize, face: usize, slack: f64) -> bool {
-    let own = &scene.pieces[piece];
-    let f = &own.world.faces[face];
-    scene.pieces.iter().enumerate().any(|(j, other)| {
-        j != piece
-            && other.aabb.overlaps(&own.aabb, slack)
-            && other.world.faces.iter().any(|g| {
-                g.normal.dot(&f.normal) < -1.0 + 1e-9
-                    && (g.offset + f.offset).abs() <= slack
-                    && f.vertices
-                        .iter()
-                        .all(|&v| g.covers(&own.world.vertices[v], slack))
-            })
-    })
 }
 
 /// The stiffness QP's stopping tolerances, tighter than clarabel's defaults (`1e-8`).

@@ -36,6 +36,7 @@ impl Checker<'_> {
                 ),
             );
         }
+        crate::geometry::mark_hidden_faces(&mut pieces);
         Ok(Scene { moving, pieces })
     }
 
