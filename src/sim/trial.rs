@@ -310,101 +310,224 @@ pub fn run_trial(
     trial: u64,
     record: bool,
 ) -> TrialResult {
-    let sim = &task.sim;
-    let delta = task.contact.tolerance;
-    let reach = 4.0 * delta;
-    let stiffness = Stiffness(Vector6::from_row_slice(&sim.stiffness));
-    let draw = draw_sample(task, seed, trial);
-    let approach = draw.direction;
-    let d0 = task.motion.direction;
-    let l = task.contact.length_scale;
-    let mut classifier = Classifier::new(&task.scene, delta);
-    let goal_state = task.goal.as_ref().map(|g| g.state);
-    let planes = goal_planes(task);
-    let mut commanded = draw.start;
-    let mut settled = Settled {
-        pose: draw.start,
-        displacement: Vector6::zeros(),
-        contacts: Vec::new(),
-        wrench: Vector6::zeros(),
-        penetration: 0.0,
-        iterations: 0,
-        held: false,
-    };
-    let mut result = TrialResult {
-        outcome: Err(Failure::Timeout),
-        time_to_goal: None,
-        peak_force: 0.0,
-        trace: Vec::new(),
-        tracking_periods: 0,
-        goal_periods: 0,
-    };
-    let loaded = LOADED * sim.f_ref;
-    let steps = (sim.time_limit / sim.period).ceil() as u32;
-    let mut tracking = false;
-    let mut was_tracking = false;
-    let mut never_tracked = false;
-    let mut held_at_edge = false;
-    let mut last: Option<MotionCommand> = None;
-    let mut dwell: Option<(MotionCommand, f64)> = None;
-    let mut arrived: Option<StateId> = None;
-    let mut pressed: Option<(f64, Pose)> = None;
-    // Bit k: whether the part was held k periods ago.
-    let mut held: u32 = 0;
-    // Long enough for a point at L from the reference point to move 2δ under a unit twist.
-    let dwell_time = 2.0 * delta / sim.speed;
-    let servo = Servo::new(sim.k_f, &sim.stiffness);
-    // Without a signature to expect, the regulation's target is the applied force of docs/design.md §6:
-    // a push of f_ref along d₀ with no moment, the contact wrench balancing it `[−f_ref d₀; 0]`.
-    let push = Vector6::new(
-        -sim.f_ref * d0.x,
-        -sim.f_ref * d0.y,
-        -sim.f_ref * d0.z,
-        0.0,
-        0.0,
-        0.0,
-    );
-    for step in 0..=steps {
-        let t = step as f64 * sim.period;
+    let mut stepper = Stepper::new(task);
+    let mut run = Trial::start(task, seed, trial);
+    while !stepper.period(&mut run, policy, record) {}
+    run.result
+}
+
+/// Everything a trial carries from one control period to the next: its pose, its settled
+/// contacts, the controller's phase and memory, and what it has measured so far. A trial can be
+/// copied at any period and resumed from there under another policy or another sensor-noise
+/// stream ([`Trial::resumed`]): the rollouts of docs/design.md §7 do so.
+#[derive(Clone, Debug)]
+pub struct Trial {
+    /// The sensor noise's stream: draws `words(noise.0, noise.1, SENSOR_DRAWS + 2k …)`.
+    noise: (u32, u64),
+    /// The approach drawn for this trial (unit, world): the free-space motion.
+    approach: Vec3,
+    /// Periods run so far; period k runs at `t = k · sim.period`.
+    step: u32,
+    commanded: Pose,
+    settled: Settled,
+    /// The contact state at the actual pose when the last period began ([`ContactState::EMPTY`]
+    /// before the first).
+    contact: ContactState,
+    tracking: bool,
+    was_tracking: bool,
+    never_tracked: bool,
+    held_at_edge: bool,
+    last: Option<MotionCommand>,
+    dwell: Option<(MotionCommand, f64)>,
+    arrived: Option<StateId>,
+    pressed: Option<(f64, Pose)>,
+    /// Bit k: whether the part was held k periods ago.
+    held: u32,
+    result: TrialResult,
+}
+
+impl Trial {
+    /// Trial `trial` of a campaign under `seed`: its start and approach drawn from the task's
+    /// uncertainty, its sensor noise from the same stream.
+    pub fn start(task: &Task, seed: u32, trial: u64) -> Self {
+        let draw = draw_sample(task, seed, trial);
+        Trial {
+            noise: (seed, trial),
+            approach: draw.direction,
+            step: 0,
+            commanded: draw.start,
+            settled: Settled {
+                pose: draw.start,
+                displacement: Vector6::zeros(),
+                contacts: Vec::new(),
+                wrench: Vector6::zeros(),
+                penetration: 0.0,
+                iterations: 0,
+                held: false,
+            },
+            contact: ContactState::EMPTY,
+            tracking: false,
+            was_tracking: false,
+            never_tracked: false,
+            held_at_edge: false,
+            last: None,
+            dwell: None,
+            arrived: None,
+            pressed: None,
+            held: 0,
+            result: TrialResult {
+                outcome: Err(Failure::Timeout),
+                time_to_goal: None,
+                peak_force: 0.0,
+                trace: Vec::new(),
+                tracking_periods: 0,
+                goal_periods: 0,
+            },
+        }
+    }
+
+    /// This trial as it stands, to be continued with the sensor noise of stream `noise` (a
+    /// `(seed, trial)` pair no campaign uses): same pose, contacts, phase and memory, an empty
+    /// trace.
+    pub fn resumed(&self, noise: (u32, u64)) -> Self {
+        let mut t = self.clone();
+        t.noise = noise;
+        t.result.trace.clear();
+        t
+    }
+
+    /// The contact state at the actual pose when the last period began.
+    pub fn contact(&self) -> ContactState {
+        self.contact
+    }
+
+    /// Periods run so far.
+    pub fn periods(&self) -> u32 {
+        self.step
+    }
+
+    /// The actual pose of the moving part (world).
+    pub fn pose(&self) -> Pose {
+        self.settled.pose
+    }
+
+    /// What the trial has given so far; its outcome is final once a period reported the end.
+    pub fn result(&self) -> &TrialResult {
+        &self.result
+    }
+}
+
+/// What stays fixed over a trial's periods: the task's constants, the controller's gains, and
+/// the classifier's scratch space. One per thread; any number of [`Trial`]s of its task may be
+/// stepped with it.
+pub struct Stepper<'t> {
+    task: &'t Task,
+    classifier: Classifier<'t>,
+    stiffness: Stiffness,
+    servo: Servo,
+    goal_state: Option<ContactState>,
+    planes: Vec<(usize, Vec3, f64)>,
+    /// Without a signature to expect, the regulation's target is the applied force of
+    /// docs/design.md §6: a push of f_ref along d₀ with no moment, the contact wrench balancing
+    /// it `[−f_ref d₀; 0]`.
+    push: Wrench,
+    loaded: f64,
+    /// The last period is `steps` (the time limit); `u32::MAX` for a rollout's own horizon.
+    steps: u32,
+    /// Long enough for a point at L from the reference point to move 2δ under a unit twist.
+    dwell_time: f64,
+}
+
+impl<'t> Stepper<'t> {
+    /// The stepper of `task`, ending trials at `sim.time_limit`.
+    pub fn new(task: &'t Task) -> Self {
+        let sim = &task.sim;
+        let delta = task.contact.tolerance;
+        let d0 = task.motion.direction;
+        Stepper {
+            task,
+            classifier: Classifier::new(&task.scene, delta),
+            stiffness: Stiffness(Vector6::from_row_slice(&sim.stiffness)),
+            servo: Servo::new(sim.k_f, &sim.stiffness),
+            goal_state: task.goal.as_ref().map(|g| g.state),
+            planes: goal_planes(task),
+            push: Vector6::new(
+                -sim.f_ref * d0.x,
+                -sim.f_ref * d0.y,
+                -sim.f_ref * d0.z,
+                0.0,
+                0.0,
+                0.0,
+            ),
+            loaded: LOADED * sim.f_ref,
+            steps: (sim.time_limit / sim.period).ceil() as u32,
+            dwell_time: 2.0 * delta / sim.speed,
+        }
+    }
+
+    /// The same stepper with no time limit: the caller decides when a trial has run long enough.
+    pub fn unlimited(mut self) -> Self {
+        self.steps = u32::MAX;
+        self
+    }
+
+    /// Runs one control period of `run` under `policy` (recording its trace row when `record`):
+    /// sense, check the outcome, command, settle. Returns whether the trial has ended (its
+    /// outcome is then in [`Trial::result`]); a trial past the time limit has ended in
+    /// [`Failure::Timeout`].
+    pub fn period(&mut self, run: &mut Trial, policy: &dyn Policy, record: bool) -> bool {
+        if run.step > self.steps {
+            return true;
+        }
+        let task = self.task;
+        let sim = &task.sim;
+        let delta = task.contact.tolerance;
+        let d0 = task.motion.direction;
+        let l = task.contact.length_scale;
+        let t = run.step as f64 * sim.period;
+        let (seed, trial) = run.noise;
+        let step = run.step;
+        run.step += 1;
         let e = ball6(
             words(seed, trial, SENSOR_DRAWS + 2 * step),
             words(seed, trial, SENSOR_DRAWS + 2 * step + 1),
             task.uncertainty.force,
         );
         let noise = Vector6::new(e[0], e[1], e[2], e[3] * l, e[4] * l, e[5] * l);
-        let sensed = settled.wrench + noise;
+        let sensed = run.settled.wrench + noise;
         let force = sensed.fixed_rows::<3>(0).norm();
-        result.peak_force = result.peak_force.max(force);
-        let touching = classifier.classify(&settled.pose);
+        run.result.peak_force = run.result.peak_force.max(force);
+        let touching = self.classifier.classify(&run.settled.pose);
         let state =
             ContactState::from_ids(touching.iter().map(|c| c.id)).unwrap_or(ContactState::EMPTY);
-        let in_goal =
-            goal_state.is_some_and(|g| holds(&g, touching, &settled, loaded, &planes, delta));
-        if in_goal && result.time_to_goal.is_none() {
-            result.time_to_goal = Some(t);
+        run.contact = state;
+        let in_goal = self
+            .goal_state
+            .is_some_and(|g| holds(&g, touching, &run.settled, self.loaded, &self.planes, delta));
+        if in_goal && run.result.time_to_goal.is_none() {
+            run.result.time_to_goal = Some(t);
         }
-        let finish = |outcome, trace_command: Twist, result: &mut TrialResult| {
+        let finish = |outcome, trace_command: Twist, run: &mut Trial| {
             if record {
-                result
+                run.result
                     .trace
-                    .push(row(t, &settled.pose, sensed, state, trace_command));
+                    .push(row(t, &run.settled.pose, sensed, state, trace_command));
             }
-            result.outcome = outcome;
+            run.result.outcome = outcome;
+            true
         };
         if force > sim.max_force {
             // A held part's wrench is the best balance of a spring the contact model could not
             // settle, not a force the part felt: that is a failure of the physics.
-            let reason = if settled.held {
+            let reason = if run.settled.held {
                 Failure::Physics
             } else {
                 Failure::OverForce
             };
-            finish(Err(reason), Vector6::zeros(), &mut result);
-            return result;
+            return finish(Err(reason), Vector6::zeros(), run);
         }
         if in_goal && sim.goal == GoalCondition::Insert {
-            finish(Ok(()), Vector6::zeros(), &mut result);
-            return result;
+            return finish(Ok(()), Vector6::zeros(), run);
         }
         let scaled = Vector6::new(
             sensed[0],
@@ -419,98 +542,98 @@ pub fn run_trial(
         let f_n = -d0.dot(&sensed.fixed_rows::<3>(0));
         // Tracking starts once the goal state is held at the regulated force (a first touch of
         // the goal's features, before the force has built up, does not count).
-        tracking |= in_goal && !free && f_n >= RAMP * sim.f_ref;
+        run.tracking |= in_goal && !free && f_n >= RAMP * sim.f_ref;
+        let tracking = run.tracking;
         // Tracking is along the goal face: it must begin while the whole part is over the face,
         // and the part must hold the goal the last period all the goal's vertices are over it,
-        // at least δ from its edges (past that it may tip as it slides off). In between the controller may lose and regain
-        // the goal; the periods it holds it are counted.
-        let over_face = wholly_over_goal_faces(task, &settled.pose);
-        if tracking && !was_tracking && !over_face {
-            never_tracked = true;
+        // at least δ from its edges (past that it may tip as it slides off). In between the
+        // controller may lose and regain the goal; the periods it holds it are counted.
+        let over_face = wholly_over_goal_faces(task, &run.settled.pose);
+        if tracking && !run.was_tracking && !over_face {
+            run.never_tracked = true;
         }
-        was_tracking = tracking;
+        run.was_tracking = tracking;
         if tracking && over_face {
-            result.tracking_periods += 1;
-            result.goal_periods += u64::from(in_goal);
+            run.result.tracking_periods += 1;
+            run.result.goal_periods += u64::from(in_goal);
         }
-        let (over, vertices) = goal_vertices_over(task, &settled.pose, 0.0);
+        let (over, vertices) = goal_vertices_over(task, &run.settled.pose, 0.0);
         // Within δ of the face's edge a goal vertex also touches the side below it.
-        let (inside, _) = goal_vertices_over(task, &settled.pose, -delta);
+        let (inside, _) = goal_vertices_over(task, &run.settled.pose, -delta);
         if tracking && inside == vertices {
-            held_at_edge = in_goal;
+            run.held_at_edge = in_goal;
         }
         let mut v = if free {
             if tracking {
                 // A goal of edge contacts only has no face to slide off: losing contact after
                 // holding it ends the task.
-                let slid_off = vertices == 0 || (over == 0 && held_at_edge);
-                finish(
-                    if never_tracked || (vertices > 0 && over == 0 && !held_at_edge) {
+                let slid_off = vertices == 0 || (over == 0 && run.held_at_edge);
+                let outcome =
+                    if run.never_tracked || (vertices > 0 && over == 0 && !run.held_at_edge) {
                         Err(Failure::LeftGoal)
                     } else if slid_off {
                         Ok(())
                     } else {
                         Err(Failure::LostContact)
-                    },
-                    Vector6::zeros(),
-                    &mut result,
-                );
-                return result;
+                    };
+                return finish(outcome, Vector6::zeros(), run);
             }
-            Vector6::new(approach.x, approach.y, approach.z, 0.0, 0.0, 0.0) * sim.speed
+            let a = run.approach;
+            Vector6::new(a.x, a.y, a.z, 0.0, 0.0, 0.0) * sim.speed
         } else {
-            // The map's signatures are contact wrenches under a push with no moment (docs/design.md §6):
-            // before the goal is held, the map is consulted once the press has brought the
-            // push-back near f_ref and the moment near zero (within twice the sensor ball), or
-            // after PRESS_SETTLE seconds at that push-back where the moment cannot be zeroed (a
-            // peg straddling a hole's rim).
-            if f_n >= RAMP * sim.f_ref && pressed.is_none() {
-                pressed = Some((t, settled.pose));
+            // The map's signatures are contact wrenches under a push with no moment
+            // (docs/design.md §6): before the goal is held, the map is consulted once the press
+            // has brought the push-back near f_ref and the moment near zero (within twice the
+            // sensor ball), or after PRESS_SETTLE seconds at that push-back where the moment
+            // cannot be zeroed (a peg straddling a hole's rim).
+            if f_n >= RAMP * sim.f_ref && run.pressed.is_none() {
+                run.pressed = Some((t, run.settled.pose));
             }
             let unsettled = !tracking
                 && policy.waits_for_moment()
                 && (sensed.fixed_rows::<3>(3) / l).norm() > 2.0 * task.uncertainty.force
-                && last.is_none()
-                && pressed.is_none_or(|(t0, _)| t - t0 < PRESS_SETTLE);
-            let low = (f_n < RAMP * sim.f_ref && !(pressed.is_some() && policy.asked_below_ramp()))
+                && run.last.is_none()
+                && run.pressed.is_none_or(|(t0, _)| t - t0 < PRESS_SETTLE);
+            let low = (f_n < RAMP * sim.f_ref
+                && !(run.pressed.is_some() && policy.asked_below_ramp()))
                 || unsettled;
             let answer = if low && tracking {
                 // Sliding off the goal's face: keep tracking until contact is lost.
-                last.map(Answer::Move)
+                run.last.map(Answer::Move)
             } else if low {
                 // Until the regulation has brought the push-back near f_ref, only press.
                 Some(Answer::Move(MotionCommand::twist(Vector6::zeros())))
             } else {
                 let seen = Observation {
                     t,
-                    pose: settled.pose,
-                    pressed,
+                    pose: run.settled.pose,
+                    pressed: run.pressed,
                 };
                 let asked = policy.answer(&sensed, &seen);
                 // Sliding off the goal face passes through contacts no approach ever makes (the
                 // goal's edge over the block's edge): once the goal has been held, a wrench the
                 // map does not know keeps the last command.
                 let asked = match asked {
-                    None if tracking => last.map(Answer::Move),
+                    None if tracking => run.last.map(Answer::Move),
                     other => other,
                 };
                 if let Some(Answer::Move(m)) = asked {
                     // A transition is recognised as done when the wrench says the part is in
                     // the next state, which is at the boundary of the contacts it loses: keep
                     // its twist a little longer, until the part has cleared them by about δ.
-                    // Once per state arrived at: the wrench of a part at that boundary can flicker
-                    // between the two states' regions.
-                    if let Some(p) = last
+                    // Once per state arrived at: the wrench of a part at that boundary can
+                    // flicker between the two states' regions.
+                    if let Some(p) = run.last
                         && p.next.is_some()
                         && p.next == m.state
-                        && arrived != m.state
+                        && run.arrived != m.state
                     {
-                        dwell = Some((p, t + dwell_time));
-                        arrived = m.state;
+                        run.dwell = Some((p, t + self.dwell_time));
+                        run.arrived = m.state;
                     }
-                    last = Some(m);
+                    run.last = Some(m);
                 }
-                match (asked, dwell) {
+                match (asked, run.dwell) {
                     (Some(Answer::Move(m)), Some((p, until))) if t < until => {
                         Some(Answer::Move(MotionCommand {
                             twist: p.twist,
@@ -521,20 +644,16 @@ pub fn run_trial(
                 }
             };
             match answer {
-                None => {
-                    finish(Err(Failure::UnknownWrench), Vector6::zeros(), &mut result);
-                    return result;
-                }
+                None => return finish(Err(Failure::UnknownWrench), Vector6::zeros(), run),
                 Some(Answer::Unrecoverable) => {
-                    finish(Err(Failure::Unrecoverable), Vector6::zeros(), &mut result);
-                    return result;
+                    return finish(Err(Failure::Unrecoverable), Vector6::zeros(), run);
                 }
                 Some(Answer::Move(m)) => {
                     let target = m
                         .expect
                         .and_then(|w| at_push_back(&w, &d0, sim.f_ref))
-                        .unwrap_or(push);
-                    let mut c = servo.toward(&target, &sensed);
+                        .unwrap_or(self.push);
+                    let mut c = self.servo.toward(&target, &sensed);
                     if m.expect.is_some() {
                         // The moments are left to the map's twist: in line contact the sensed
                         // moment peaks at the flat pose and falls as the part tilts, so a servo
@@ -549,37 +668,42 @@ pub fn run_trial(
             v = Vector6::zeros();
         }
         if record {
-            result.trace.push(row(t, &settled.pose, sensed, state, v));
+            run.result
+                .trace
+                .push(row(t, &run.settled.pose, sensed, state, v));
         }
-        let before = commanded;
-        commanded = advance(&commanded, &v, sim.period);
-        let limit = StepLimit::of_command(&before, &commanded, delta, l);
+        let before = run.commanded;
+        run.commanded = advance(&run.commanded, &v, sim.period);
+        let limit = StepLimit::of_command(&before, &run.commanded, delta, l);
         let next = settle(
             &task.scene,
-            &commanded,
-            &settled.pose,
-            &stiffness,
+            &run.commanded,
+            &run.settled.pose,
+            &self.stiffness,
             delta,
-            reach,
+            4.0 * delta,
             limit,
         );
-        held = ((held << 1) | u32::from(next.as_ref().is_ok_and(|s| s.held)))
+        run.held = ((run.held << 1) | u32::from(next.as_ref().is_ok_and(|s| s.held)))
             & ((1 << HELD_WINDOW) - 1);
-        settled = match next.and_then(|s| {
+        let held = run.held;
+        match next.and_then(|s| {
             if held.count_ones() >= HELD_PERIODS {
                 Err(SimError::NotSettled(s.penetration, s.iterations))
             } else {
                 Ok(s)
             }
         }) {
-            Ok(s) => s,
-            Err(_) => {
-                result.outcome = Err(Failure::Physics);
-                return result;
+            Ok(s) => {
+                run.settled = s;
+                false
             }
-        };
+            Err(_) => {
+                run.result.outcome = Err(Failure::Physics);
+                true
+            }
+        }
     }
-    result
 }
 
 fn row(t: f64, pose: &Pose, sensed: Wrench, state: ContactState, command: Twist) -> TraceRow {
