@@ -91,6 +91,11 @@ enum ComplyCommand
    * No feasible path to the goal: `has_twist` is false.
    */
   COMPLY_UNRECOVERABLE = 3,
+  /**
+   * The action closed-loop rollouts found best: move along `twist` while in the state (zero:
+   * press at the regulated force).
+   */
+  COMPLY_ROLLOUT = 4,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L

@@ -306,6 +306,9 @@ pub struct BuildOptions {
     pub margin: f64,
     /// The force-QP solver (default: [`ForceMethod::CheckedNnls`], clarabel where a check fails).
     pub force_solver: ForceMethod,
+    /// Closed-loop rollouts per state and candidate action (docs/design.md §7); 0 plans by the
+    /// first-order transition graph alone (default: 0).
+    pub rollouts: usize,
 }
 
 impl Default for BuildOptions {
@@ -316,6 +319,7 @@ impl Default for BuildOptions {
             cell: None,
             margin: DEFAULT_MARGIN,
             force_solver: ForceMethod::CheckedNnls,
+            rollouts: 0,
         }
     }
 }
@@ -514,25 +518,40 @@ fn solve_and_map(
         force: options.force_solver,
         ..SolveSettings::default()
     };
-    let synthesis = synthesise(task, goal, inputs, &settings);
-    let mut warnings = Vec::new();
-    if let Some(w) = check_reachable(task, &synthesis)? {
-        warnings.push(w);
-    }
-
-    let started = Instant::now();
+    let mut synthesis = synthesise(task, goal, inputs, &settings);
     let cell = options.cell.unwrap_or(task.uncertainty.force);
     let map_settings = MapSettings {
         // The default cell coarsens to fit; a cell the caller chose is kept or refused.
         coarsen: options.cell.is_none(),
         ..MapSettings::new(cell, options.margin)
     };
-    let (map, overlap) = build_map(
-        MapMeta::of(task, report.samples),
-        state_clouds(task, &synthesis),
-        &map_settings,
-    )
-    .map_err(|e| Error::bad_input(e.to_string()))?;
+    let map_of = |synthesis: &Synthesis| {
+        build_map(
+            MapMeta::of(task, report.samples),
+            // The rollouts identify states across their wrench cones (docs/design.md §8).
+            state_clouds(task, synthesis, options.rollouts > 0),
+            &map_settings,
+        )
+        .map_err(|e| Error::bad_input(e.to_string()))
+    };
+    let mut rollouts = None;
+    if options.rollouts > 0 {
+        // The first-order map answers the rollouts' `plan` action; the map is built again
+        // with the commands they chose.
+        let policy = MapPolicy::new(map_of(&synthesis)?.0, task);
+        rollouts = Some(crate::sim::plan_by_rollouts(
+            task,
+            &mut synthesis,
+            options.rollouts,
+            &policy,
+        ));
+    }
+    let mut warnings = Vec::new();
+    if let Some(w) = check_reachable(task, &synthesis)? {
+        warnings.push(w);
+    }
+    let started = Instant::now();
+    let (map, overlap) = map_of(&synthesis)?;
     if map.body().cell != cell {
         notes.push(format!(
             "cells of {cell} scaled N (uncertainty.force) would list more than {} (cell, wrench) pairs; the map uses cells of {} (choose the cell size to change it)",
@@ -541,6 +560,13 @@ fn solve_and_map(
         ));
     }
     report.add_build(&synthesis, &map, overlap, started.elapsed().as_secs_f64());
+    if let Some((summary, states)) = rollouts {
+        report.timing.rollout_s = Some(summary.seconds);
+        for (r, s) in report.states.iter_mut().zip(states) {
+            r.rollouts = s;
+        }
+        report.rollouts = Some(summary);
+    }
     Ok(Built {
         map,
         report,

@@ -76,6 +76,10 @@ pub struct Report {
     /// `comply build`: solver statistics.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub solver: Option<crate::solve::SolveCounts>,
+    /// `comply build --rollouts K` (K > 0): what the closed-loop rollouts explored and the
+    /// success they predict (docs/design.md §7).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rollouts: Option<crate::sim::RolloutSummary>,
 }
 
 /// One contact state of a report.
@@ -132,7 +136,7 @@ pub struct StateReport {
         skip_serializing_if = "Option::is_none"
     )]
     pub velocity: Option<Option<[f64; 6]>>,
-    /// `comply build`: `transition`, `track`, `hold` or `unrecoverable`.
+    /// `comply build`: `transition`, `track`, `hold`, `unrecoverable` or `rollout`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub command: Option<String>,
     /// `comply build`: the mean norm of the unbalanced wrench `w_e + W x*`, scaled (N).
@@ -141,6 +145,10 @@ pub struct StateReport {
     /// `comply build`: wall time of this state's force QPs and outgoing SOCPs (s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub solve_s: Option<f64>,
+    /// `comply build --rollouts K`, for a state the rollouts explored: its success, best action,
+    /// most likely next state and that action's rollout counts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rollouts: Option<crate::sim::StateRollouts>,
 }
 
 /// Tells a present `null` (`Some(None)`) from an absent key (`None`).
@@ -170,6 +178,9 @@ pub struct Timing {
     /// `comply build`: building the map, its resolutions included (s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub map_s: Option<f64>,
+    /// `comply build --rollouts K`: the closed-loop rollouts and value iteration (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rollout_s: Option<f64>,
 }
 
 /// A state before it is numbered: what [`Report::assemble`] orders.

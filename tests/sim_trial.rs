@@ -51,3 +51,29 @@ fn the_same_seed_gives_the_same_trial() {
     let b = run_trial(&task, &Nominal::of(&task), 3, 5, true);
     assert_eq!(a, b);
 }
+
+/// A trial copied at a period and resumed with its own noise stream runs on exactly as the
+/// original does: the copy carries everything the trial needs (what rollouts rely on).
+#[test]
+fn a_trial_resumed_from_a_copy_runs_on_as_the_original() {
+    use comply::sim::{Stepper, Trial};
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tasks/peg_in_hole.toml");
+    let task = comply::task::load(Path::new(path)).unwrap();
+    let policy = Nominal::of(&task);
+    let whole = run_trial(&task, &policy, 11, 2, false);
+    let mut stepper = Stepper::new(&task);
+    let mut run = Trial::start(&task, 11, 2);
+    for _ in 0..40 {
+        assert!(!stepper.period(&mut run, &policy, false), "ended early");
+    }
+    let mut copy = run.resumed((11, 2));
+    assert_eq!(copy.periods(), 40);
+    while !stepper.period(&mut copy, &policy, false) {}
+    assert_eq!(copy.result().outcome, whole.outcome);
+    assert_eq!(copy.result().time_to_goal, whole.time_to_goal);
+    assert_eq!(copy.result().peak_force, whole.peak_force);
+    // Another noise stream is another trial from the same period on.
+    let mut other = run.resumed((12, 2));
+    while !stepper.period(&mut other, &policy, false) {}
+    assert_ne!(other.result().peak_force, whole.peak_force);
+}

@@ -53,6 +53,9 @@ pub enum ComplyCommand {
     ComplyHold = 2,
     /// No feasible path to the goal: `has_twist` is false.
     ComplyUnrecoverable = 3,
+    /// The action closed-loop rollouts found best: move along `twist` while in the state (zero:
+    /// press at the regulated force).
+    ComplyRollout = 4,
 }
 
 /// How an ambiguous wrench's twist was chosen.
@@ -265,6 +268,7 @@ fn fill(opened: &ComplyMap, wrench: &[f64; 6], out: &mut ComplyHit) -> ComplySta
         Command::Track { .. } => ComplyCommand::ComplyTrack,
         Command::Hold => ComplyCommand::ComplyHold,
         Command::Unrecoverable => ComplyCommand::ComplyUnrecoverable,
+        Command::Rollout { .. } => ComplyCommand::ComplyRollout,
     };
     out.next = command.next().map_or(u32::MAX, |n| n.0);
     if let Some(t) = hit.twist {

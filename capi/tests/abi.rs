@@ -57,6 +57,7 @@ fn assert_same(map: &Map, w: &[f64; 6], status: ComplyStatus, got: &ComplyHit) {
         ComplyCommand::ComplyTrack => "track",
         ComplyCommand::ComplyHold => "hold",
         ComplyCommand::ComplyUnrecoverable => "unrecoverable",
+        ComplyCommand::ComplyRollout => "rollout",
     };
     assert_eq!(kind, command.kind());
     let c = h.candidates.as_slice();

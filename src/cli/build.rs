@@ -60,6 +60,10 @@ pub struct BuildArgs {
     margin: f64,
     #[arg(long, value_enum, default_value_t = ForceSolverArg::Nnls)]
     force_solver: ForceSolverArg,
+    /// Closed-loop rollouts per state and candidate action; each state's command is then the
+    /// action value iteration finds most likely to reach the goal (0: the first-order plan).
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    rollouts: usize,
 }
 
 fn default_out(task: &Path) -> PathBuf {
@@ -149,6 +153,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             ForceSolverArg::Nnls => ForceMethod::CheckedNnls,
             ForceSolverArg::Clarabel => ForceMethod::Clarabel,
         },
+        rollouts: args.rollouts,
     };
     let built =
         comply::build(&task, &options).map_err(|e| name_backend(e, args.sampling.backend))?;

@@ -70,6 +70,24 @@ impl ContactState {
     pub fn contains(&self, id: ContactId) -> bool {
         self.ids[..self.len as usize].binary_search(&id.0).is_ok()
     }
+
+    /// The fixed features the state touches, by kind: each contact with its moving feature
+    /// numbered 0, duplicates merged. The rollouts' coarser state (docs/design.md §7): a peg
+    /// resting on a wall's top is one such state wherever along the wall, and whichever of its
+    /// vertices are within δ.
+    pub fn fixed_features(&self) -> ContactState {
+        let mut s = Self::EMPTY;
+        for id in self.ids() {
+            // Never full: it holds at most as many ids as `self`.
+            s.insert(ContactId::new(
+                id.kind(),
+                id.piece(),
+                id.fixed_feature().index,
+                0,
+            ));
+        }
+        s
+    }
 }
 
 /// A contact state's id in a run: its position in the report's state list (by descending count,

@@ -1,14 +1,60 @@
-//! The map's input from the solve stage: each solved state's labels, command, constraints and
-//! the scaled contact wrenches of its representatives.
+//! The map's input from the solve stage: each solved state's labels, command, constraints, the
+//! scaled contact wrenches of its representatives, and points of its wrench cone.
 
 use super::build::StateCloud;
 use super::table::MapMeta;
-use crate::contact::{ContactLabel, form};
-use crate::solve::Synthesis;
+use crate::contact::{ContactLabel, evaluate, form};
+use crate::math::Pt3;
+use crate::solve::{StateSolution, Synthesis};
 use crate::task::Task;
+use nalgebra::Vector6;
 
-/// One cloud per solved state, in id order.
-pub fn state_clouds(task: &Task, synthesis: &Synthesis) -> Vec<StateCloud> {
+/// The most wrench-cone points a state adds to its cloud.
+pub const MAX_CONE_POINTS: usize = 48;
+
+/// Points of the state's frictionless wrench cone (docs/design.md §8) at its representative
+/// pose, cut where the push-back along `−d₀` is the applied force `f_a`, scaled `[f; m/L]`: each
+/// contact alone carrying it (the cut cone's vertices), each pair sharing it equally, and all
+/// sharing it (at most [`MAX_CONE_POINTS`]). A stiffness-controlled part's contact wrench moves
+/// across this set — a peg flat on a face whose spring is wound up presses on one edge — while
+/// the representatives' signatures are only its no-moment points. Contacts that take no
+/// push-back add no vertex.
+pub fn cone_points(
+    task: &Task,
+    state: &StateSolution,
+    scale: crate::solve::Scale,
+) -> Vec<Vector6<f64>> {
+    let d0 = task.motion.direction;
+    let f_a = task.contact.applied_force;
+    let reference = Pt3::from(state.pose.translation.vector);
+    let vertices: Vec<Vector6<f64>> = state
+        .state
+        .ids()
+        .filter_map(|id| {
+            let h = evaluate(&task.scene, id, &state.pose).h(&reference);
+            let push = -d0.dot(&h.fixed_rows::<3>(0));
+            (push > 1e-9).then(|| scale.wrench(&(h * (f_a / push))))
+        })
+        .collect();
+    let mut out = vertices.clone();
+    'pairs: for i in 0..vertices.len() {
+        for j in i + 1..vertices.len() {
+            if out.len() + 1 >= MAX_CONE_POINTS {
+                break 'pairs;
+            }
+            out.push((vertices[i] + vertices[j]) / 2.0);
+        }
+    }
+    if vertices.len() > 2 {
+        out.push(vertices.iter().sum::<Vector6<f64>>() / vertices.len() as f64);
+    }
+    out.truncate(MAX_CONE_POINTS);
+    out
+}
+
+/// One cloud per solved state, in id order; with `cones`, each state's points include its
+/// [`cone_points`].
+pub fn state_clouds(task: &Task, synthesis: &Synthesis, cones: bool) -> Vec<StateCloud> {
     synthesis
         .states
         .iter()
@@ -24,7 +70,16 @@ pub fn state_clouds(task: &Task, synthesis: &Synthesis) -> Vec<StateCloud> {
             goal: s.goal,
             command: s.command.clone(),
             constraints: s.constraints.clone(),
-            points: s.signatures.iter().map(|g| g.force.wrench).collect(),
+            points: s
+                .signatures
+                .iter()
+                .map(|g| g.force.wrench)
+                .chain(if cones {
+                    cone_points(task, s, synthesis.scale)
+                } else {
+                    Vec::new()
+                })
+                .collect(),
         })
         .collect()
 }

@@ -197,6 +197,9 @@ pub struct Hit {
     /// Every state whose region holds the wrench, weighted by its sample count (the prior):
     /// the most likely first. Outside every region, the one nearest state with weight 1.
     pub candidates: Candidates,
+    /// The state of the nearest point, whatever the resolution: the state the wrench is most
+    /// like (`state` itself unless a majority resolved an ambiguity).
+    pub nearest: StateId,
 }
 
 /// The most candidate states a [`Hit`] lists.
@@ -401,6 +404,7 @@ impl ComplianceMap {
             ambiguous: false,
             resolution: None,
             candidates: Candidates::one(state),
+            nearest: state,
         }
     }
 
@@ -465,6 +469,7 @@ impl ComplianceMap {
                         ambiguous: true,
                         resolution: Some(r.method),
                         candidates: found.candidates(),
+                        nearest: best.1,
                     });
                 }
                 return Some(Hit {

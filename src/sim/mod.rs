@@ -4,13 +4,18 @@
 mod baseline;
 mod campaign;
 mod physics;
+mod plan;
 mod policy;
+mod rollout;
 mod trial;
 
 pub use baseline::{Baseline, SpiralSearch, TiltInsertion};
 pub use campaign::{FORMAT, LISTED_FAILURES, Quantiles, SimReport, run_campaign};
 pub use physics::{Settled, SimError, StepLimit, Stiffness, displaced, displacement, settle};
+pub use plan::{DISCOUNT, MIN_SUCCESS, RolloutSummary, StateRollouts, plan_by_rollouts};
 pub use policy::MapPolicy;
+pub use rollout::{Action, Exploration, PERSIST, RolloutSettings, explore};
 pub use trial::{
-    Answer, Failure, MotionCommand, Nominal, Observation, Policy, TraceRow, TrialResult, run_trial,
+    Answer, Failure, MotionCommand, Nominal, Observation, Policy, Stepper, TraceRow, Trial,
+    TrialResult, run_trial,
 };

@@ -1,8 +1,9 @@
 //! The compliance map as the simulator's policy.
 
 use super::trial::{Answer, MotionCommand, Observation, Policy};
-use crate::map::ComplianceMap;
+use crate::map::{ComplianceMap, Hit};
 use crate::math::{Vec3, Wrench};
+use crate::solve::Command;
 use crate::task::Task;
 
 /// A map queried with the sensed wrench: the nearest entry's twist, `Unrecoverable` for a state
@@ -18,6 +19,8 @@ use crate::task::Task;
 /// asked about `w` itself.
 pub struct MapPolicy {
     map: ComplianceMap,
+    /// Whether any state's command came from the rollouts.
+    rollouts: bool,
     approach: Vec3,
     applied: f64,
 }
@@ -26,6 +29,11 @@ impl MapPolicy {
     /// The map as `task`'s controller: its approach `d₀` and applied force `f_a` set the ray.
     pub fn new(map: ComplianceMap, task: &Task) -> Self {
         MapPolicy {
+            rollouts: map
+                .body()
+                .states
+                .iter()
+                .any(|s| matches!(s.command, Command::Rollout { .. })),
             map,
             approach: task.motion.direction,
             applied: task.contact.applied_force,
@@ -39,10 +47,12 @@ const RAY_LOW: f64 = 0.7;
 /// Ray steps: 0.03 `f_a` apart, well within a sensor radius for the shipped tasks.
 const RAY_STEPS: usize = 10;
 
-impl Policy for MapPolicy {
-    fn answer(&self, sensed: &Wrench, _: &Observation) -> Option<Answer> {
+impl MapPolicy {
+    /// The map's hit for `sensed` (N, N·m, world axes, about the reference point) along its
+    /// ray, as [`Policy::answer`] looks it up; `None` for a wrench the map does not know.
+    pub fn identify(&self, sensed: &Wrench) -> Option<Hit> {
         let f_n = -self.approach.dot(&sensed.fixed_rows::<3>(0));
-        let hit = if f_n > 0.0 {
+        if f_n > 0.0 {
             (0..=RAY_STEPS)
                 .filter_map(|k| {
                     let push =
@@ -56,7 +66,36 @@ impl Policy for MapPolicy {
                 })
         } else {
             self.map.query(sensed)
-        }?;
+        }
+    }
+
+    /// The map.
+    pub fn map(&self) -> &ComplianceMap {
+        &self.map
+    }
+}
+
+impl Policy for MapPolicy {
+    /// A map of the transition graph's commands waits for the moment to settle (its signatures
+    /// are no-moment wrenches); one with rollout commands does not, as its rollouts did not.
+    fn waits_for_moment(&self) -> bool {
+        !self.rollouts
+    }
+
+    fn answer(&self, sensed: &Wrench, _: &Observation) -> Option<Answer> {
+        let hit = self.identify(sensed)?;
+        // A state given an action by the rollouts (docs/design.md §7) is known by the state most
+        // like the wrench, whatever resolved an ambiguity: the rollouts chose its action for
+        // what the controller identifies, and measured it with the regulation alone (push-back
+        // to f_ref, every other force and moment toward zero), with no signature to servo to.
+        if let Command::Rollout { velocity, .. } = &self.map.state(hit.nearest).command {
+            return Some(Answer::Move(MotionCommand {
+                twist: (*velocity).into(),
+                expect: None,
+                state: Some(hit.nearest),
+                next: None,
+            }));
+        }
         Some(match hit.twist {
             Some(twist) => Answer::Move(MotionCommand {
                 twist,

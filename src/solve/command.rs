@@ -36,15 +36,30 @@ pub enum Command {
     Hold,
     /// No feasible path to the goal.
     Unrecoverable,
+    /// The action closed-loop rollouts found best (docs/design.md §7): command `velocity` while
+    /// in the state. Appended last, so maps written before it still decode.
+    Rollout {
+        /// Which candidate action: `press`, `slide` or `turn`.
+        action: String,
+        /// Its twist `[v; ω]` (m/s, rad/s; world axes, about the reference point), `‖S v‖ = 1`;
+        /// zero for `press` (the force regulation alone).
+        velocity: [f64; 6],
+        /// The probability, under the rollouts' model, that the policy reaches the goal from
+        /// this state.
+        success: f64,
+        /// The state the rollouts of this action most often went to (report id), when it is a
+        /// sampled state.
+        next: Option<StateId>,
+    },
 }
 
 impl Command {
     /// The commanded twist: zero for `Hold`, none for `Unrecoverable`.
     pub fn velocity(&self) -> Option<Twist> {
         match self {
-            Command::Transition { velocity, .. } | Command::Track { velocity, .. } => {
-                Some(Twist::from(*velocity))
-            }
+            Command::Transition { velocity, .. }
+            | Command::Track { velocity, .. }
+            | Command::Rollout { velocity, .. } => Some(Twist::from(*velocity)),
             Command::Hold => Some(Twist::zeros()),
             Command::Unrecoverable => None,
         }
@@ -59,7 +74,8 @@ impl Command {
         }
     }
 
-    /// The state a `Transition` leads to (report id); none for the other commands.
+    /// The state a `Transition` leads to (report id); none for the other commands (a
+    /// `Rollout`'s most likely next state is only that: the controller does not dwell on it).
     pub fn next(&self) -> Option<StateId> {
         match self {
             Command::Transition { next, .. } => Some(*next),
@@ -67,13 +83,14 @@ impl Command {
         }
     }
 
-    /// `transition`, `track`, `hold` or `unrecoverable`.
+    /// `transition`, `track`, `hold`, `unrecoverable` or `rollout`.
     pub fn kind(&self) -> &'static str {
         match self {
             Command::Transition { .. } => "transition",
             Command::Track { .. } => "track",
             Command::Hold => "hold",
             Command::Unrecoverable => "unrecoverable",
+            Command::Rollout { .. } => "rollout",
         }
     }
 }

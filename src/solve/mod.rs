@@ -12,6 +12,7 @@ mod search;
 mod signatures;
 mod synthesis;
 mod transition;
+pub mod value;
 
 pub use command::Command;
 pub use dot::{DotNode, to_dot};

@@ -1,0 +1,345 @@
+//! Each state's command from closed-loop rollouts (docs/design.md §7): the candidate actions of
+//! a state, the exploration ([`super::rollout`]), value iteration over what it found
+//! ([`crate::solve::value`]), and the solved states' commands replaced where a rollout action
+//! reaches the goal more often than the first-order route.
+
+use super::policy::MapPolicy;
+use super::rollout::{Action, Exploration, RolloutSettings, explore};
+use super::trial::MotionCommand;
+use crate::contact::{ContactState, StateId};
+use crate::math::{Twist, Vec3};
+use crate::solve::value::{Model, Next, solve};
+use crate::solve::{Command, Synthesis};
+use crate::task::Task;
+use nalgebra::Vector6;
+use rustc_hash::FxHashMap;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// The per-transition discount of the choice (docs/design.md §7): of two actions that reach
+/// the goal alike, the one with fewer transitions.
+pub const DISCOUNT: f64 = 0.99;
+
+/// A state whose best action reaches the goal less often than this stays as the first-order
+/// plan left it (unrecoverable when it had no route).
+pub const MIN_SUCCESS: f64 = 1e-3;
+
+/// What the rollouts found for one sampled state (the report's `rollouts`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StateRollouts {
+    /// The probability that the policy reaches the goal from the state, under the model.
+    pub success: f64,
+    /// The best action of the state's set of fixed features: `press`, `plan` (the first-order
+    /// command kept), `slide` or `turn`.
+    pub action: String,
+    /// Its twist `[v; ω]`, `‖S v‖ = 1` (zero for `press`; for `plan`, the state's first-order
+    /// command's).
+    pub velocity: [f64; 6],
+    /// Where its rollouts most often went: the goal's report id, the most sampled state of the
+    /// set of fixed features they went to, or none for a failure or a set no sample reached.
+    pub next: Option<StateId>,
+    /// The best action's rollouts, and how many reached the goal, failed, or went to another
+    /// state.
+    pub rollouts: u32,
+    /// Of those, the ones that reached the goal.
+    pub goal: u32,
+    /// Of those, the ones that failed or made no progress within the horizon.
+    pub failed: u32,
+    /// Whether no rollout met the state's own set of fixed features, and these are the figures
+    /// of the explored set that shares the most fixed features with it ([`nearest`]).
+    pub borrowed: bool,
+}
+
+/// The exploration as a whole (the report's `rollouts`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RolloutSummary {
+    /// Rollouts per state and action.
+    pub per_action: usize,
+    /// Starts drawn (sampling's seed, indices `0 … starts − 1`).
+    pub starts: u64,
+    /// Rollouts run.
+    pub rollouts: u64,
+    /// Sets of fixed features met (the model's states).
+    pub states: usize,
+    /// Of those, explored.
+    pub explored: usize,
+    /// Sampled states whose command the rollouts changed.
+    pub changed: usize,
+    /// The model's probability that a start reaches the goal under the policy.
+    pub predicted_success: f64,
+    /// Failed rollouts by reason (`stuck`: no progress within the horizon).
+    pub failures: BTreeMap<String, u64>,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// Two unit vectors spanning the plane across the approach `d0` (world): `e1` the world axis
+/// least aligned with `d0`, made orthogonal to it, and `e2 = d0 × e1`.
+fn across(d0: &Vec3) -> (Vec3, Vec3) {
+    let axes = [Vec3::x(), Vec3::y(), Vec3::z()];
+    let least = axes
+        .iter()
+        .min_by(|a, b| a.dot(d0).abs().total_cmp(&b.dot(d0).abs()))
+        .copied()
+        .unwrap_or_else(Vec3::x);
+    let e1 = (least - d0 * least.dot(d0)).normalize();
+    (e1, d0.cross(&e1))
+}
+
+/// The candidate actions of every state: press; the first-order map's answer (`plan`); slides
+/// along the eight directions of the plane across the approach; and turns about its two axes.
+/// Every twist has `‖S v‖ = 1`, and expects no signature: the regulation brings the push-back
+/// along `−d₀` to `f_ref` and every other force and moment toward zero, so the part complies
+/// with what it meets.
+fn candidates(task: &Task) -> Vec<Action> {
+    let l = task.contact.length_scale;
+    let (e1, e2) = across(&task.motion.direction);
+    let with = |name, twist: Twist| Action {
+        name,
+        command: Some(MotionCommand::twist(twist)),
+    };
+    let mut out = vec![
+        with("press", Twist::zeros()),
+        Action {
+            name: "plan",
+            command: None,
+        },
+    ];
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    for (a, b) in [
+        (1.0, 0.0),
+        (-1.0, 0.0),
+        (0.0, 1.0),
+        (0.0, -1.0),
+        (h, h),
+        (h, -h),
+        (-h, h),
+        (-h, -h),
+    ] {
+        let v = e1 * a + e2 * b;
+        out.push(with("slide", Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0)));
+    }
+    for axis in [e1, -e1, e2, -e2] {
+        let w = axis / l;
+        out.push(with("turn", Vector6::new(0.0, 0.0, 0.0, w.x, w.y, w.z)));
+    }
+    out
+}
+
+/// Explores `task` with `per_action` rollouts per state and action, `first_order` (the map of
+/// the transition graph) answering for the `plan` action, and gives every sampled state of
+/// `synthesis` (not the goal) the best action of its set of fixed features under value
+/// iteration, where that action is not `plan` and reaches the goal with probability at least
+/// [`MIN_SUCCESS`]; every sampled state whose set was explored gets its [`StateRollouts`]. The
+/// changed states' constraints are dropped: a rollout command satisfies no first-order rows, so
+/// a cell it shares with a state of another command is resolved by the majority.
+pub fn plan_by_rollouts(
+    task: &Task,
+    synthesis: &mut Synthesis,
+    per_action: usize,
+    first_order: &MapPolicy,
+) -> (RolloutSummary, Vec<Option<StateRollouts>>) {
+    let started = Instant::now();
+    let settings = RolloutSettings::new(task, per_action);
+    let actions = candidates(task);
+    let keys: Vec<ContactState> = synthesis
+        .states
+        .iter()
+        .map(|s| s.state.fixed_features())
+        .collect();
+    let ex = explore(task, &settings, &|_| actions.clone(), first_order, &keys);
+    let model = Model {
+        actions: ex.outcomes.clone(),
+    };
+    let plan = solve(&model, DISCOUNT);
+    let index: FxHashMap<ContactState, usize> =
+        ex.states.iter().enumerate().map(|(j, s)| (*s, j)).collect();
+    // Each explored set's most sampled state: what `next` names.
+    let mut named: FxHashMap<usize, (u64, StateId)> = FxHashMap::default();
+    for s in &synthesis.states {
+        if let Some(&j) = index.get(&s.state.fixed_features()) {
+            let e = named.entry(j).or_insert((s.count, s.id));
+            if s.count > e.0 {
+                *e = (s.count, s.id);
+            }
+        }
+    }
+    let goal = synthesis.goal();
+    let report_id = |next: Next| match next {
+        Next::Goal => Some(goal),
+        Next::Fail => None,
+        Next::State(j) => named.get(&j).map(|&(_, id)| id),
+    };
+    let useful: Vec<usize> = (0..ex.states.len())
+        .filter(|&j| plan.action[j].is_some() && plan.success[j] >= MIN_SUCCESS)
+        .collect();
+    let mut per_state = vec![None; synthesis.states.len()];
+    let mut changed = 0;
+    for (i, solved) in synthesis.states.iter_mut().enumerate() {
+        if solved.goal {
+            continue;
+        }
+        let features = solved.state.fixed_features();
+        let (j, borrowed) = match index.get(&features) {
+            Some(&j) if plan.action[j].is_some() => (j, false),
+            _ => match nearest(&features, &ex.states, &useful, &plan.success) {
+                Some(j) => (j, true),
+                None => continue,
+            },
+        };
+        let Some(a) = plan.action[j] else { continue };
+        let action = &ex.actions[j][a];
+        let outcomes = &ex.outcomes[j][a];
+        let count = |f: &dyn Fn(Next) -> bool| -> u32 {
+            outcomes.iter().filter(|(n, _)| f(*n)).map(|(_, c)| c).sum()
+        };
+        let likely = outcomes
+            .iter()
+            .max_by(|x, y| x.1.cmp(&y.1).then(y.0.cmp(&x.0)))
+            .and_then(|&(n, _)| report_id(n));
+        let success = plan.success[j];
+        let velocity: [f64; 6] = match action.command {
+            Some(c) => c.twist.into(),
+            None => solved.command.velocity().map_or([0.0; 6], Into::into),
+        };
+        per_state[i] = Some(StateRollouts {
+            success,
+            action: action.name.to_string(),
+            velocity,
+            next: likely,
+            rollouts: count(&|_| true),
+            goal: count(&|n| n == Next::Goal),
+            failed: count(&|n| n == Next::Fail),
+            borrowed,
+        });
+        if success >= MIN_SUCCESS && action.command.is_some() {
+            solved.command = Command::Rollout {
+                action: action.name.to_string(),
+                velocity,
+                success,
+                next: likely,
+            };
+            solved.constraints = None;
+            changed += 1;
+        }
+    }
+    let total: u32 = ex.starts.iter().map(|(_, n)| n).sum();
+    let reached: f64 = ex
+        .starts
+        .iter()
+        .map(|&(next, n)| {
+            n as f64
+                * match next {
+                    Next::Goal => 1.0,
+                    Next::Fail => 0.0,
+                    Next::State(j) => plan.success[j],
+                }
+        })
+        .sum();
+    let summary = RolloutSummary {
+        per_action: settings.per_action,
+        starts: settings.starts,
+        rollouts: ex.rollouts,
+        states: ex.states.len(),
+        explored: explored(&ex),
+        changed,
+        predicted_success: if total > 0 {
+            reached / total as f64
+        } else {
+            0.0
+        },
+        failures: ex
+            .failures
+            .iter()
+            .map(|(k, v)| (k.to_string(), *v))
+            .collect(),
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    (summary, per_state)
+}
+
+/// Of the explored sets `useful`, the one sharing the largest fraction of fixed features with
+/// `features` (Jaccard index; ties to the higher success, then the first met); none when no
+/// set shares any. A contact state the rollouts never met — the map may identify it by its
+/// wrench — takes that set's action: most often it adds a coincident face (a wall's bottom
+/// resting on the floor) or drops one to the one the part rests on.
+pub fn nearest(
+    features: &ContactState,
+    states: &[ContactState],
+    useful: &[usize],
+    success: &[f64],
+) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for &j in useful {
+        let shared = features.ids().filter(|&id| states[j].contains(id)).count();
+        if shared == 0 {
+            continue;
+        }
+        let union = features.len() + states[j].len() - shared;
+        let score = shared as f64 / union as f64;
+        let better = match best {
+            None => true,
+            Some((b, s)) => score > s + 1e-12 || (score > s - 1e-12 && success[j] > success[b]),
+        };
+        if better {
+            best = Some((j, score));
+        }
+    }
+    best.map(|(j, _)| j)
+}
+
+fn explored(ex: &Exploration) -> usize {
+    ex.actions.iter().filter(|a| !a.is_empty()).count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::{ContactId, ContactKind};
+
+    fn features(fs: &[usize]) -> ContactState {
+        ContactState::from_ids(
+            fs.iter()
+                .map(|&f| ContactId::new(ContactKind::FixedFaceMovingVertex, 0, f, 0)),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn an_unexplored_set_takes_the_action_of_the_one_it_shares_most_with() {
+        let states = [features(&[1]), features(&[1, 2, 3]), features(&[4])];
+        let success = [0.9, 0.5, 1.0];
+        let all = [0, 1, 2];
+        // {1, 2}: Jaccard 1/2 with {1}, 2/3 with {1, 2, 3}.
+        assert_eq!(
+            nearest(&features(&[1, 2]), &states, &all, &success),
+            Some(1)
+        );
+        // {1, 5}: 1/2 with {1}, 1/4 with {1, 2, 3}.
+        assert_eq!(
+            nearest(&features(&[1, 5]), &states, &all, &success),
+            Some(0)
+        );
+        // Nothing shared: none.
+        assert_eq!(nearest(&features(&[6]), &states, &all, &success), None);
+        // Only the useful sets count.
+        assert_eq!(
+            nearest(&features(&[1, 2]), &states, &[0, 2], &success),
+            Some(0)
+        );
+    }
+
+    #[test]
+    fn the_plane_across_the_approach_is_orthonormal() {
+        for d in [
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(1.0, 2.0, -3.0).normalize(),
+        ] {
+            let (e1, e2) = across(&d);
+            assert!(e1.dot(&d).abs() < 1e-12 && e2.dot(&d).abs() < 1e-12);
+            assert!((e1.norm() - 1.0).abs() < 1e-12 && (e2.norm() - 1.0).abs() < 1e-12);
+            assert!(e1.dot(&e2).abs() < 1e-12);
+        }
+    }
+}

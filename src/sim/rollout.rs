@@ -1,0 +1,413 @@
+//! Closed-loop rollouts (docs/design.md §7): the transitions a first-order motion plan cannot
+//! see — a peg pressed onto a hole's rim and slid toward the hole keeps every contact until it
+//! drops in — measured by running the simulator's controller.
+//!
+//! The model's states are what the controller can tell apart: the state the first-order map
+//! identifies from the sensed wrench (the one most like it, [`MapPolicy::identify`]), and of it
+//! only the fixed features touched ([`ContactState::fixed_features`]). Planning on the true
+//! contact state would choose actions for states the controller cannot see; and contact states
+//! tell apart every set of vertices within δ of a face, so a slide along a wall's top passes
+//! through a new one every few periods and the model would be too sparse to plan in, while what
+//! a motion does depends on which surfaces hold the part.
+//!
+//! Exploration starts from trials drawn as the sampling run draws its samples (sampling's seed,
+//! sample indices `0 … starts − 1`), each pressed until the controller would first consult the
+//! map: the *root* states, with the trials at that period as their poses. For each state met,
+//! each candidate action runs `per_action` rollouts, each from one of the state's poses (in turn)
+//! under its own sensor noise, until the part has been in another state for [`PERSIST`]
+//! periods (free space does not count), reaches the goal, fails, or runs past the horizon. A state another rollout ends in gets that trial as one of its poses, and is explored
+//! next, the most visited first, until `max_states` have been. The counts are an empirical model
+//! `P(s′ | s, a)` for [`crate::solve::value`].
+//!
+//! Deterministic: every rollout's noise stream is fixed by its place in the exploration, and
+//! outcomes are merged in that order whatever the thread count.
+
+use super::policy::MapPolicy;
+use super::trial::{Answer, Failure, MotionCommand, Observation, Policy, Stepper, Trial};
+use crate::contact::ContactState;
+use crate::math::Wrench;
+use crate::solve::value::Next;
+use crate::task::Task;
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+/// A rollout ends once the part has been in one new contact state for this many consecutive
+/// periods (a state seen for one period is often a flicker at a boundary within δ).
+pub const PERSIST: u32 = 2;
+
+/// The sensor-noise streams of rollouts are `(sampling.seed ^ NOISE_SEED, k)`, `k` the rollout's
+/// place in the exploration: no campaign's stream (a campaign's seed is its own, its index the
+/// trial's).
+const NOISE_SEED: u32 = 0x6a09_e667;
+
+/// How much to explore.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RolloutSettings {
+    /// Rollouts per state and action (`[build] rollouts`).
+    pub per_action: usize,
+    /// Trials drawn for the root states.
+    pub starts: u64,
+    /// The most states explored.
+    pub max_states: usize,
+    /// A rollout still in its state after this long has failed (s).
+    pub horizon: f64,
+    /// The longest a start may take to reach its first consultation (s).
+    pub press_limit: f64,
+}
+
+impl RolloutSettings {
+    /// `per_action` rollouts per state and action; `32 per_action` starts (at most 256), 64
+    /// states; a horizon of the time a point at L takes to move 2L at `sim.speed` (at least
+    /// 1 s), and the first consultation within the task's time limit.
+    pub fn new(task: &Task, per_action: usize) -> Self {
+        let k = per_action.max(1);
+        RolloutSettings {
+            per_action: k,
+            starts: (32 * k as u64).min(256),
+            max_states: 64,
+            horizon: (2.0 * task.contact.length_scale / task.sim.speed).max(1.0),
+            press_limit: task.sim.time_limit,
+        }
+    }
+}
+
+/// A candidate action: what the controller is given every period while in the state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Action {
+    /// What it is: `press`, `slide`, `turn`, or `plan` (the first-order map).
+    pub name: &'static str,
+    /// The command every period; `None`: the answer of the exploration's first-order policy
+    /// (the map of the transition graph), whatever it is.
+    pub command: Option<MotionCommand>,
+}
+
+/// Where a start or a rollout ended.
+#[derive(Clone, Debug)]
+enum End {
+    Goal,
+    Failed(Failure),
+    /// No outcome within the horizon (or, for a start, the press limit).
+    Stuck,
+    /// In another state, with the trial at its first period there.
+    In(ContactState, Box<Trial>),
+}
+
+/// What exploration found.
+#[derive(Clone, Debug, Default)]
+pub struct Exploration {
+    /// The states met (sets of fixed features, [`ContactState::fixed_features`]), in the order
+    /// first met (starts' first, by start index).
+    pub states: Vec<ContactState>,
+    /// Each explored state's actions, as the caller gave them; empty for one not explored.
+    pub actions: Vec<Vec<Action>>,
+    /// Each explored state's outcomes by action: `(where, rollouts)`, `Next::State(i)` indexing
+    /// `states`; stuck and failed rollouts are `Next::Fail`.
+    pub outcomes: Vec<Vec<Vec<(Next, u32)>>>,
+    /// How the starts ended before their first consultation, with counts.
+    pub starts: Vec<(Next, u32)>,
+    /// Rollouts run (starts not included).
+    pub rollouts: u64,
+    /// Failed rollouts by reason (`stuck` for the horizon), starts included.
+    pub failures: BTreeMap<&'static str, u64>,
+}
+
+/// A policy of one command in every contact.
+struct Fixed(MotionCommand);
+
+impl Policy for Fixed {
+    fn answer(&self, _: &Wrench, _: &Observation) -> Option<Answer> {
+        Some(Answer::Move(self.0))
+    }
+}
+
+/// A policy that knows nothing: the trial ends the first time it would be consulted.
+struct Probe;
+
+/// `inner`, with every wrench it is asked about identified by the first-order map as the
+/// controller will identify it: the model state of the last one asked is kept in `seen`.
+/// An unknown wrench ends the trial ([`Failure::UnknownWrench`]), as it ends the controller's.
+struct Observing<'a> {
+    map: &'a MapPolicy,
+    /// The model state of each report state: its set of fixed features.
+    keys: &'a [ContactState],
+    inner: &'a dyn Policy,
+    seen: Mutex<Option<ContactState>>,
+}
+
+impl Observing<'_> {
+    fn take(&self) -> Option<ContactState> {
+        self.seen.lock().ok().and_then(|mut s| s.take())
+    }
+}
+
+impl Policy for Observing<'_> {
+    /// The rollouts' actions need no no-moment signature: the controller is consulted as soon
+    /// as the press reaches the regulated push-back, as a map of rollout commands is
+    /// ([`MapPolicy::waits_for_moment`]).
+    fn waits_for_moment(&self) -> bool {
+        false
+    }
+
+    fn answer(&self, sensed: &Wrench, seen: &Observation) -> Option<Answer> {
+        let hit = self.map.identify(sensed)?;
+        if let Ok(mut s) = self.seen.lock() {
+            *s = Some(self.keys[hit.nearest.index()]);
+        }
+        self.inner.answer(sensed, seen)
+    }
+}
+
+impl Policy for Probe {
+    fn answer(&self, _: &Wrench, _: &Observation) -> Option<Answer> {
+        None
+    }
+}
+
+/// Start `index`, pressed until its first consultation.
+fn start(task: &Task, stepper: &mut Stepper, observe: &Observing, index: u64, limit: u32) -> End {
+    let noise = (task.sampling.seed ^ NOISE_SEED, index);
+    let mut run = Trial::start(task, task.sampling.seed, index).resumed(noise);
+    loop {
+        let before = run.clone();
+        let done = stepper.period(&mut run, observe, false);
+        if run.result().time_to_goal.is_some() {
+            return End::Goal;
+        }
+        if done {
+            return match run.result().outcome {
+                Ok(()) => End::Goal,
+                Err(Failure::UnknownWrench) => match observe.take() {
+                    Some(key) => End::In(key, Box::new(before)),
+                    None => End::Failed(Failure::UnknownWrench),
+                },
+                Err(f) => End::Failed(f),
+            };
+        }
+        if run.periods() > limit {
+            return End::Stuck;
+        }
+    }
+}
+
+/// One rollout of `policy` (observed) from `from` (in model state `s0`) under noise stream
+/// `noise`.
+fn rollout(
+    stepper: &mut Stepper,
+    from: &Trial,
+    s0: ContactState,
+    policy: &Observing,
+    noise: (u32, u64),
+    horizon: u32,
+) -> End {
+    let mut run = from.resumed(noise);
+    let first = run.periods();
+    let mut candidate: Option<(ContactState, Trial, u32)> = None;
+    loop {
+        let before = run.clone();
+        let done = stepper.period(&mut run, policy, false);
+        if run.result().time_to_goal.is_some() {
+            return End::Goal;
+        }
+        if done {
+            return match run.result().outcome {
+                Ok(()) => End::Goal,
+                Err(f) => End::Failed(f),
+            };
+        }
+        let Some(s) = policy.take() else {
+            // Not consulted this period (free, or pressing): nothing seen.
+            if run.periods() - first >= horizon {
+                return End::Stuck;
+            }
+            continue;
+        };
+        if s == s0 {
+            candidate = None;
+        } else {
+            match &mut candidate {
+                Some((c, _, n)) if *c == s => *n += 1,
+                _ => candidate = Some((s, before, 1)),
+            }
+            if let Some((c, t, n)) = &candidate
+                && *n >= PERSIST
+            {
+                return End::In(*c, Box::new(t.clone()));
+            }
+        }
+        if run.periods() - first >= horizon {
+            return End::Stuck;
+        }
+    }
+}
+
+/// Explores `task` from its starts; `actions` gives a state's candidate actions (called once per
+/// explored state, in exploration order); `first_order`, the map of the transition graph,
+/// identifies the wrenches and answers for the actions without a command of their own; `keys`
+/// gives each of its states' model state.
+pub fn explore(
+    task: &Task,
+    settings: &RolloutSettings,
+    actions: &(dyn Fn(&ContactState) -> Vec<Action> + Sync),
+    first_order: &MapPolicy,
+    keys: &[ContactState],
+) -> Exploration {
+    fn observing<'a>(
+        map: &'a MapPolicy,
+        keys: &'a [ContactState],
+        inner: &'a dyn Policy,
+    ) -> Observing<'a> {
+        Observing {
+            map,
+            keys,
+            inner,
+            seen: Mutex::new(None),
+        }
+    }
+    let period = task.sim.period;
+    let horizon = (settings.horizon / period).ceil().max(1.0) as u32;
+    let limit = (settings.press_limit / period).ceil().max(1.0) as u32;
+    let k = settings.per_action.max(1);
+    let mut ex = Exploration::default();
+    let mut index: FxHashMap<ContactState, usize> = FxHashMap::default();
+    let mut poses: Vec<Vec<Trial>> = Vec::new();
+    let mut visits: Vec<u64> = Vec::new();
+    let mut explored: Vec<bool> = Vec::new();
+
+    // Where an outcome leads, meeting its state (with its pose, while it needs poses) if new.
+    let place = |end: End,
+                 ex: &mut Exploration,
+                 index: &mut FxHashMap<ContactState, usize>,
+                 poses: &mut Vec<Vec<Trial>>,
+                 visits: &mut Vec<u64>,
+                 explored: &mut Vec<bool>|
+     -> Next {
+        match end {
+            End::Goal => Next::Goal,
+            End::Failed(f) => {
+                *ex.failures.entry(f.key()).or_default() += 1;
+                Next::Fail
+            }
+            End::Stuck => {
+                *ex.failures.entry("stuck").or_default() += 1;
+                Next::Fail
+            }
+            End::In(s, trial) => {
+                let i = *index.entry(s).or_insert_with(|| {
+                    ex.states.push(s);
+                    ex.actions.push(Vec::new());
+                    ex.outcomes.push(Vec::new());
+                    poses.push(Vec::new());
+                    visits.push(0);
+                    explored.push(false);
+                    ex.states.len() - 1
+                });
+                visits[i] += 1;
+                if !explored[i] && poses[i].len() < k {
+                    poses[i].push(*trial);
+                }
+                Next::State(i)
+            }
+        }
+    };
+
+    let starts: Vec<End> = (0..settings.starts)
+        .into_par_iter()
+        .map_init(
+            || Stepper::new(task).unlimited(),
+            |stepper, i| {
+                start(
+                    task,
+                    stepper,
+                    &observing(first_order, keys, &Probe),
+                    i,
+                    limit,
+                )
+            },
+        )
+        .collect();
+    let mut start_counts: BTreeMap<Next, u32> = BTreeMap::new();
+    for end in starts {
+        let next = place(
+            end,
+            &mut ex,
+            &mut index,
+            &mut poses,
+            &mut visits,
+            &mut explored,
+        );
+        *start_counts.entry(next).or_default() += 1;
+    }
+    ex.starts = start_counts.into_iter().collect();
+
+    let mut done = 0;
+    let mut stream = settings.starts;
+    loop {
+        let mut frontier: Vec<usize> = (0..ex.states.len())
+            .filter(|&i| !explored[i] && !poses[i].is_empty())
+            .collect();
+        frontier.sort_by(|&a, &b| visits[b].cmp(&visits[a]).then(a.cmp(&b)));
+        frontier.truncate(settings.max_states - done);
+        if frontier.is_empty() {
+            break;
+        }
+        let mut jobs = Vec::new();
+        for &s in &frontier {
+            explored[s] = true;
+            ex.actions[s] = actions(&ex.states[s]);
+            ex.outcomes[s] = vec![Vec::new(); ex.actions[s].len()];
+            for a in 0..ex.actions[s].len() {
+                for j in 0..k {
+                    jobs.push((s, a, j % poses[s].len(), stream));
+                    stream += 1;
+                }
+            }
+        }
+        done += frontier.len();
+        let ends: Vec<End> = jobs
+            .par_iter()
+            .map_init(
+                || Stepper::new(task).unlimited(),
+                |stepper, &(s, a, j, noise)| {
+                    let fixed;
+                    let inner: &dyn Policy = match ex.actions[s][a].command {
+                        Some(c) => {
+                            fixed = Fixed(c);
+                            &fixed
+                        }
+                        None => first_order,
+                    };
+                    rollout(
+                        stepper,
+                        &poses[s][j],
+                        ex.states[s],
+                        &observing(first_order, keys, inner),
+                        (task.sampling.seed ^ NOISE_SEED, noise),
+                        horizon,
+                    )
+                },
+            )
+            .collect();
+        ex.rollouts += ends.len() as u64;
+        let mut counts: BTreeMap<(usize, usize, Next), u32> = BTreeMap::new();
+        for (&(s, a, _, _), end) in jobs.iter().zip(ends) {
+            let next = place(
+                end,
+                &mut ex,
+                &mut index,
+                &mut poses,
+                &mut visits,
+                &mut explored,
+            );
+            *counts.entry((s, a, next)).or_default() += 1;
+        }
+        for ((s, a, next), n) in counts {
+            ex.outcomes[s][a].push((next, n));
+        }
+        if done >= settings.max_states {
+            break;
+        }
+    }
+    ex
+}
