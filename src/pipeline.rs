@@ -307,8 +307,9 @@ pub struct BuildOptions {
     /// The force-QP solver (default: [`ForceMethod::CheckedNnls`], clarabel where a check fails).
     pub force_solver: ForceMethod,
     /// Closed-loop rollouts per state and candidate action (docs/design.md §7); 0 plans by the
-    /// first-order transition graph alone (default: 0).
-    pub rollouts: usize,
+    /// first-order transition graph alone (default: the task's `build.rollouts`, itself 0 by
+    /// default).
+    pub rollouts: Option<usize>,
 }
 
 impl Default for BuildOptions {
@@ -319,7 +320,7 @@ impl Default for BuildOptions {
             cell: None,
             margin: DEFAULT_MARGIN,
             force_solver: ForceMethod::CheckedNnls,
-            rollouts: 0,
+            rollouts: None,
         }
     }
 }
@@ -441,6 +442,14 @@ fn check_build_options(task: &Task, options: &BuildOptions) -> Result<()> {
             )
             .into());
     }
+    if let Some(k) = options.rollouts
+        && k > crate::task::MAX_ROLLOUTS
+    {
+        return Err(Error::bad_input(format!(
+            "{k} rollouts per state and action: at most {} may be asked for",
+            crate::task::MAX_ROLLOUTS
+        )));
+    }
     if !(options.margin >= 0.0 && options.margin.is_finite()) {
         return Err(Error::bad_input(format!(
             "a transition margin of {}: the margin must be a number ≥ 0",
@@ -519,6 +528,7 @@ fn solve_and_map(
         ..SolveSettings::default()
     };
     let mut synthesis = synthesise(task, goal, inputs, &settings);
+    let per_action = options.rollouts.unwrap_or(task.build.rollouts);
     let cell = options.cell.unwrap_or(task.uncertainty.force);
     let map_settings = MapSettings {
         // The default cell coarsens to fit; a cell the caller chose is kept or refused.
@@ -529,20 +539,20 @@ fn solve_and_map(
         build_map(
             MapMeta::of(task, report.samples),
             // The rollouts identify states across their wrench cones (docs/design.md §8).
-            state_clouds(task, synthesis, options.rollouts > 0),
+            state_clouds(task, synthesis, per_action > 0),
             &map_settings,
         )
         .map_err(|e| Error::bad_input(e.to_string()))
     };
     let mut rollouts = None;
-    if options.rollouts > 0 {
+    if per_action > 0 {
         // The first-order map answers the rollouts' `plan` action; the map is built again
         // with the commands they chose.
         let policy = MapPolicy::new(map_of(&synthesis)?.0, task);
         rollouts = Some(crate::sim::plan_by_rollouts(
             task,
             &mut synthesis,
-            options.rollouts,
+            per_action,
             &policy,
         ));
     }

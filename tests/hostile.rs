@@ -395,6 +395,15 @@ fn keys() -> Vec<Key> {
             &["sim.time_limit", "sim.period"],
         ),
     ]);
+    keys.push(Key {
+        name: "build.rollouts".to_string(),
+        base: "build.rollouts",
+        original: String::new(),
+        template: "[build]\nrollouts = {}\n".to_string(),
+        range: (0.0, false, 1024.0),
+        integer: true,
+        consequences: &[],
+    });
     let stiffness = ["2000.0", "2000.0", "2000.0", "20.0", "20.0", "20.0"];
     for i in 0..6 {
         let mut k = stiffness.map(str::to_string);

@@ -20,7 +20,7 @@ fn a_build_with_rollouts_reports_and_answers_their_actions() {
             backend: Backend::Cpu,
             ..Default::default()
         },
-        rollouts: 2,
+        rollouts: Some(2),
         ..Default::default()
     };
     let built = comply::build(&task, &options).expect("the map builds");
@@ -95,4 +95,98 @@ fn a_build_with_rollouts_reports_and_answers_their_actions() {
         );
     }
     assert!(!policy.waits_for_moment() || summary.changed == 0);
+}
+
+/// `tasks/peg_in_hole.toml` with no uncertainty and the peg started 0.8 mm off the hole's axis
+/// along x, beyond the 0.5 mm clearance: every sample lands across the rim of the hole's +x wall.
+fn on_the_rim() -> Task {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tasks");
+    let text = std::fs::read_to_string(format!("{dir}/peg_in_hole.toml"))
+        .unwrap()
+        .replace(
+            "pose = { position = [0.0, 0.0, 0.035] }",
+            "pose = { position = [0.0008, 0.0, 0.035] }",
+        )
+        .replace("position = 0.001", "position = 0.0")
+        .replace("orientation = 0.02", "orientation = 0.0")
+        .replace("velocity = 0.02", "velocity = 0.0");
+    Task::from_toml(&text, dir).expect("the rim task loads")
+}
+
+#[test]
+fn a_rim_state_that_the_first_order_graph_cannot_plan_reaches_the_hole_under_rollouts() {
+    let task = on_the_rim();
+    let options = |rollouts| BuildOptions {
+        sampling: SampleOptions {
+            samples: Some(200),
+            backend: Backend::Cpu,
+            ..Default::default()
+        },
+        rollouts: Some(rollouts),
+        ..Default::default()
+    };
+    // The first-order graph has no motion off the rim that keeps the contacts until the peg
+    // drops: it would steer nowhere, and the build says so.
+    let first = comply::build(&task, &options(0)).expect_err("no first-order plan");
+    assert!(first.is_bad_input() && first.to_string().contains("goal.contacts"), "{first}");
+
+    let built = comply::build(&task, &options(4)).expect("the rollout map builds");
+    let rim = &built.report.states[0];
+    assert_eq!(rim.count, 200, "every sample lands in one state");
+    assert!(
+        rim.contacts.iter().all(|c| c.to_string().contains("wall_right")),
+        "{:?}",
+        rim.contacts
+    );
+    let r = rim.rollouts.as_ref().expect("the rim state was explored");
+    assert!(r.success > 0.9, "{r:?}");
+    assert_eq!(built.report.states[0].command.as_deref(), Some("rollout"));
+    // In closed loop the peg goes in, where pushing straight down leaves it on the rim.
+    let sim = |map| {
+        comply::simulate(
+            &task,
+            map,
+            &comply::SimOptions {
+                trials: 4,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    };
+    assert_eq!(sim(Some(&built.map)).successes, 4);
+    assert_eq!(sim(None).successes, 0);
+}
+
+/// The short campaign CI keeps: `peg_in_hole` from a 5 000-sample map with 4 rollouts per
+/// state and action, 100 trials (BENCHMARKS.md has the full campaign). Deterministic: the bound
+/// guards against regressions (64 of 100 when it was written, the first-order map 19).
+#[test]
+fn peg_in_hole_short_campaign_keeps_its_success_bound() {
+    let task = Task::load(concat!(env!("CARGO_MANIFEST_DIR"), "/tasks/peg_in_hole.toml"))
+        .expect("the shipped task loads");
+    let built = comply::build(
+        &task,
+        &BuildOptions {
+            sampling: SampleOptions {
+                samples: Some(5_000),
+                backend: Backend::Cpu,
+                ..Default::default()
+            },
+            rollouts: Some(4),
+            ..Default::default()
+        },
+    )
+    .expect("the map builds");
+    let r = comply::simulate(
+        &task,
+        Some(&built.map),
+        &comply::SimOptions {
+            trials: 100,
+            seed: Some(7),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(r.successes >= 55, "{} of 100: {:?}", r.successes, r.failures);
+    assert_eq!(r.failures["unknown_wrench"], 0, "{:?}", r.failures);
 }

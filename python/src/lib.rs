@@ -142,7 +142,13 @@ impl Task {
     }
 
     /// Samples, solves and builds the compliance map; its build report is `Map.report`.
-    #[pyo3(signature = (samples = None, seed = None, backend = "auto", cell = None, margin = None))]
+    /// `rollouts`: closed-loop rollouts per state and action (default: the task's
+    /// `build.rollouts`).
+    #[pyo3(signature = (samples = None, seed = None, backend = "auto", cell = None, margin = None, rollouts = None))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "keyword arguments of one Python call"
+    )]
     fn build(
         &self,
         py: Python<'_>,
@@ -151,12 +157,14 @@ impl Task {
         backend: &str,
         cell: Option<f64>,
         margin: Option<f64>,
+        rollouts: Option<usize>,
     ) -> PyResult<Map> {
         let defaults = BuildOptions::default();
         let options = BuildOptions {
             sampling: sampling(samples, seed, backend)?,
             cell,
             margin: margin.unwrap_or(defaults.margin),
+            rollouts,
             ..defaults
         };
         let built = py

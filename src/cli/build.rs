@@ -61,9 +61,10 @@ pub struct BuildArgs {
     #[arg(long, value_enum, default_value_t = ForceSolverArg::Nnls)]
     force_solver: ForceSolverArg,
     /// Closed-loop rollouts per state and candidate action; each state's command is then the
-    /// action value iteration finds most likely to reach the goal (0: the first-order plan).
-    #[arg(long, value_name = "K", default_value_t = 0)]
-    rollouts: usize,
+    /// action value iteration finds most likely to reach the goal (0: the first-order plan)
+    /// [default: the task's `build.rollouts`, 0 when absent].
+    #[arg(long, value_name = "K")]
+    rollouts: Option<usize>,
 }
 
 fn default_out(task: &Path) -> PathBuf {

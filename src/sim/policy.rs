@@ -5,6 +5,7 @@ use crate::map::{ComplianceMap, Hit};
 use crate::math::{Vec3, Wrench};
 use crate::solve::Command;
 use crate::task::Task;
+use nalgebra::Vector6;
 
 /// A map queried with the sensed wrench: the nearest entry's twist, `Unrecoverable` for a state
 /// with no path to the goal, nothing for a wrench no entry's neighbourhood reaches.
@@ -48,6 +49,18 @@ const RAY_LOW: f64 = 0.7;
 const RAY_STEPS: usize = 10;
 
 impl MapPolicy {
+    /// What a map with rollout commands answers for a wrench it does not know: comply — no
+    /// twist, the regulation bringing the push-back along `−d₀` to `f_ref` and every other force
+    /// and moment toward zero. A part pressed sideways against a hole's wall, or tilted and
+    /// wedged between two, is pushed by its contacts out of the wrench that wound it up, most
+    /// often into one the map knows (docs/design.md §9).
+    pub const COMPLY: MotionCommand = MotionCommand {
+        twist: Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        expect: None,
+        state: None,
+        next: None,
+    };
+
     /// The map's hit for `sensed` (N, N·m, world axes, about the reference point) along its
     /// ray, as [`Policy::answer`] looks it up; `None` for a wrench the map does not know.
     pub fn identify(&self, sensed: &Wrench) -> Option<Hit> {
@@ -83,7 +96,9 @@ impl Policy for MapPolicy {
     }
 
     fn answer(&self, sensed: &Wrench, _: &Observation) -> Option<Answer> {
-        let hit = self.identify(sensed)?;
+        let Some(hit) = self.identify(sensed) else {
+            return self.rollouts.then_some(Answer::Move(Self::COMPLY));
+        };
         // A state given an action by the rollouts (docs/design.md §7) is known by the state most
         // like the wrench, whatever resolved an ambiguity: the rollouts chose its action for
         // what the controller identifies, and measured it with the regulation alone (push-back

@@ -127,7 +127,8 @@ struct Probe;
 
 /// `inner`, with every wrench it is asked about identified by the first-order map as the
 /// controller will identify it: the model state of the last one asked is kept in `seen`.
-/// An unknown wrench ends the trial ([`Failure::UnknownWrench`]), as it ends the controller's.
+/// A wrench the map does not know is answered as a map of rollout commands answers it,
+/// [`MapPolicy::COMPLY`], and leaves the model state as it was.
 struct Observing<'a> {
     map: &'a MapPolicy,
     /// The model state of each report state: its set of fixed features.
@@ -151,7 +152,9 @@ impl Policy for Observing<'_> {
     }
 
     fn answer(&self, sensed: &Wrench, seen: &Observation) -> Option<Answer> {
-        let hit = self.map.identify(sensed)?;
+        let Some(hit) = self.map.identify(sensed) else {
+            return Some(Answer::Move(MapPolicy::COMPLY));
+        };
         if let Ok(mut s) = self.seen.lock() {
             *s = Some(self.keys[hit.nearest.index()]);
         }

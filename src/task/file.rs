@@ -18,6 +18,7 @@ pub struct TaskFile {
     pub goal: Option<GoalFile>,
     pub sampling: Option<SamplingFile>,
     pub sim: Option<SimFile>,
+    pub build: Option<BuildFile>,
 }
 
 #[derive(Deserialize)]
@@ -110,6 +111,12 @@ pub struct SimFile {
     pub spiral_speed: Option<S<f64>>,
     pub drop: Option<S<f64>>,
     pub tilt_angle: Option<S<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BuildFile {
+    pub rollouts: Option<S<Integer>>,
 }
 
 #[derive(Deserialize)]

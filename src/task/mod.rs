@@ -12,6 +12,7 @@ mod validate;
 
 pub use error::{TaskError, show_number};
 pub use fingerprint::digest;
+pub use settings::MAX_ROLLOUTS;
 pub use validate::{error_at_key, load, parse};
 
 use crate::contact::{ContactId, ContactState};
@@ -39,6 +40,8 @@ pub struct Task {
     pub sampling: Sampling,
     /// The `[sim]` table, defaults filled in.
     pub sim: SimSettings,
+    /// The `[build]` table, defaults filled in.
+    pub build: BuildSettings,
     /// A digest of everything that decides what the samples become, the mesh files' bytes
     /// included, but not the name, the sample count or the seed: shards of one task share it.
     pub fingerprint: String,
@@ -204,6 +207,14 @@ impl Goal {
     pub fn ids(&self) -> impl Iterator<Item = ContactId> + '_ {
         self.state.ids()
     }
+}
+
+/// Map-building settings (`[build]`, every key optional).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BuildSettings {
+    /// Closed-loop rollouts per state and candidate action (docs/design.md §7); 0, the default,
+    /// plans by the first-order transition graph alone.
+    pub rollouts: usize,
 }
 
 /// Sampling settings (`[sampling]`, every key optional).

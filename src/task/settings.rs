@@ -1,17 +1,23 @@
-//! `[motion]`, `[uncertainty]`, `[contact]`, `[sampling]` and `[sim]`: the task file's numeric
-//! settings, each checked against its range.
+//! `[motion]`, `[uncertainty]`, `[contact]`, `[sampling]`, `[sim]` and `[build]`: the task
+//! file's numeric settings, each checked against its range.
 
-use super::file::{ContactFile, Integer, MotionFile, S, SamplingFile, SimFile, UncertaintyFile};
+use super::file::{
+    BuildFile, ContactFile, Integer, MotionFile, S, SamplingFile, SimFile, UncertaintyFile,
+};
 use super::validate::{Checker, MAX_MAGNITUDE, R};
 use super::{
-    Approach, ContactSettings, Goal, GoalCondition, Sampling, SimSettings, SpiralSettings,
-    Uncertainty,
+    Approach, BuildSettings, ContactSettings, Goal, GoalCondition, Sampling, SimSettings,
+    SpiralSettings, Uncertainty,
 };
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The most control periods one simulated trial may run (`sim.time_limit / sim.period`): a
 /// million periods is 7.8 hours at the default 28 ms, and bounds a trial's run time.
 pub const MAX_PERIODS: f64 = 1e6;
+
+/// The most rollouts per state and action `build.rollouts` may ask for: 1 024 per action over
+/// 64 states and 14 actions is about a million closed-loop rollouts.
+pub const MAX_ROLLOUTS: usize = 1024;
 
 /// The smallest contact tolerance δ (m): below it the sweep's stopping distance, not δ, decides
 /// which features touch.
@@ -86,6 +92,29 @@ impl Checker<'_> {
                 false,
                 MAX_MAGNITUDE,
             )?,
+        })
+    }
+
+    /// An integer key in `[lo, hi]`, `default` when absent.
+    fn integer(&self, v: &Option<S<Integer>>, key: &str, lo: i64, hi: i64, default: i64) -> R<i64> {
+        let Some(x) = v else { return Ok(default) };
+        let got = match *x.get_ref() {
+            Integer::Int(i) if (lo..=hi).contains(&i) => return Ok(i),
+            Integer::Int(i) => i.to_string(),
+            Integer::Float(f) => super::show_number(f),
+        };
+        self.err(
+            x.span(),
+            key,
+            format!("must be an integer in [{lo}, {hi}], got {got}"),
+        )
+    }
+
+    /// `[build]`: `rollouts` in [0, [`MAX_ROLLOUTS`]], default 0.
+    pub(super) fn build(&self, b: &BuildFile) -> R<BuildSettings> {
+        Ok(BuildSettings {
+            rollouts: self.integer(&b.rollouts, "build.rollouts", 0, MAX_ROLLOUTS as i64, 0)?
+                as usize,
         })
     }
 

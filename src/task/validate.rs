@@ -6,7 +6,7 @@
 use super::error::{TaskError, enclosing_table, show_number};
 use super::file::{PoseFile, S, TaskFile};
 use super::fingerprint;
-use super::{Sampling, Task};
+use super::{BuildSettings, Sampling, Task};
 use crate::math::{Pose, Vec3, pose_from};
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -310,6 +310,10 @@ impl Checker<'_> {
             None => Sampling::default(),
             Some(s) => self.sampling(s)?,
         };
+        let build = match &f.build {
+            None => BuildSettings::default(),
+            Some(b) => self.build(b)?,
+        };
         let mut sim = self.sim(f.sim.as_ref(), &contact, goal.as_ref())?;
         let needed = covering_time(&scene, &motion, goal.as_ref(), &sim);
         match f.sim.as_ref().and_then(|s| s.time_limit.as_ref()) {
@@ -342,6 +346,7 @@ impl Checker<'_> {
             goal,
             sampling,
             sim,
+            build,
             fingerprint: String::new(),
             warnings: Vec::new(),
             notes: Vec::new(),
