@@ -535,33 +535,32 @@ fn solve_and_map(
         coarsen: options.cell.is_none(),
         ..MapSettings::new(cell, options.margin)
     };
-    let map_of = |synthesis: &Synthesis| {
+    let map_of = |synthesis: &Synthesis, discovered: &[crate::sim::Discovered]| {
         build_map(
             MapMeta::of(task, report.samples),
             // The rollouts identify states across their wrench cones (docs/design.md §8).
-            state_clouds(task, synthesis, per_action > 0),
+            state_clouds(task, synthesis, discovered, per_action > 0),
             &map_settings,
         )
         .map_err(|e| Error::bad_input(e.to_string()))
     };
     let mut rollouts = None;
+    let mut discovered = Vec::new();
     if per_action > 0 {
-        // The first-order map answers the rollouts' `plan` action; the map is built again
-        // with the commands they chose.
-        let policy = MapPolicy::new(map_of(&synthesis)?.0, task);
-        rollouts = Some(crate::sim::plan_by_rollouts(
-            task,
-            &mut synthesis,
-            per_action,
-            &policy,
-        ));
+        // Each round's map identifies the wrenches and answers the rollouts' `plan` action;
+        // the map is built again with the commands and states they found.
+        let planned = crate::sim::plan_by_rollouts(task, &mut synthesis, per_action, &|s, d| {
+            map_of(s, d).map(|(m, _)| m)
+        })?;
+        discovered = planned.discovered;
+        rollouts = Some((planned.summary, planned.per_state));
     }
     let mut warnings = Vec::new();
     if let Some(w) = check_reachable(task, &synthesis)? {
         warnings.push(w);
     }
     let started = Instant::now();
-    let (map, overlap) = map_of(&synthesis)?;
+    let (map, overlap) = map_of(&synthesis, &discovered)?;
     if map.body().cell != cell {
         notes.push(format!(
             "cells of {cell} scaled N (uncertainty.force) would list more than {} (cell, wrench) pairs; the map uses cells of {} (choose the cell size to change it)",

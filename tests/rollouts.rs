@@ -128,13 +128,18 @@ fn a_rim_state_that_the_first_order_graph_cannot_plan_reaches_the_hole_under_rol
     // The first-order graph has no motion off the rim that keeps the contacts until the peg
     // drops: it would steer nowhere, and the build says so.
     let first = comply::build(&task, &options(0)).expect_err("no first-order plan");
-    assert!(first.is_bad_input() && first.to_string().contains("goal.contacts"), "{first}");
+    assert!(
+        first.is_bad_input() && first.to_string().contains("goal.contacts"),
+        "{first}"
+    );
 
     let built = comply::build(&task, &options(4)).expect("the rollout map builds");
     let rim = &built.report.states[0];
     assert_eq!(rim.count, 200, "every sample lands in one state");
     assert!(
-        rim.contacts.iter().all(|c| c.to_string().contains("wall_right")),
+        rim.contacts
+            .iter()
+            .all(|c| c.to_string().contains("wall_right")),
         "{:?}",
         rim.contacts
     );
@@ -162,8 +167,11 @@ fn a_rim_state_that_the_first_order_graph_cannot_plan_reaches_the_hole_under_rol
 /// guards against regressions (64 of 100 when it was written, the first-order map 19).
 #[test]
 fn peg_in_hole_short_campaign_keeps_its_success_bound() {
-    let task = Task::load(concat!(env!("CARGO_MANIFEST_DIR"), "/tasks/peg_in_hole.toml"))
-        .expect("the shipped task loads");
+    let task = Task::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tasks/peg_in_hole.toml"
+    ))
+    .expect("the shipped task loads");
     let built = comply::build(
         &task,
         &BuildOptions {
@@ -187,6 +195,11 @@ fn peg_in_hole_short_campaign_keeps_its_success_bound() {
         },
     )
     .unwrap();
-    assert!(r.successes >= 55, "{} of 100: {:?}", r.successes, r.failures);
+    assert!(
+        r.successes >= 55,
+        "{} of 100: {:?}",
+        r.successes,
+        r.failures
+    );
     assert_eq!(r.failures["unknown_wrench"], 0, "{:?}", r.failures);
 }

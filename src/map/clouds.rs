@@ -3,8 +3,9 @@
 
 use super::build::StateCloud;
 use super::table::MapMeta;
-use crate::contact::{ContactLabel, evaluate, form};
+use crate::contact::{ContactLabel, StateId, evaluate, form};
 use crate::math::Pt3;
+use crate::sim::Discovered;
 use crate::solve::{StateSolution, Synthesis};
 use crate::task::Task;
 use nalgebra::Vector6;
@@ -52,9 +53,30 @@ pub fn cone_points(
     out
 }
 
-/// One cloud per solved state, in id order; with `cones`, each state's points include its
-/// [`cone_points`].
-pub fn state_clouds(task: &Task, synthesis: &Synthesis, cones: bool) -> Vec<StateCloud> {
+/// One cloud per solved state, in id order, then one per state the rollouts discovered (ids
+/// after the report's); with `cones`, each solved state's points include its [`cone_points`].
+pub fn state_clouds(
+    task: &Task,
+    synthesis: &Synthesis,
+    discovered: &[Discovered],
+    cones: bool,
+) -> Vec<StateCloud> {
+    let labels = |s: &crate::contact::ContactState| -> Vec<String> {
+        s.ids()
+            .map(|c| ContactLabel::of(&task.scene, c).to_string())
+            .collect()
+    };
+    let first = synthesis.states.len();
+    let found = discovered.iter().enumerate().map(|(k, d)| StateCloud {
+        id: StateId::from_index(first + k),
+        contacts: labels(&d.state),
+        form: form(&task.scene, &d.state),
+        count: 0,
+        goal: false,
+        command: d.command.clone(),
+        constraints: None,
+        points: d.points.clone(),
+    });
     synthesis
         .states
         .iter()
@@ -81,6 +103,7 @@ pub fn state_clouds(task: &Task, synthesis: &Synthesis, cones: bool) -> Vec<Stat
                 })
                 .collect(),
         })
+        .chain(found)
         .collect()
 }
 

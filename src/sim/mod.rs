@@ -12,9 +12,12 @@ mod trial;
 pub use baseline::{Baseline, SpiralSearch, TiltInsertion};
 pub use campaign::{FORMAT, LISTED_FAILURES, Quantiles, SimReport, run_campaign};
 pub use physics::{Settled, SimError, StepLimit, Stiffness, displaced, displacement, settle};
-pub use plan::{DISCOUNT, MIN_SUCCESS, RolloutSummary, StateRollouts, plan_by_rollouts};
+pub use plan::{
+    DISCOUNT, Discovered, MIN_SUCCESS, Planned, ROUNDS, RolloutSummary, StateRollouts,
+    plan_by_rollouts,
+};
 pub use policy::MapPolicy;
-pub use rollout::{Action, Exploration, PERSIST, RolloutSettings, explore};
+pub use rollout::{Action, Exploration, OBSERVED_PER_STATE, PERSIST, RolloutSettings, explore};
 pub use trial::{
     Answer, Failure, MotionCommand, Nominal, Observation, Policy, Stepper, TraceRow, Trial,
     TrialResult, run_trial,

@@ -7,8 +7,9 @@ use super::policy::MapPolicy;
 use super::rollout::{Action, Exploration, RolloutSettings, explore};
 use super::trial::MotionCommand;
 use crate::contact::{ContactState, StateId};
+use crate::map::ComplianceMap;
 use crate::math::{Twist, Vec3};
-use crate::solve::value::{Model, Next, solve};
+use crate::solve::value::{Model, Next, Plan, q, solve};
 use crate::solve::{Command, Synthesis};
 use crate::task::Task;
 use nalgebra::Vector6;
@@ -66,6 +67,8 @@ pub struct RolloutSummary {
     pub explored: usize,
     /// Sampled states whose command the rollouts changed.
     pub changed: usize,
+    /// States the rollouts met that no sample reached, added to the map ([`Discovered`]).
+    pub discovered: usize,
     /// The model's probability that a start reaches the goal under the policy.
     pub predicted_success: f64,
     /// Failed rollouts by reason (`stuck`: no progress within the horizon).
@@ -127,103 +130,154 @@ fn candidates(task: &Task) -> Vec<Action> {
     out
 }
 
-/// Explores `task` with `per_action` rollouts per state and action, `first_order` (the map of
-/// the transition graph) answering for the `plan` action, and gives every sampled state of
-/// `synthesis` (not the goal) the best action of its set of fixed features under value
-/// iteration, where that action is not `plan` and reaches the goal with probability at least
-/// [`MIN_SUCCESS`]; every sampled state whose set was explored gets its [`StateRollouts`]. The
-/// changed states' constraints are dropped: a rollout command satisfies no first-order rows, so
-/// a cell it shares with a state of another command is resolved by the majority.
-pub fn plan_by_rollouts(
+/// A contact state the rollouts met where the controller was consulted and no sample reached
+/// (a peg at a hole's floor pressed against its wall): the map adds it, with the contact
+/// wrenches seen in it (scaled `[f; m/L]`), so that it is identified as itself rather than as the
+/// sampled state its wrench is least unlike, and gives it its set's action.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Discovered {
+    /// Its contacts.
+    pub state: ContactState,
+    /// The contact wrenches seen (at most [`super::rollout::OBSERVED_PER_STATE`]), scaled.
+    pub points: Vec<Vector6<f64>>,
+    /// Its set of fixed features' best action that has a twist of its own (never `plan`: the
+    /// first-order map has no command for it).
+    pub command: Command,
+}
+
+/// What [`plan_by_rollouts`] gives besides the changed commands.
+#[derive(Clone, Debug)]
+pub struct Planned {
+    /// The exploration as a whole.
+    pub summary: RolloutSummary,
+    /// Each sampled state's figures, by id; none for a state whose set was not explored and
+    /// shares no fixed feature with one that was.
+    pub per_state: Vec<Option<StateRollouts>>,
+    /// The states the map adds.
+    pub discovered: Vec<Discovered>,
+}
+
+/// Rounds of exploration: the first identifies wrenches with the map of the transition graph;
+/// the second with the map of the first round's commands and discovered states, so that the
+/// states no sample reached are planned as what the controller will take them for.
+pub const ROUNDS: usize = 2;
+
+/// The model state of a map state (report ids first, then the discovered states).
+fn keys_of(synthesis: &Synthesis, discovered: &[Discovered]) -> Vec<ContactState> {
+    synthesis
+        .states
+        .iter()
+        .map(|s| s.state)
+        .chain(discovered.iter().map(|d| d.state))
+        .map(|s| s.fixed_features())
+        .collect()
+}
+
+/// Explores `task` with `per_action` rollouts per state and action in [`ROUNDS`] rounds, each
+/// identifying wrenches with the map `map_of` builds from the commands and discovered states so
+/// far (its `plan` action is that map's answer), and gives every sampled state of `synthesis`
+/// (not the goal) the best action of its set of fixed features under value iteration, where
+/// that action is not `plan` and reaches the goal with probability at least [`MIN_SUCCESS`]; a
+/// set the rollouts never met takes the action of the explored set it shares most with
+/// ([`nearest`]). The changed states' constraints are dropped: a rollout command satisfies no
+/// first-order rows, so a cell it shares with a state of another command is resolved by the
+/// majority.
+pub fn plan_by_rollouts<E>(
     task: &Task,
     synthesis: &mut Synthesis,
     per_action: usize,
-    first_order: &MapPolicy,
-) -> (RolloutSummary, Vec<Option<StateRollouts>>) {
+    map_of: &dyn Fn(&Synthesis, &[Discovered]) -> Result<ComplianceMap, E>,
+) -> Result<Planned, E> {
     let started = Instant::now();
     let settings = RolloutSettings::new(task, per_action);
     let actions = candidates(task);
-    let keys: Vec<ContactState> = synthesis
+    let sampled: FxHashMap<ContactState, usize> = synthesis
         .states
         .iter()
-        .map(|s| s.state.fixed_features())
+        .enumerate()
+        .map(|(i, s)| (s.state, i))
         .collect();
-    let ex = explore(task, &settings, &|_| actions.clone(), first_order, &keys);
-    let model = Model {
-        actions: ex.outcomes.clone(),
-    };
-    let plan = solve(&model, DISCOUNT);
-    let index: FxHashMap<ContactState, usize> =
-        ex.states.iter().enumerate().map(|(j, s)| (*s, j)).collect();
-    // Each explored set's most sampled state: what `next` names.
-    let mut named: FxHashMap<usize, (u64, StateId)> = FxHashMap::default();
-    for s in &synthesis.states {
-        if let Some(&j) = index.get(&s.state.fixed_features()) {
-            let e = named.entry(j).or_insert((s.count, s.id));
-            if s.count > e.0 {
-                *e = (s.count, s.id);
+    let mut discovered: Vec<Discovered> = Vec::new();
+    let mut rollouts = 0;
+    let mut last = None;
+    for _ in 0..ROUNDS {
+        let keys = keys_of(synthesis, &discovered);
+        let policy = MapPolicy::new(map_of(synthesis, &discovered)?, task);
+        let ex = explore(task, &settings, &|_| actions.clone(), &policy, &keys);
+        rollouts += ex.rollouts;
+        let plan = solve(
+            &Model {
+                actions: ex.outcomes.clone(),
+            },
+            DISCOUNT,
+        );
+        let chosen = Chosen::new(&ex, &plan, synthesis);
+        // New states, and more wrenches for those met before.
+        for (state, points) in &ex.observed {
+            if sampled.contains_key(state) {
+                continue;
+            }
+            match discovered.iter_mut().find(|d| d.state == *state) {
+                Some(d) => {
+                    for p in points {
+                        if d.points.len() < super::rollout::OBSERVED_PER_STATE {
+                            d.points.push(*p);
+                        }
+                    }
+                }
+                None => discovered.push(Discovered {
+                    state: *state,
+                    points: points.clone(),
+                    command: Command::Unrecoverable,
+                }),
             }
         }
-    }
-    let goal = synthesis.goal();
-    let report_id = |next: Next| match next {
-        Next::Goal => Some(goal),
-        Next::Fail => None,
-        Next::State(j) => named.get(&j).map(|&(_, id)| id),
-    };
-    let useful: Vec<usize> = (0..ex.states.len())
-        .filter(|&j| plan.action[j].is_some() && plan.success[j] >= MIN_SUCCESS)
-        .collect();
-    let mut per_state = vec![None; synthesis.states.len()];
-    let mut changed = 0;
-    for (i, solved) in synthesis.states.iter_mut().enumerate() {
-        if solved.goal {
-            continue;
+        for d in &mut discovered {
+            if let Some((j, _)) = chosen.set_of(&d.state.fixed_features()) {
+                if let Some(a) = chosen.best_with_twist(j) {
+                    d.command = chosen.command(j, a);
+                }
+            }
         }
-        let features = solved.state.fixed_features();
-        let (j, borrowed) = match index.get(&features) {
-            Some(&j) if plan.action[j].is_some() => (j, false),
-            _ => match nearest(&features, &ex.states, &useful, &plan.success) {
-                Some(j) => (j, true),
-                None => continue,
-            },
-        };
-        let Some(a) = plan.action[j] else { continue };
-        let action = &ex.actions[j][a];
-        let outcomes = &ex.outcomes[j][a];
-        let count = |f: &dyn Fn(Next) -> bool| -> u32 {
-            outcomes.iter().filter(|(n, _)| f(*n)).map(|(_, c)| c).sum()
-        };
-        let likely = outcomes
-            .iter()
-            .max_by(|x, y| x.1.cmp(&y.1).then(y.0.cmp(&x.0)))
-            .and_then(|&(n, _)| report_id(n));
-        let success = plan.success[j];
-        let velocity: [f64; 6] = match action.command {
-            Some(c) => c.twist.into(),
-            None => solved.command.velocity().map_or([0.0; 6], Into::into),
-        };
-        per_state[i] = Some(StateRollouts {
-            success,
-            action: action.name.to_string(),
-            velocity,
-            next: likely,
-            rollouts: count(&|_| true),
-            goal: count(&|n| n == Next::Goal),
-            failed: count(&|n| n == Next::Fail),
-            borrowed,
-        });
-        if success >= MIN_SUCCESS && action.command.is_some() {
-            solved.command = Command::Rollout {
+        let mut per_state = vec![None; synthesis.states.len()];
+        for (i, solved) in synthesis.states.iter_mut().enumerate() {
+            if solved.goal {
+                continue;
+            }
+            let Some((j, borrowed)) = chosen.set_of(&solved.state.fixed_features()) else {
+                continue;
+            };
+            let Some(a) = plan.action[j] else { continue };
+            let action = &ex.actions[j][a];
+            let outcomes = &ex.outcomes[j][a];
+            let count = |f: &dyn Fn(Next) -> bool| -> u32 {
+                outcomes.iter().filter(|(n, _)| f(*n)).map(|(_, c)| c).sum()
+            };
+            let success = plan.success[j];
+            let velocity: [f64; 6] = match action.command {
+                Some(c) => c.twist.into(),
+                None => solved.command.velocity().map_or([0.0; 6], Into::into),
+            };
+            per_state[i] = Some(StateRollouts {
+                success,
                 action: action.name.to_string(),
                 velocity,
-                success,
-                next: likely,
-            };
-            solved.constraints = None;
-            changed += 1;
+                next: chosen.likely(j, a),
+                rollouts: count(&|_| true),
+                goal: count(&|n| n == Next::Goal),
+                failed: count(&|n| n == Next::Fail),
+                borrowed,
+            });
+            if success >= MIN_SUCCESS && action.command.is_some() {
+                solved.command = chosen.command(j, a);
+                solved.constraints = None;
+            }
         }
+        drop(chosen);
+        last = Some((ex, plan, per_state));
     }
+    #[allow(clippy::expect_used, reason = "ROUNDS > 0: the loop ran at least once")]
+    let (ex, plan, per_state) = last.expect("at least one round");
     let total: u32 = ex.starts.iter().map(|(_, n)| n).sum();
     let reached: f64 = ex
         .starts
@@ -240,10 +294,15 @@ pub fn plan_by_rollouts(
     let summary = RolloutSummary {
         per_action: settings.per_action,
         starts: settings.starts,
-        rollouts: ex.rollouts,
+        rollouts,
         states: ex.states.len(),
         explored: explored(&ex),
-        changed,
+        changed: synthesis
+            .states
+            .iter()
+            .filter(|s| matches!(s.command, Command::Rollout { .. }))
+            .count(),
+        discovered: discovered.len(),
         predicted_success: if total > 0 {
             reached / total as f64
         } else {
@@ -256,7 +315,97 @@ pub fn plan_by_rollouts(
             .collect(),
         seconds: started.elapsed().as_secs_f64(),
     };
-    (summary, per_state)
+    Ok(Planned {
+        summary,
+        per_state,
+        discovered,
+    })
+}
+
+/// One round's choices, looked up by set of fixed features.
+struct Chosen<'a> {
+    ex: &'a Exploration,
+    plan: &'a Plan,
+    index: FxHashMap<ContactState, usize>,
+    /// Explored sets whose best action reaches the goal at least [`MIN_SUCCESS`].
+    useful: Vec<usize>,
+    /// Each explored set's most sampled state (its report id), which `next` names.
+    named: FxHashMap<usize, StateId>,
+    goal: StateId,
+}
+
+impl<'a> Chosen<'a> {
+    fn new(ex: &'a Exploration, plan: &'a Plan, synthesis: &Synthesis) -> Self {
+        let index: FxHashMap<ContactState, usize> =
+            ex.states.iter().enumerate().map(|(j, s)| (*s, j)).collect();
+        let mut most: FxHashMap<usize, (u64, StateId)> = FxHashMap::default();
+        for s in &synthesis.states {
+            if let Some(&j) = index.get(&s.state.fixed_features()) {
+                let e = most.entry(j).or_insert((s.count, s.id));
+                if s.count > e.0 {
+                    *e = (s.count, s.id);
+                }
+            }
+        }
+        Chosen {
+            ex,
+            plan,
+            useful: (0..ex.states.len())
+                .filter(|&j| plan.action[j].is_some() && plan.success[j] >= MIN_SUCCESS)
+                .collect(),
+            index,
+            named: most.into_iter().map(|(j, (_, id))| (j, id)).collect(),
+            goal: synthesis.goal(),
+        }
+    }
+
+    /// The explored set of `features`, or else the [`nearest`] useful one (then `true`).
+    fn set_of(&self, features: &ContactState) -> Option<(usize, bool)> {
+        match self.index.get(features) {
+            Some(&j) if self.plan.action[j].is_some() => Some((j, false)),
+            _ => nearest(features, &self.ex.states, &self.useful, &self.plan.success)
+                .map(|j| (j, true)),
+        }
+    }
+
+    /// Set `j`'s best action with a twist of its own (not `plan`), by the discounted value.
+    fn best_with_twist(&self, j: usize) -> Option<usize> {
+        let mut best: Option<(usize, f64)> = None;
+        for (a, action) in self.ex.actions[j].iter().enumerate() {
+            if action.command.is_none() {
+                continue;
+            }
+            let x = q(&self.ex.outcomes[j][a], &self.plan.value, DISCOUNT);
+            if best.is_none_or(|(_, b)| x > b + 1e-12) {
+                best = Some((a, x));
+            }
+        }
+        best.map(|(a, _)| a)
+    }
+
+    /// Where the most rollouts of action `a` of set `j` went, as a report id: the goal, or the
+    /// most sampled state of the set they went to; none for a failure or an unsampled set.
+    fn likely(&self, j: usize, a: usize) -> Option<StateId> {
+        self.ex.outcomes[j][a]
+            .iter()
+            .max_by(|x, y| x.1.cmp(&y.1).then(y.0.cmp(&x.0)))
+            .and_then(|&(n, _)| match n {
+                Next::Goal => Some(self.goal),
+                Next::Fail => None,
+                Next::State(k) => self.named.get(&k).copied(),
+            })
+    }
+
+    /// The command of action `a` of set `j` (an action with a twist of its own).
+    fn command(&self, j: usize, a: usize) -> Command {
+        let action = &self.ex.actions[j][a];
+        Command::Rollout {
+            action: action.name.to_string(),
+            velocity: action.command.map_or([0.0; 6], |c| c.twist.into()),
+            success: self.plan.success[j],
+            next: self.likely(j, a),
+        }
+    }
 }
 
 /// Of the explored sets `useful`, the one sharing the largest fraction of fixed features with

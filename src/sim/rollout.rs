@@ -26,8 +26,10 @@ use super::policy::MapPolicy;
 use super::trial::{Answer, Failure, MotionCommand, Observation, Policy, Stepper, Trial};
 use crate::contact::ContactState;
 use crate::math::Wrench;
+use crate::solve::Scale;
 use crate::solve::value::Next;
 use crate::task::Task;
+use nalgebra::Vector6;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 use std::collections::BTreeMap;
@@ -111,6 +113,30 @@ pub struct Exploration {
     pub rollouts: u64,
     /// Failed rollouts by reason (`stuck` for the horizon), starts included.
     pub failures: BTreeMap<&'static str, u64>,
+    /// The true contact states met where the controller was consulted, in the order first met,
+    /// with up to [`OBSERVED_PER_STATE`] of their contact wrenches (scaled `[f; m/L]`, no
+    /// sensor noise): the states a map can add to identify what the sampler never reached.
+    pub observed: Vec<(ContactState, Vec<Vector6<f64>>)>,
+}
+
+/// The most contact wrenches kept per observed state.
+pub const OBSERVED_PER_STATE: usize = 16;
+
+/// Adds what one start or rollout saw to `observed` (indexed by `at`).
+fn record(
+    observed: &mut Vec<(ContactState, Vec<Vector6<f64>>)>,
+    at: &mut FxHashMap<ContactState, usize>,
+    seen: Seen,
+) {
+    for (s, w) in seen {
+        let i = *at.entry(s).or_insert_with(|| {
+            observed.push((s, Vec::new()));
+            observed.len() - 1
+        });
+        if observed[i].1.len() < OBSERVED_PER_STATE {
+            observed[i].1.push(w);
+        }
+    }
 }
 
 /// A policy of one command in every contact.
@@ -168,28 +194,51 @@ impl Policy for Probe {
     }
 }
 
+/// What a rollout saw of the true contact states where the controller was consulted: each
+/// state once, with its contact wrench then (scaled `[f; m/L]`).
+type Seen = Vec<(ContactState, Vector6<f64>)>;
+
+fn see(seen: &mut Seen, run: &Trial, scale: Scale) {
+    let c = run.contact();
+    if c != ContactState::EMPTY && !seen.iter().any(|(s, _)| *s == c) {
+        seen.push((c, scale.wrench(&run.contact_wrench())));
+    }
+}
+
 /// Start `index`, pressed until its first consultation.
-fn start(task: &Task, stepper: &mut Stepper, observe: &Observing, index: u64, limit: u32) -> End {
+fn start(
+    task: &Task,
+    stepper: &mut Stepper,
+    observe: &Observing,
+    index: u64,
+    limit: u32,
+) -> (End, Seen) {
+    let scale = Scale::new(task.contact.length_scale);
+    let mut seen = Seen::new();
     let noise = (task.sampling.seed ^ NOISE_SEED, index);
     let mut run = Trial::start(task, task.sampling.seed, index).resumed(noise);
     loop {
         let before = run.clone();
         let done = stepper.period(&mut run, observe, false);
         if run.result().time_to_goal.is_some() {
-            return End::Goal;
+            return (End::Goal, seen);
         }
         if done {
-            return match run.result().outcome {
+            let end = match run.result().outcome {
                 Ok(()) => End::Goal,
                 Err(Failure::UnknownWrench) => match observe.take() {
-                    Some(key) => End::In(key, Box::new(before)),
+                    Some(key) => {
+                        see(&mut seen, &run, scale);
+                        End::In(key, Box::new(before))
+                    }
                     None => End::Failed(Failure::UnknownWrench),
                 },
                 Err(f) => End::Failed(f),
             };
+            return (end, seen);
         }
         if run.periods() > limit {
-            return End::Stuck;
+            return (End::Stuck, seen);
         }
     }
 }
@@ -203,29 +252,33 @@ fn rollout(
     policy: &Observing,
     noise: (u32, u64),
     horizon: u32,
-) -> End {
+    scale: Scale,
+) -> (End, Seen) {
     let mut run = from.resumed(noise);
     let first = run.periods();
+    let mut seen = Seen::new();
     let mut candidate: Option<(ContactState, Trial, u32)> = None;
     loop {
         let before = run.clone();
         let done = stepper.period(&mut run, policy, false);
         if run.result().time_to_goal.is_some() {
-            return End::Goal;
+            return (End::Goal, seen);
         }
         if done {
-            return match run.result().outcome {
+            let end = match run.result().outcome {
                 Ok(()) => End::Goal,
                 Err(f) => End::Failed(f),
             };
+            return (end, seen);
         }
         let Some(s) = policy.take() else {
             // Not consulted this period (free, or pressing): nothing seen.
             if run.periods() - first >= horizon {
-                return End::Stuck;
+                return (End::Stuck, seen);
             }
             continue;
         };
+        see(&mut seen, &run, scale);
         if s == s0 {
             candidate = None;
         } else {
@@ -236,11 +289,11 @@ fn rollout(
             if let Some((c, t, n)) = &candidate
                 && *n >= PERSIST
             {
-                return End::In(*c, Box::new(t.clone()));
+                return (End::In(*c, Box::new(t.clone())), seen);
             }
         }
         if run.periods() - first >= horizon {
-            return End::Stuck;
+            return (End::Stuck, seen);
         }
     }
 }
@@ -315,7 +368,9 @@ pub fn explore(
         }
     };
 
-    let starts: Vec<End> = (0..settings.starts)
+    let scale = Scale::new(task.contact.length_scale);
+    let mut observed_at: FxHashMap<ContactState, usize> = FxHashMap::default();
+    let starts: Vec<(End, Seen)> = (0..settings.starts)
         .into_par_iter()
         .map_init(
             || Stepper::new(task).unlimited(),
@@ -331,7 +386,8 @@ pub fn explore(
         )
         .collect();
     let mut start_counts: BTreeMap<Next, u32> = BTreeMap::new();
-    for end in starts {
+    for (end, seen) in starts {
+        record(&mut ex.observed, &mut observed_at, seen);
         let next = place(
             end,
             &mut ex,
@@ -368,7 +424,7 @@ pub fn explore(
             }
         }
         done += frontier.len();
-        let ends: Vec<End> = jobs
+        let ends: Vec<(End, Seen)> = jobs
             .par_iter()
             .map_init(
                 || Stepper::new(task).unlimited(),
@@ -388,13 +444,15 @@ pub fn explore(
                         &observing(first_order, keys, inner),
                         (task.sampling.seed ^ NOISE_SEED, noise),
                         horizon,
+                        scale,
                     )
                 },
             )
             .collect();
         ex.rollouts += ends.len() as u64;
         let mut counts: BTreeMap<(usize, usize, Next), u32> = BTreeMap::new();
-        for (&(s, a, _, _), end) in jobs.iter().zip(ends) {
+        for (&(s, a, _, _), (end, seen)) in jobs.iter().zip(ends) {
+            record(&mut ex.observed, &mut observed_at, seen);
             let next = place(
                 end,
                 &mut ex,

@@ -411,6 +411,12 @@ impl Trial {
         self.settled.pose
     }
 
+    /// The settled contact wrench on the part `[f; m]` (N, N·m, world axes, about the reference
+    /// point), without sensor noise: what the next period senses, plus noise.
+    pub fn contact_wrench(&self) -> Wrench {
+        self.settled.wrench
+    }
+
     /// What the trial has given so far; its outcome is final once a period reported the end.
     pub fn result(&self) -> &TrialResult {
         &self.result

@@ -46,7 +46,7 @@ const MAX_SWEEPS: usize = 100_000;
 
 /// The expected value of one action's outcomes under the state values `v` (for `Next::State`,
 /// scaled by `discount`).
-fn q(outcomes: &[(Next, u32)], v: &[f64], discount: f64) -> f64 {
+pub fn q(outcomes: &[(Next, u32)], v: &[f64], discount: f64) -> f64 {
     let total: u32 = outcomes.iter().map(|(_, n)| n).sum();
     if total == 0 {
         return 0.0;
