@@ -164,7 +164,8 @@ fn a_rim_state_that_the_first_order_graph_cannot_plan_reaches_the_hole_under_rol
 
 /// The short campaign CI keeps: `peg_in_hole` from a 5 000-sample map with 4 rollouts per
 /// state and action, 100 trials (BENCHMARKS.md has the full campaign). Deterministic: the bound
-/// guards against regressions (64 of 100 when it was written, the first-order map 19).
+/// guards against regressions (94 of 100 when it was written; the first-order map of the same
+/// samples, 19).
 #[test]
 fn peg_in_hole_short_campaign_keeps_its_success_bound() {
     let task = Task::load(concat!(

@@ -54,7 +54,7 @@ pub fn cone_points(
 }
 
 /// One cloud per solved state, in id order, then one per state the rollouts discovered (ids
-/// after the report's); with `cones`, each solved state's points include its [`cone_points`].
+/// after the report's); with `cones`, each solved state's points include its `cone_points`.
 pub fn state_clouds(
     task: &Task,
     synthesis: &Synthesis,

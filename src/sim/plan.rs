@@ -48,7 +48,7 @@ pub struct StateRollouts {
     /// Of those, the ones that failed or made no progress within the horizon.
     pub failed: u32,
     /// Whether no rollout met the state's own set of fixed features, and these are the figures
-    /// of the explored set that shares the most fixed features with it ([`nearest`]).
+    /// of the explored set that shares the most fixed features with it (`nearest`).
     pub borrowed: bool,
 }
 
@@ -162,6 +162,9 @@ pub struct Planned {
 /// states no sample reached are planned as what the controller will take them for.
 pub const ROUNDS: usize = 2;
 
+/// Builds the map of the commands and discovered states so far.
+pub type MapOf<'a, E> = dyn Fn(&Synthesis, &[Discovered]) -> Result<ComplianceMap, E> + 'a;
+
 /// The model state of a map state (report ids first, then the discovered states).
 fn keys_of(synthesis: &Synthesis, discovered: &[Discovered]) -> Vec<ContactState> {
     synthesis
@@ -179,14 +182,14 @@ fn keys_of(synthesis: &Synthesis, discovered: &[Discovered]) -> Vec<ContactState
 /// (not the goal) the best action of its set of fixed features under value iteration, where
 /// that action is not `plan` and reaches the goal with probability at least [`MIN_SUCCESS`]; a
 /// set the rollouts never met takes the action of the explored set it shares most with
-/// ([`nearest`]). The changed states' constraints are dropped: a rollout command satisfies no
+/// (`nearest`). The changed states' constraints are dropped: a rollout command satisfies no
 /// first-order rows, so a cell it shares with a state of another command is resolved by the
 /// majority.
 pub fn plan_by_rollouts<E>(
     task: &Task,
     synthesis: &mut Synthesis,
     per_action: usize,
-    map_of: &dyn Fn(&Synthesis, &[Discovered]) -> Result<ComplianceMap, E>,
+    map_of: &MapOf<'_, E>,
 ) -> Result<Planned, E> {
     let started = Instant::now();
     let settings = RolloutSettings::new(task, per_action);
