@@ -98,8 +98,8 @@ pub fn render(format: Format, figure: &impl Figure) -> anyhow::Result<Vec<u8>> {
 
 /// fx, fy, fz (N) and mx, my, mz (N·m) of the trial against time, one panel each: the picture's
 /// bytes for `path`'s format (SVG or PNG).
-/// Draws trial `index`'s sensed wrench against time, and for a goal of face–vertex contacts
-/// the moment about the goal's line of contact.
+/// Draws trial `index`'s sensed wrench against time, for a goal of face–vertex contacts along
+/// one line the moment about that line, and the contact state (numbered as first met).
 pub fn wrench_plot(
     path: &Path,
     trial: &TrialResult,
@@ -117,20 +117,30 @@ pub fn wrench_plot(
                 .iter()
                 .map(|r| moment_about_goal_line(task, r))
                 .collect(),
+            states: numbered(trial),
         },
     )
 }
 
 /// The sensed moment about the line through the goal's first two face–vertex contacts' moving
 /// vertices at the row's pose (N·m, about the line's direction from the first vertex to the
-/// second): zero when the contact force passes through that line, as in line contact.
+/// second): zero when the contact force passes through that line, as in line contact. None
+/// when the goal's vertices are not on one line (a face goal has no line of contact).
 fn moment_about_goal_line(task: &Task, row: &TraceRow) -> Option<f64> {
     let goal = task.goal.as_ref()?;
-    let mut vertices = goal
+    let vertices: Vec<Pt3> = goal
         .ids()
         .filter(|id| id.kind() == ContactKind::FixedFaceMovingVertex)
-        .map(|id| task.scene.moving.shape.vertices[id.moving_feature().index]);
-    let (a, b) = (vertices.next()?, vertices.next()?);
+        .map(|id| task.scene.moving.shape.vertices[id.moving_feature().index])
+        .collect();
+    let (a, b) = (*vertices.first()?, *vertices.get(1)?);
+    let along = (b - a).try_normalize(1e-12)?;
+    if vertices
+        .iter()
+        .any(|v| (v - a).cross(&along).norm() > 1e-9 * (1.0 + (v - a).norm()))
+    {
+        return None;
+    }
     let pose = comply::math::pose_from(row.position, row.rotation);
     let (a, b) = (pose * a, pose * b);
     let axis = (b - a).try_normalize(1e-12)?;
@@ -141,11 +151,29 @@ fn moment_about_goal_line(task: &Task, row: &TraceRow) -> Option<f64> {
     Some((m - r.cross(&f)).dot(&axis))
 }
 
+/// Each row's contact state, numbered 0, 1, … in the order the trial first met them (free
+/// space included).
+fn numbered(trial: &TrialResult) -> Vec<usize> {
+    let mut seen = Vec::new();
+    trial
+        .trace
+        .iter()
+        .map(|r| match seen.iter().position(|s| *s == r.state) {
+            Some(i) => i,
+            None => {
+                seen.push(r.state);
+                seen.len() - 1
+            }
+        })
+        .collect()
+}
+
 struct WrenchFigure<'a> {
     trial: &'a TrialResult,
     index: u64,
     title: &'a str,
     line: Vec<Option<f64>>,
+    states: Vec<usize>,
 }
 
 impl Figure for WrenchFigure<'_> {
@@ -195,6 +223,15 @@ impl Figure for WrenchFigure<'_> {
                     .collect(),
             ));
         }
+        series.push((
+            "contact state (numbered as first met)",
+            trial
+                .trace
+                .iter()
+                .zip(&self.states)
+                .map(|(r, &k)| (r.t, k as f64))
+                .collect(),
+        ));
         for (panel, (name, values)) in panels.iter().zip(series) {
             let (lo, hi) = values
                 .iter()
