@@ -205,6 +205,23 @@ fn see(seen: &mut Seen, run: &Trial, scale: Scale) {
     }
 }
 
+/// Runs one period of `run` under `policy`: `Some(Ok(()))` once it holds the goal, `Some(Err)`
+/// when it has ended otherwise, `None` while it goes on.
+fn period(
+    stepper: &mut Stepper,
+    run: &mut Trial,
+    policy: &dyn Policy,
+) -> Option<Result<(), Failure>> {
+    let done = stepper.period(run, policy, false);
+    if run.result().time_to_goal.is_some() {
+        Some(Ok(()))
+    } else if done {
+        Some(run.result().outcome)
+    } else {
+        None
+    }
+}
+
 /// Start `index`, pressed until its first consultation.
 fn start(
     task: &Task,
@@ -219,27 +236,21 @@ fn start(
     let mut run = Trial::start(task, task.sampling.seed, index).resumed(noise);
     loop {
         let before = run.clone();
-        let done = stepper.period(&mut run, observe, false);
-        if run.result().time_to_goal.is_some() {
-            return (End::Goal, seen);
-        }
-        if done {
-            let end = match run.result().outcome {
-                Ok(()) => End::Goal,
-                Err(Failure::UnknownWrench) => match observe.take() {
-                    Some(key) => {
-                        see(&mut seen, &run, scale);
-                        End::In(key, Box::new(before))
-                    }
-                    None => End::Failed(Failure::UnknownWrench),
-                },
-                Err(f) => End::Failed(f),
-            };
-            return (end, seen);
-        }
-        if run.periods() > limit {
-            return (End::Stuck, seen);
-        }
+        let end = match period(stepper, &mut run, observe) {
+            None if run.periods() > limit => End::Stuck,
+            None => continue,
+            Some(Ok(())) => End::Goal,
+            // The probe ends the trial where the controller would first be consulted.
+            Some(Err(Failure::UnknownWrench)) => match observe.take() {
+                Some(key) => {
+                    see(&mut seen, &run, scale);
+                    End::In(key, Box::new(before))
+                }
+                None => End::Failed(Failure::UnknownWrench),
+            },
+            Some(Err(f)) => End::Failed(f),
+        };
+        return (end, seen);
     }
 }
 
@@ -260,16 +271,10 @@ fn rollout(
     let mut candidate: Option<(ContactState, Trial, u32)> = None;
     loop {
         let before = run.clone();
-        let done = stepper.period(&mut run, policy, false);
-        if run.result().time_to_goal.is_some() {
-            return (End::Goal, seen);
-        }
-        if done {
-            let end = match run.result().outcome {
-                Ok(()) => End::Goal,
-                Err(f) => End::Failed(f),
-            };
-            return (end, seen);
+        match period(stepper, &mut run, policy) {
+            Some(Ok(())) => return (End::Goal, seen),
+            Some(Err(f)) => return (End::Failed(f), seen),
+            None => {}
         }
         let Some(s) = policy.take() else {
             // Not consulted this period (free, or pressing): nothing seen.
@@ -294,6 +299,54 @@ fn rollout(
         }
         if run.periods() - first >= horizon {
             return (End::Stuck, seen);
+        }
+    }
+}
+
+/// The states met so far, with what exploring them needs.
+struct Met {
+    index: FxHashMap<ContactState, usize>,
+    /// Each state's poses to roll out from: at most `k`, kept until it is explored.
+    poses: Vec<Vec<Trial>>,
+    /// How many starts and rollouts ended in each state.
+    visits: Vec<u64>,
+    explored: Vec<bool>,
+    /// Where each true contact state seen is in [`Exploration::observed`].
+    observed_at: FxHashMap<ContactState, usize>,
+    k: usize,
+}
+
+impl Met {
+    /// Where `end` leads, meeting its state (with its pose, while it needs poses) if new; what
+    /// the trial saw on the way is added to `ex.observed`.
+    fn place(&mut self, ex: &mut Exploration, end: End, seen: Seen) -> Next {
+        record(&mut ex.observed, &mut self.observed_at, seen);
+        match end {
+            End::Goal => Next::Goal,
+            End::Failed(f) => {
+                *ex.failures.entry(f.key()).or_default() += 1;
+                Next::Fail
+            }
+            End::Stuck => {
+                *ex.failures.entry("stuck").or_default() += 1;
+                Next::Fail
+            }
+            End::In(s, trial) => {
+                let i = *self.index.entry(s).or_insert_with(|| {
+                    ex.states.push(s);
+                    ex.actions.push(Vec::new());
+                    ex.outcomes.push(Vec::new());
+                    self.poses.push(Vec::new());
+                    self.visits.push(0);
+                    self.explored.push(false);
+                    ex.states.len() - 1
+                });
+                self.visits[i] += 1;
+                if !self.explored[i] && self.poses[i].len() < self.k {
+                    self.poses[i].push(*trial);
+                }
+                Next::State(i)
+            }
         }
     }
 }
@@ -326,50 +379,15 @@ pub fn explore(
     let limit = (settings.press_limit / period).ceil().max(1.0) as u32;
     let k = settings.per_action.max(1);
     let mut ex = Exploration::default();
-    let mut index: FxHashMap<ContactState, usize> = FxHashMap::default();
-    let mut poses: Vec<Vec<Trial>> = Vec::new();
-    let mut visits: Vec<u64> = Vec::new();
-    let mut explored: Vec<bool> = Vec::new();
-
-    // Where an outcome leads, meeting its state (with its pose, while it needs poses) if new.
-    let place = |end: End,
-                 ex: &mut Exploration,
-                 index: &mut FxHashMap<ContactState, usize>,
-                 poses: &mut Vec<Vec<Trial>>,
-                 visits: &mut Vec<u64>,
-                 explored: &mut Vec<bool>|
-     -> Next {
-        match end {
-            End::Goal => Next::Goal,
-            End::Failed(f) => {
-                *ex.failures.entry(f.key()).or_default() += 1;
-                Next::Fail
-            }
-            End::Stuck => {
-                *ex.failures.entry("stuck").or_default() += 1;
-                Next::Fail
-            }
-            End::In(s, trial) => {
-                let i = *index.entry(s).or_insert_with(|| {
-                    ex.states.push(s);
-                    ex.actions.push(Vec::new());
-                    ex.outcomes.push(Vec::new());
-                    poses.push(Vec::new());
-                    visits.push(0);
-                    explored.push(false);
-                    ex.states.len() - 1
-                });
-                visits[i] += 1;
-                if !explored[i] && poses[i].len() < k {
-                    poses[i].push(*trial);
-                }
-                Next::State(i)
-            }
-        }
+    let mut met = Met {
+        index: FxHashMap::default(),
+        poses: Vec::new(),
+        visits: Vec::new(),
+        explored: Vec::new(),
+        observed_at: FxHashMap::default(),
+        k,
     };
-
     let scale = Scale::new(task.contact.length_scale);
-    let mut observed_at: FxHashMap<ContactState, usize> = FxHashMap::default();
     let starts: Vec<(End, Seen)> = (0..settings.starts)
         .into_par_iter()
         .map_init(
@@ -387,15 +405,7 @@ pub fn explore(
         .collect();
     let mut start_counts: BTreeMap<Next, u32> = BTreeMap::new();
     for (end, seen) in starts {
-        record(&mut ex.observed, &mut observed_at, seen);
-        let next = place(
-            end,
-            &mut ex,
-            &mut index,
-            &mut poses,
-            &mut visits,
-            &mut explored,
-        );
+        let next = met.place(&mut ex, end, seen);
         *start_counts.entry(next).or_default() += 1;
     }
     ex.starts = start_counts.into_iter().collect();
@@ -404,21 +414,21 @@ pub fn explore(
     let mut stream = settings.starts;
     loop {
         let mut frontier: Vec<usize> = (0..ex.states.len())
-            .filter(|&i| !explored[i] && !poses[i].is_empty())
+            .filter(|&i| !met.explored[i] && !met.poses[i].is_empty())
             .collect();
-        frontier.sort_by(|&a, &b| visits[b].cmp(&visits[a]).then(a.cmp(&b)));
+        frontier.sort_by(|&a, &b| met.visits[b].cmp(&met.visits[a]).then(a.cmp(&b)));
         frontier.truncate(settings.max_states - done);
         if frontier.is_empty() {
             break;
         }
         let mut jobs = Vec::new();
         for &s in &frontier {
-            explored[s] = true;
+            met.explored[s] = true;
             ex.actions[s] = actions(&ex.states[s]);
             ex.outcomes[s] = vec![Vec::new(); ex.actions[s].len()];
             for a in 0..ex.actions[s].len() {
                 for j in 0..k {
-                    jobs.push((s, a, j % poses[s].len(), stream));
+                    jobs.push((s, a, j % met.poses[s].len(), stream));
                     stream += 1;
                 }
             }
@@ -439,7 +449,7 @@ pub fn explore(
                     };
                     rollout(
                         stepper,
-                        &poses[s][j],
+                        &met.poses[s][j],
                         ex.states[s],
                         &observing(first_order, keys, inner),
                         (task.sampling.seed ^ NOISE_SEED, noise),
@@ -452,15 +462,7 @@ pub fn explore(
         ex.rollouts += ends.len() as u64;
         let mut counts: BTreeMap<(usize, usize, Next), u32> = BTreeMap::new();
         for (&(s, a, _, _), (end, seen)) in jobs.iter().zip(ends) {
-            record(&mut ex.observed, &mut observed_at, seen);
-            let next = place(
-                end,
-                &mut ex,
-                &mut index,
-                &mut poses,
-                &mut visits,
-                &mut explored,
-            );
+            let next = met.place(&mut ex, end, seen);
             *counts.entry((s, a, next)).or_default() += 1;
         }
         for ((s, a, next), n) in counts {

@@ -121,18 +121,8 @@ impl Checker<'_> {
     /// `[sampling]`: integers in range, each defaulting to [`Sampling::default`]'s.
     pub(super) fn sampling(&self, s: &SamplingFile) -> R<Sampling> {
         let d = Sampling::default();
-        let int = |v: &Option<S<Integer>>, key: &str, lo: i64, hi: i64, default: i64| -> R<i64> {
-            let Some(x) = v else { return Ok(default) };
-            let got = match *x.get_ref() {
-                Integer::Int(i) if (lo..=hi).contains(&i) => return Ok(i),
-                Integer::Int(i) => i.to_string(),
-                Integer::Float(f) => super::show_number(f),
-            };
-            self.err(
-                x.span(),
-                key,
-                format!("must be an integer in [{lo}, {hi}], got {got}"),
-            )
+        let int = |v: &Option<S<Integer>>, key: &str, lo: i64, hi: i64, default: i64| {
+            self.integer(v, key, lo, hi, default)
         };
         Ok(Sampling {
             samples: int(
