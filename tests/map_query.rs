@@ -138,6 +138,7 @@ fn cloud(id: u32, count: u64, at: [f64; 6], velocity: [f64; 6], rows: Vec<Row>) 
         },
         constraints: Some(MotionConstraints { rows }),
         points: vec![Vector6::from(at)],
+        cone: Vec::new(),
     }
 }
 
@@ -417,4 +418,184 @@ fn a_map_over_its_budget_coarsens_its_cells_or_says_why_not() {
     let e = build_map(meta(), clouds(), &refuse).unwrap_err();
     assert_eq!(e.cell, 0.5);
     assert!(e.to_string().contains("larger cell size"), "{e}");
+}
+
+/// A state known by one point — its cone's no-moment wrench — and by its cone of three
+/// generators, beside a state of opposed generators (no circular bound).
+fn cone_map() -> ComplianceMap {
+    let g = [
+        Vector6::new(0.0, 0.0, 1.0, 1.0, 0.0, 0.0).normalize(),
+        Vector6::new(0.0, 0.0, 1.0, -1.0, 1.0, 0.0).normalize(),
+        Vector6::new(0.0, 0.0, 1.0, 0.0, -1.0, 0.0).normalize(),
+    ];
+    let centre: Vector6<f64> = g.iter().sum::<Vector6<f64>>() * 4.0;
+    let mut face = cloud(0, 50, centre.into(), X, vec![row(Role::Lose, Some(1), X)]);
+    face.cone = g.to_vec();
+    let opposed = [
+        Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0).normalize(),
+        Vector6::new(-1.0, 0.0, 0.0, 0.0, 0.0, 1.0).normalize(),
+    ];
+    let mut walls = cloud(
+        1,
+        10,
+        (opposed[0] * 6.0).into(),
+        Y,
+        vec![row(Role::Lose, Some(2), Y)],
+    );
+    walls.cone = opposed.to_vec();
+    map_of(vec![face, walls]).0
+}
+
+#[test]
+fn a_wrench_between_a_states_points_but_inside_its_cone_is_the_states() {
+    let map = cone_map();
+    let g: Vec<Vector6<f64>> = map
+        .state(StateId(0))
+        .cone
+        .iter()
+        .map(|g| Vector6::from(*g))
+        .collect();
+    // Most of the load on the first contact: 8 scaled N from the only point.
+    let wound = g[0] * 9.0 + g[1] * 1.0 + g[2] * 2.0;
+    assert!(
+        map.point_hit_scaled(&wound).is_none(),
+        "no point reaches it"
+    );
+    let h = map.query_scaled(&wound).expect("the cone holds it");
+    assert_eq!(
+        (h.state, h.inside, h.cone, h.ambiguous),
+        (StateId(0), true, true, false)
+    );
+    assert!(h.distance < 1e-9, "{}", h.distance);
+    assert_eq!(h.twist, Some(Twist::from(X)));
+    assert!((map.scale().wrench(&h.signature) - wound).norm() < 1e-9);
+    // Within the sensor radius of the cone, still; beyond it, not.
+    let off = Vector6::new(0.0, 0.3, 0.0, 0.0, 0.0, 0.0);
+    assert!(map.cone_hit_scaled(&(wound + off)).is_some());
+    assert!(map.cone_hit_scaled(&(wound + off * 3.0)).is_none());
+    // Opposed wall contacts: their whole span of moments about z, at any force between them.
+    let h = map
+        .cone_hit_scaled(&Vector6::new(0.3, 0.0, 0.0, 0.0, 0.0, 2.0))
+        .expect("inside the walls' cone");
+    assert_eq!((h.state, h.cone), (StateId(1), true));
+}
+
+#[test]
+fn the_cone_query_finds_exactly_the_states_whose_cones_hold_the_wrench() {
+    let map = cone_map();
+    let body = map.body();
+    let mut rng = Rng(0xc0de);
+    let (mut held, mut free) = (0, 0);
+    for i in 0..5_000 {
+        // Nonnegative combinations of one state's generators, moved by up to 0.8 scaled N a component.
+        let cone = &body.states[i % 2].cone;
+        let q = cone
+            .iter()
+            .map(|g| Vector6::from(*g) * (6.0 * rng.next()))
+            .sum::<Vector6<f64>>()
+            + rng.vector(0.8);
+        // Brute force: every state's distance to its cone by nonnegative least squares.
+        let holding: Vec<StateId> = body
+            .states
+            .iter()
+            .filter(|s| {
+                let g: Vec<Vector6<f64>> = s.cone.iter().map(|g| Vector6::from(*g)).collect();
+                let x = comply::solve::nnls(&g, &q).expect("a small NNLS finishes");
+                let p: Vector6<f64> = g.iter().zip(&x).map(|(g, x)| g * *x).sum();
+                (p - q).norm() <= s.reach
+            })
+            .map(|s| s.id)
+            .collect();
+        match map.cone_hit_scaled(&q) {
+            Some(h) => {
+                let mut listed: Vec<StateId> =
+                    h.candidates.as_slice().iter().map(|c| c.state).collect();
+                listed.sort_unstable();
+                assert_eq!(listed, holding, "at {q:?}");
+                // The majority: the face state has more samples (and the lower id).
+                assert_eq!(h.state, holding[0]);
+                assert_eq!(h.ambiguous, holding.len() > 1);
+                held += 1;
+            }
+            None => {
+                assert!(
+                    holding.is_empty(),
+                    "the bound passed over {holding:?} at {q:?}"
+                );
+                free += 1;
+            }
+        }
+    }
+    assert!(held > 200 && free > 200, "{held} {free}");
+}
+
+/// Issue 13's case: the peg flat on the block, its spring wound up so that the load has moved
+/// toward one corner. The sensed wrench is then far from every no-moment signature the samples
+/// gave, and the map used to answer it by extrapolation or not at all; it lies in the state's
+/// wrench cone, which the query now tests.
+#[test]
+fn a_flat_peg_with_a_wound_up_moment_is_identified_by_its_wrench_cone() {
+    let task = common::shipped("block_tracking");
+    let (syn, map, _) = common::build(&task, 20_000);
+    let scale = map.scale();
+    // The flat state: four vertex contacts on the block's top face, the most samples of any.
+    let flat = syn
+        .states
+        .iter()
+        .filter(|s| s.state.ids().count() == 4)
+        .max_by_key(|s| s.count)
+        .expect("the peg lands flat");
+    let cone: Vec<Vector6<f64>> = map
+        .state(flat.id)
+        .cone
+        .iter()
+        .map(|g| Vector6::from(*g))
+        .collect();
+    assert_eq!(cone.len(), 4);
+    // Each contact alone carrying the applied force's push-back along −d₀: the cut cone's
+    // corners; the no-moment wrench is near their mean.
+    let d0 = task.motion.direction;
+    let f_a = task.contact.applied_force;
+    let corner = |g: &Vector6<f64>| g * (f_a / -d0.dot(&g.fixed_rows::<3>(0)));
+    let centre: Vector6<f64> = cone.iter().map(corner).sum::<Vector6<f64>>() / 4.0;
+    let policy = comply::sim::MapPolicy::new(map.clone(), &task);
+    let mut identified = 0;
+    for g in &cone {
+        for t in [0.4, 0.55, 0.7] {
+            let wound = centre + (corner(g) - centre) * t;
+            let moment = scale.unscale_wrench(&wound).fixed_rows::<3>(3).norm();
+            let old = map.point_hit_scaled(&wound);
+            assert!(
+                old.is_none_or(|h| h.state != flat.id),
+                "a point of the flat state explains the wound-up wrench at t = {t} ({moment:.3} N·m)"
+            );
+            let hit = policy
+                .identify(&scale.unscale_wrench(&wound))
+                .expect("the wound-up wrench is known");
+            println!(
+                "t = {t}: moment {moment:.3} N·m, state {} {:?} cone {} ambiguous {} candidates {:?}",
+                hit.state,
+                map.state(hit.state).contacts,
+                hit.cone,
+                hit.ambiguous,
+                hit.candidates.as_slice()
+            );
+            assert!(hit.inside && hit.cone);
+            if t < 0.6 {
+                identified += u32::from(hit.state == flat.id);
+            } else {
+                // Seventy per cent of the way, the wrench is within the sensor radius of the cone
+                // of the line contact on the corner's edge too: ambiguous, the flat state a
+                // candidate, the chosen one (by sample count) a subset of its contacts.
+                assert!(hit.candidates.as_slice().iter().any(|c| c.state == flat.id));
+                let chosen = map.state(hit.state);
+                let of_flat = map.state(flat.id);
+                assert!(chosen.contacts.iter().all(|c| of_flat.contacts.contains(c)));
+            }
+        }
+    }
+    assert_eq!(
+        identified, 8,
+        "every wound-up wrench short of 0.6 is the flat state's"
+    );
 }

@@ -70,6 +70,7 @@ class Hit:
     distance: float
     signature: List[float]
     inside: bool
+    cone: bool
     ambiguous: bool
     resolution: Optional[Literal["joint", "majority"]]
     command: Literal["transition", "track", "hold", "unrecoverable"]

@@ -254,6 +254,8 @@ struct Hit {
     signature: [f64; 6],
     /// Whether the wrench lies within the state's region.
     inside: bool,
+    /// Whether the state's wrench cone, rather than one of its points, explains the wrench.
+    cone: bool,
     /// Whether states with different commands explain it.
     ambiguous: bool,
     /// `"joint"` or `"majority"` for an ambiguous wrench, else None.
@@ -468,6 +470,7 @@ impl Map {
                 distance: h.distance,
                 signature: h.signature.into(),
                 inside: h.inside,
+                cone: h.cone,
                 ambiguous: h.ambiguous,
                 resolution: h.resolution.map(method_name),
                 command: command.kind(),

@@ -55,6 +55,8 @@ struct QueryJson {
     ambiguous: bool,
     /// Whether the wrench lies within the state's reach (else an extrapolation).
     inside: bool,
+    /// Whether the state's wrench cone, rather than one of its points, explains the wrench.
+    cone: bool,
     /// `joint` or `majority` for an ambiguous wrench.
     resolution: Option<&'static str>,
     /// The state's command: `transition`, `track`, `hold` or `unrecoverable`.
@@ -87,6 +89,7 @@ fn to_json(map: &ComplianceMap, hit: Option<&Hit>) -> QueryJson {
             distance: None,
             ambiguous: false,
             inside: false,
+            cone: false,
             resolution: None,
             command: None,
             next: None,
@@ -101,6 +104,7 @@ fn to_json(map: &ComplianceMap, hit: Option<&Hit>) -> QueryJson {
                 distance: Some(h.distance),
                 ambiguous: h.ambiguous,
                 inside: h.inside,
+                cone: h.cone,
                 resolution: h.resolution.map(method_name),
                 command: Some(s.command.kind()),
                 next: s.command.next(),
@@ -167,8 +171,13 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
     };
     say!("command: {command}");
     say!(
-        "distance {:.4} scaled N to the nearest representative ({}; reach {:.4})",
+        "distance {:.4} scaled N to the nearest {} ({}; reach {:.4})",
         h.distance,
+        if h.cone {
+            "point of the state's wrench cone"
+        } else {
+            "representative"
+        },
         if h.inside {
             "inside the state's region"
         } else {

@@ -46,6 +46,11 @@ pub struct StateCloud {
     pub constraints: Option<MotionConstraints>,
     /// Representative contact wrenches `ŵ_c`, scaled.
     pub points: Vec<Vector6<f64>>,
+    /// The generators of the state's frictionless wrench cone at its representative pose: each
+    /// contact's scaled wrench direction `ĥ_i / ‖ĥ_i‖` (docs/design.md §8). A sensed wrench no
+    /// point explains is tested against this cone; empty for a state with no pose (one the
+    /// rollouts discovered), which is known by its points alone.
+    pub cone: Vec<Vector6<f64>>,
 }
 
 /// Map-building settings.
@@ -356,6 +361,7 @@ pub fn build_map(
             command: c.command,
             constraints: c.constraints,
             class: classes[i],
+            cone: c.cone.iter().map(|g| (*g).into()).collect(),
         })
         .collect();
     let body = MapBody {

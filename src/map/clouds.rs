@@ -53,6 +53,27 @@ pub fn cone_points(
     out
 }
 
+/// The unit generators of the state's frictionless wrench cone at its representative pose: each
+/// elementary contact's wrench `h_i = [n_i; r_i × n_i]` about the reference point, scaled
+/// `[f; m/L]` and normalised. Every contact wrench the state can carry, at any share of the load
+/// among its contacts, is a nonnegative combination of them.
+pub fn cone_generators(
+    task: &Task,
+    state: &StateSolution,
+    scale: crate::solve::Scale,
+) -> Vec<Vector6<f64>> {
+    let reference = Pt3::from(state.pose.translation.vector);
+    state
+        .state
+        .ids()
+        .filter_map(|id| {
+            let h = scale.wrench(&evaluate(&task.scene, id, &state.pose).h(&reference));
+            let n = h.norm();
+            (n > 0.0 && n.is_finite()).then(|| h / n)
+        })
+        .collect()
+}
+
 /// One cloud per solved state, in id order, then one per state the rollouts discovered (ids
 /// after the report's); with `cones`, each solved state's points include its `cone_points`.
 pub fn state_clouds(
@@ -76,6 +97,7 @@ pub fn state_clouds(
         command: d.command.clone(),
         constraints: None,
         points: d.points.clone(),
+        cone: Vec::new(),
     });
     synthesis
         .states
@@ -102,6 +124,7 @@ pub fn state_clouds(
                     Vec::new()
                 })
                 .collect(),
+            cone: cone_generators(task, s, synthesis.scale),
         })
         .chain(found)
         .collect()

@@ -3,8 +3,8 @@
 //! ```text
 //! offset  size  content
 //!      0     4  magic `CMAP`
-//!      4     4  format version, u32 little-endian (this build writes and reads 2; version 2 added the
-//!                task fingerprint)
+//!      4     4  format version, u32 little-endian (this build writes and reads 3; version 2 added the
+//!                task fingerprint, version 3 the rollout command and each state's wrench cone)
 //!      8     8  body length in bytes, u64 little-endian
 //!     16     n  body: the `MapBody`, postcard
 //!   16+n     4  CRC-32 (IEEE) of bytes 0 … 16+n, u32 little-endian
@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 /// The first four bytes of every `.cmap` file.
 pub const MAGIC: [u8; 4] = *b"CMAP";
 /// The format version this build writes and reads. Bump it when [`MapBody`] changes.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;
 

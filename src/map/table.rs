@@ -42,6 +42,9 @@ pub struct MapState {
     pub constraints: Option<MotionConstraints>,
     /// States with equal commands share a class; only different classes conflict.
     pub class: u32,
+    /// Unit generators of the state's frictionless wrench cone, scaled `[f; m/L]`
+    /// ([`super::StateCloud::cone`]); empty for a state known by its points alone.
+    pub cone: Vec<[f64; 6]>,
 }
 
 impl MapState {
@@ -165,6 +168,75 @@ pub struct ComplianceMap {
     coarse: FxHashMap<CellKey, (u32, u32)>,
     /// Points, grouped by coarse cell.
     homes: Vec<u32>,
+    /// Each state's wrench cone, by id.
+    cones: Vec<Cone>,
+}
+
+/// A state's wrench cone as the query tests it: its unit generators and a circular cone around
+/// them, `{w : angle(w, axis) ≤ θ}`, whose distance to a wrench bounds the polyhedral cone's
+/// from below at the cost of a dot product.
+#[derive(Clone, Debug)]
+struct Cone {
+    generators: Vec<Vector6<f64>>,
+    /// The generators' normalised sum.
+    axis: Vector6<f64>,
+    /// The largest angle from `axis` to a generator (rad); `None` when the generators do not all
+    /// lie within 90° of it (opposed contacts), so that the circular cone bounds nothing.
+    half_angle: Option<f64>,
+}
+
+impl Cone {
+    fn new(generators: &[[f64; 6]]) -> Self {
+        let generators: Vec<Vector6<f64>> = generators.iter().map(|g| Vector6::from(*g)).collect();
+        let sum: Vector6<f64> = generators.iter().sum();
+        let axis = sum.try_normalize(1e-12).unwrap_or_else(Vector6::zeros);
+        let half_angle = if axis == Vector6::zeros() {
+            None
+        } else {
+            let worst = generators
+                .iter()
+                .map(|g| (g.dot(&axis) / g.norm()).clamp(-1.0, 1.0).acos())
+                .fold(0.0, f64::max);
+            (worst < std::f64::consts::FRAC_PI_2 - 1e-6).then_some(worst)
+        };
+        Cone {
+            generators,
+            axis,
+            half_angle,
+        }
+    }
+
+    /// A lower bound on the distance from `q` to the cone: its distance to the circular cone
+    /// around the generators (0 without one).
+    fn distance_bound(&self, q: &Vector6<f64>) -> f64 {
+        let Some(theta) = self.half_angle else {
+            return 0.0;
+        };
+        let norm = q.norm();
+        if norm == 0.0 {
+            return 0.0;
+        }
+        let phi = (self.axis.dot(q) / norm).clamp(-1.0, 1.0).acos();
+        let beyond = phi - theta;
+        if beyond <= 0.0 {
+            0.0
+        } else if beyond >= std::f64::consts::FRAC_PI_2 {
+            norm
+        } else {
+            norm * beyond.sin()
+        }
+    }
+
+    /// The cone's point nearest `q` (nonnegative least squares), with its distance; `None` for a
+    /// state with no cone or a solve that did not finish.
+    fn nearest(&self, q: &Vector6<f64>) -> Option<(Vector6<f64>, f64)> {
+        if self.generators.is_empty() {
+            return None;
+        }
+        let x = crate::solve::nnls(&self.generators, q)?;
+        let p: Vector6<f64> = self.generators.iter().zip(&x).map(|(g, x)| g * *x).sum();
+        Some((p, (p - q).norm()))
+    }
 }
 
 fn coarse_of(key: &CellKey, side: i32) -> CellKey {
@@ -198,8 +270,13 @@ pub struct Hit {
     /// the most likely first. Outside every region, the one nearest state with weight 1.
     pub candidates: Candidates,
     /// The state of the nearest point, whatever the resolution: the state the wrench is most
-    /// like (`state` itself unless a majority resolved an ambiguity).
+    /// like (`state` itself unless a majority resolved an ambiguity). For a hit by the wrench
+    /// cones, the state chosen.
     pub nearest: StateId,
+    /// Whether the wrench was explained by a state's wrench cone rather than by one of its
+    /// points ([`ComplianceMap::cone_hit_scaled`]); `signature` is then the cone's point nearest
+    /// the wrench.
+    pub cone: bool,
 }
 
 /// The most candidate states a [`Hit`] lists.
@@ -342,7 +419,9 @@ impl ComplianceMap {
             start += group.len() as u32;
         }
         let homes = keyed.into_iter().map(|(_, i)| i).collect();
+        let cones = body.states.iter().map(|s| Cone::new(&s.cone)).collect();
         ComplianceMap {
+            cones,
             body,
             grid,
             scale,
@@ -405,6 +484,7 @@ impl ComplianceMap {
             resolution: None,
             candidates: Candidates::one(state),
             nearest: state,
+            cone: false,
         }
     }
 
@@ -423,8 +503,20 @@ impl ComplianceMap {
         self.query_scaled(&self.scale.wrench(&(*w).into()))
     }
 
-    /// [`ComplianceMap::query`] for a scaled wrench `[f; m/L]`.
+    /// [`ComplianceMap::query`] for a scaled wrench `[f; m/L]`: a point within its state's
+    /// reach ([`ComplianceMap::point_hit_scaled`]); else a state whose wrench cone, widened by
+    /// its reach, holds the wrench ([`ComplianceMap::cone_hit_scaled`]); else the nearest point
+    /// in the neighbourhood, marked as outside ([`ComplianceMap::nearest_hit_scaled`]).
     pub fn query_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
+        self.point_hit_scaled(q)
+            .or_else(|| self.cone_hit_scaled(q))
+            .or_else(|| self.nearest_hit_scaled(q))
+    }
+
+    /// The nearest point within its state's reach of scaled wrench `q`, with every state whose
+    /// points reach it as candidates; `None` when no point reaches it. One hash lookup and a scan
+    /// of the cell's list; allocates nothing.
+    pub fn point_hit_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
         let key = self.grid.key(q);
         if let Some(&ci) = self.index.get(&key) {
             // The cell lists every point whose reach touches it: all that can explain q.
@@ -470,6 +562,7 @@ impl ComplianceMap {
                         resolution: Some(r.method),
                         candidates: found.candidates(),
                         nearest: best.1,
+                        cone: false,
                     });
                 }
                 return Some(Hit {
@@ -478,8 +571,68 @@ impl ComplianceMap {
                 });
             }
         }
-        // Nothing within reach: the nearest of the points whose reach touches the 3⁶
-        // neighbourhood (the points its cells list), found through the coarse cells.
+        None
+    }
+
+    /// A state whose frictionless wrench cone, widened by the state's reach, holds scaled wrench
+    /// `q` (docs/design.md §8): the one with the most samples among all that do (ties by the
+    /// distance, then the id), with every such state as a candidate; `None` when no cone does.
+    ///
+    /// This finds what the points miss: a stiffness-controlled part's contact wrench moves over
+    /// its state's whole cone as the load shifts among the contacts — a peg flat on a face whose
+    /// spring is wound up presses on one edge — while the points are the cone's no-moment
+    /// wrenches and a few more. Each state's circular bound passes over most cones at the cost of
+    /// a dot product; the rest take a nonnegative least squares over at most `MAX_CONTACTS`
+    /// generators (which allocates). States with different commands among those that hold `q`
+    /// make the hit ambiguous, resolved by the majority (the chosen state's command).
+    pub fn cone_hit_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
+        let mut found = Found::default();
+        // (count, distance, state, nearest cone point)
+        let mut best: Option<(u64, f64, StateId, Vector6<f64>)> = None;
+        let mut classes = None;
+        let mut mixed = false;
+        for (i, cone) in self.cones.iter().enumerate() {
+            let state = &self.body.states[i];
+            if cone.generators.is_empty() || cone.distance_bound(q) > state.reach {
+                continue;
+            }
+            let Some((p, d)) = cone.nearest(q) else {
+                continue;
+            };
+            if d > state.reach {
+                continue;
+            }
+            let id = StateId::from_index(i);
+            let count = state.count.max(1);
+            found.add(id, || count);
+            mixed |= *classes.get_or_insert(state.class) != state.class;
+            let better = best.as_ref().is_none_or(|b| {
+                count > b.0 || (count == b.0 && (d < b.1 || (d == b.1 && id < b.2)))
+            });
+            if better {
+                best = Some((count, d, id, p));
+            }
+        }
+        let (_, distance, id, p) = best?;
+        Some(Hit {
+            state: id,
+            twist: self.body.states[id.index()].command.velocity(),
+            distance,
+            signature: self.scale.unscale_wrench(&p),
+            inside: true,
+            ambiguous: mixed,
+            resolution: mixed.then_some(ResolutionMethod::Majority),
+            candidates: found.candidates(),
+            nearest: id,
+            cone: true,
+        })
+    }
+
+    /// The nearest of the points whose reach touches the `3⁶` cells around scaled wrench `q`'s
+    /// (the points those cells list), found through the coarse cells, marked as outside: an
+    /// extrapolation; `None` when no point reaches the neighbourhood.
+    pub fn nearest_hit_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
+        let key = self.grid.key(q);
         // Saturating: a wrench far beyond every cell (1e300 N from a faulty sensor) has a key
         // at the end of the i32 range, where `key ± radius` would overflow.
         let side = 2 * self.radius + 1;

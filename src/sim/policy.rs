@@ -15,9 +15,10 @@ use nalgebra::Vector6;
 /// is at most `f_a` (all of it when the contacts balance the push, less when a moment is left
 /// unbalanced). A sensed wrench `w` with push-back `f_n = −d₀·f > 0` is therefore compared along
 /// its ray: the map is asked about `α w` for push-backs `α f_n = f_a (0.7 + 0.03 k)`,
-/// `k = 0 … 10` (the private `RAY_LOW = 0.7` and `RAY_STEPS = 10`), and the best hit wins: one
-/// inside a state's reach first, then the nearest (docs/design.md §9). With `f_n ≤ 0` the map is
-/// asked about `w` itself.
+/// `k = 0 … 10` (the private `RAY_LOW = 0.7` and `RAY_STEPS = 10`): the nearest point within its
+/// state's reach on the ray wins; with none, the state whose wrench cone holds the wrench at the
+/// applied push-back `f_a`; with none, the nearest point outside every reach (docs/design.md §8,
+/// §9). With `f_n ≤ 0` the map is asked about `w` itself.
 pub struct MapPolicy {
     map: ComplianceMap,
     /// Whether any state's command came from the rollouts.
@@ -65,21 +66,24 @@ impl MapPolicy {
     /// ray, as [`Policy::answer`] looks it up; `None` for a wrench the map does not know.
     pub fn identify(&self, sensed: &Wrench) -> Option<Hit> {
         let f_n = -self.approach.dot(&sensed.fixed_rows::<3>(0));
-        if f_n > 0.0 {
-            (0..=RAY_STEPS)
-                .filter_map(|k| {
-                    let push =
-                        self.applied * (RAY_LOW + (1.0 - RAY_LOW) * k as f64 / RAY_STEPS as f64);
-                    self.map.query(&(sensed * (push / f_n)))
-                })
-                .min_by(|a, b| {
-                    (!a.inside)
-                        .cmp(&!b.inside)
-                        .then(a.distance.total_cmp(&b.distance))
-                })
-        } else {
-            self.map.query(sensed)
+        if f_n <= 0.0 {
+            return self.map.query(sensed);
         }
+        let scale = self.map.scale();
+        let ray = |k: usize| {
+            let push = self.applied * (RAY_LOW + (1.0 - RAY_LOW) * k as f64 / RAY_STEPS as f64);
+            scale.wrench(&(sensed * (push / f_n)))
+        };
+        let nearest = |a: &Hit, b: &Hit| a.distance.total_cmp(&b.distance);
+        (0..=RAY_STEPS)
+            .filter_map(|k| self.map.point_hit_scaled(&ray(k)))
+            .min_by(nearest)
+            .or_else(|| self.map.cone_hit_scaled(&ray(RAY_STEPS)))
+            .or_else(|| {
+                (0..=RAY_STEPS)
+                    .filter_map(|k| self.map.nearest_hit_scaled(&ray(k)))
+                    .min_by(nearest)
+            })
     }
 
     /// The map.
