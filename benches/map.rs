@@ -65,7 +65,7 @@ fn synthetic(states: usize, per_state: usize, side: f64, seed: u64) -> Complianc
                     }],
                 }),
                 points: (0..per_state).map(|_| centre + rng.ball6(0.2)).collect(),
-                cone: Vec::new(),
+                cones: Vec::new(),
             }
         })
         .collect();

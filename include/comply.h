@@ -125,6 +125,11 @@ enum ComplyResolution
    * The majority state's twist; some overlapping states' constraints may be violated.
    */
   COMPLY_RESOLUTION_MAJORITY = 2,
+  /**
+   * Explained by the states' wrench cones: the twist of the state of the smallest cone (by
+   * dimension) among those whose cones hold the wrench.
+   */
+  COMPLY_RESOLUTION_SIMPLEST = 3,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -188,6 +193,11 @@ typedef struct ComplyHit {
    * neighbourhood: an extrapolation).
    */
   bool inside;
+  /**
+   * Whether a state's wrench cone, rather than one of its points, explains the wrench
+   * (`signature` is then the cone's point nearest it).
+   */
+  bool cone;
   /**
    * Whether states with different commands explain the wrench (`twist` is their resolution).
    */

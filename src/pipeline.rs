@@ -538,7 +538,7 @@ fn solve_and_map(
     let map_of = |synthesis: &Synthesis, discovered: &[crate::sim::Discovered]| {
         build_map(
             MapMeta::of(task, report.samples),
-            // The rollouts identify states across their wrench cones (docs/design.md §8).
+            // Wrench cones: as points with rollouts, tested at query time without (docs/design.md §8).
             state_clouds(task, synthesis, discovered, per_action > 0),
             &map_settings,
         )

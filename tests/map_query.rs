@@ -138,7 +138,7 @@ fn cloud(id: u32, count: u64, at: [f64; 6], velocity: [f64; 6], rows: Vec<Row>) 
         },
         constraints: Some(MotionConstraints { rows }),
         points: vec![Vector6::from(at)],
-        cone: Vec::new(),
+        cones: Vec::new(),
     }
 }
 
@@ -430,7 +430,7 @@ fn cone_map() -> ComplianceMap {
     ];
     let centre: Vector6<f64> = g.iter().sum::<Vector6<f64>>() * 4.0;
     let mut face = cloud(0, 50, centre.into(), X, vec![row(Role::Lose, Some(1), X)]);
-    face.cone = g.to_vec();
+    face.cones = vec![g.to_vec()];
     let opposed = [
         Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0).normalize(),
         Vector6::new(-1.0, 0.0, 0.0, 0.0, 0.0, 1.0).normalize(),
@@ -442,16 +442,14 @@ fn cone_map() -> ComplianceMap {
         Y,
         vec![row(Role::Lose, Some(2), Y)],
     );
-    walls.cone = opposed.to_vec();
+    walls.cones = vec![opposed.to_vec()];
     map_of(vec![face, walls]).0
 }
 
 #[test]
 fn a_wrench_between_a_states_points_but_inside_its_cone_is_the_states() {
     let map = cone_map();
-    let g: Vec<Vector6<f64>> = map
-        .state(StateId(0))
-        .cone
+    let g: Vec<Vector6<f64>> = map.state(StateId(0)).cones[0]
         .iter()
         .map(|g| Vector6::from(*g))
         .collect();
@@ -488,7 +486,7 @@ fn the_cone_query_finds_exactly_the_states_whose_cones_hold_the_wrench() {
     let (mut held, mut free) = (0, 0);
     for i in 0..5_000 {
         // Nonnegative combinations of one state's generators, moved by up to 0.8 scaled N a component.
-        let cone = &body.states[i % 2].cone;
+        let cone = &body.states[i % 2].cones[0];
         let q = cone
             .iter()
             .map(|g| Vector6::from(*g) * (6.0 * rng.next()))
@@ -499,10 +497,12 @@ fn the_cone_query_finds_exactly_the_states_whose_cones_hold_the_wrench() {
             .states
             .iter()
             .filter(|s| {
-                let g: Vec<Vector6<f64>> = s.cone.iter().map(|g| Vector6::from(*g)).collect();
-                let x = comply::solve::nnls(&g, &q).expect("a small NNLS finishes");
-                let p: Vector6<f64> = g.iter().zip(&x).map(|(g, x)| g * *x).sum();
-                (p - q).norm() <= s.reach
+                s.cones.iter().any(|cone| {
+                    let g: Vec<Vector6<f64>> = cone.iter().map(|g| Vector6::from(*g)).collect();
+                    let x = comply::solve::nnls(&g, &q).expect("a small NNLS finishes");
+                    let p: Vector6<f64> = g.iter().zip(&x).map(|(g, x)| g * *x).sum();
+                    (p - q).norm() <= s.reach && p.norm() > s.reach
+                })
             })
             .map(|s| s.id)
             .collect();
@@ -512,8 +512,7 @@ fn the_cone_query_finds_exactly_the_states_whose_cones_hold_the_wrench() {
                     h.candidates.as_slice().iter().map(|c| c.state).collect();
                 listed.sort_unstable();
                 assert_eq!(listed, holding, "at {q:?}");
-                // The majority: the face state has more samples (and the lower id).
-                assert_eq!(h.state, holding[0]);
+                assert!(holding.contains(&h.state));
                 assert_eq!(h.ambiguous, holding.len() > 1);
                 held += 1;
             }
@@ -527,6 +526,9 @@ fn the_cone_query_finds_exactly_the_states_whose_cones_hold_the_wrench() {
         }
     }
     assert!(held > 200 && free > 200, "{held} {free}");
+    // Every cone holds the zero wrench, as free space does: no contact.
+    assert!(map.cone_hit_scaled(&Vector6::zeros()).is_none());
+    assert!(map.cone_hit_scaled(&(Vector6::from(Y) * 0.4)).is_none());
 }
 
 /// Issue 13's case: the peg flat on the block, its spring wound up so that the load has moved
@@ -545,13 +547,9 @@ fn a_flat_peg_with_a_wound_up_moment_is_identified_by_its_wrench_cone() {
         .filter(|s| s.state.ids().count() == 4)
         .max_by_key(|s| s.count)
         .expect("the peg lands flat");
-    let cone: Vec<Vector6<f64>> = map
-        .state(flat.id)
-        .cone
-        .iter()
-        .map(|g| Vector6::from(*g))
-        .collect();
-    assert_eq!(cone.len(), 4);
+    let cones = &map.state(flat.id).cones;
+    assert!(cones.len() > 1 && cones.iter().all(|c| c.len() == 4));
+    let cone: Vec<Vector6<f64>> = cones[0].iter().map(|g| Vector6::from(*g)).collect();
     // Each contact alone carrying the applied force's push-back along −d₀: the cut cone's
     // corners; the no-moment wrench is near their mean.
     let d0 = task.motion.direction;

@@ -68,6 +68,9 @@ pub enum ComplyResolution {
     ComplyResolutionJoint = 1,
     /// The majority state's twist; some overlapping states' constraints may be violated.
     ComplyResolutionMajority = 2,
+    /// Explained by the states' wrench cones: the twist of the state of the smallest cone (by
+    /// dimension) among those whose cones hold the wrench.
+    ComplyResolutionSimplest = 3,
 }
 
 /// The answer to one query: plain data, filled in place by [`comply_map_query`].
@@ -99,6 +102,9 @@ pub struct ComplyHit {
     /// Whether the wrench lies within the state's region (else the nearest state in the
     /// neighbourhood: an extrapolation).
     pub inside: bool,
+    /// Whether a state's wrench cone, rather than one of its points, explains the wrench
+    /// (`signature` is then the cone's point nearest it).
+    pub cone: bool,
     /// Whether states with different commands explain the wrench (`twist` is their resolution).
     pub ambiguous: bool,
     /// How an ambiguous wrench's twist was chosen.
@@ -148,6 +154,7 @@ const EMPTY_HIT: ComplyHit = ComplyHit {
     distance: 0.0,
     signature: [0.0; 6],
     inside: false,
+    cone: false,
     ambiguous: false,
     resolution: ComplyResolution::ComplyResolutionNone,
     candidate_count: 0,
@@ -278,11 +285,13 @@ fn fill(opened: &ComplyMap, wrench: &[f64; 6], out: &mut ComplyHit) -> ComplySta
     out.distance = hit.distance;
     out.signature = hit.signature.into();
     out.inside = hit.inside;
+    out.cone = hit.cone;
     out.ambiguous = hit.ambiguous;
     out.resolution = match hit.resolution {
         None => ComplyResolution::ComplyResolutionNone,
         Some(ResolutionMethod::Joint) => ComplyResolution::ComplyResolutionJoint,
         Some(ResolutionMethod::Majority) => ComplyResolution::ComplyResolutionMajority,
+        Some(ResolutionMethod::Simplest) => ComplyResolution::ComplyResolutionSimplest,
     };
     let candidates = hit.candidates.as_slice();
     out.candidate_count = candidates.len() as u32;

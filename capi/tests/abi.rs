@@ -49,7 +49,10 @@ fn assert_same(map: &Map, w: &[f64; 6], status: ComplyStatus, got: &ComplyHit) {
     assert_eq!(got.twist, h.twist.map_or([0.0; 6], Into::into));
     assert_eq!(got.distance, h.distance);
     assert_eq!(got.signature, <[f64; 6]>::from(h.signature));
-    assert_eq!((got.inside, got.ambiguous), (h.inside, h.ambiguous));
+    assert_eq!(
+        (got.inside, got.cone, got.ambiguous),
+        (h.inside, h.cone, h.ambiguous)
+    );
     let command = &map.state(h.state).command;
     assert_eq!(got.next, command.next().map_or(u32::MAX, |n| n.0));
     let kind = match got.command {

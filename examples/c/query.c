@@ -50,7 +50,7 @@ static const char *command_name(ComplyCommand c) {
 static void print_json(const ComplyMap *map, const ComplyHit *h) {
     if (!h->found) {
         printf("{\"velocity\":null,\"state\":null,\"key\":null,\"distance\":null,\"ambiguous\":false,"
-               "\"inside\":false,\"resolution\":null,\"command\":null,\"next\":null,"
+               "\"inside\":false,\"cone\":false,\"resolution\":null,\"command\":null,\"next\":null,"
                "\"candidates\":[]}\n");
         return;
     }
@@ -63,11 +63,12 @@ static void print_json(const ComplyMap *map, const ComplyHit *h) {
         printf("null");
     }
     printf(",\"state\":%u,\"key\":\"%s\",\"distance\":%.17g,\"ambiguous\":%s,\"inside\":%s,"
-           "\"resolution\":",
+           "\"cone\":%s,\"resolution\":",
            h->state, h->key, h->distance, h->ambiguous ? "true" : "false",
-           h->inside ? "true" : "false");
+           h->inside ? "true" : "false", h->cone ? "true" : "false");
     if (h->resolution == COMPLY_RESOLUTION_JOINT) printf("\"joint\"");
     else if (h->resolution == COMPLY_RESOLUTION_MAJORITY) printf("\"majority\"");
+    else if (h->resolution == COMPLY_RESOLUTION_SIMPLEST) printf("\"simplest\"");
     else printf("null");
     printf(",\"command\":\"%s\",\"next\":", command_name(h->command));
     if (h->next == UINT32_MAX) printf("null");

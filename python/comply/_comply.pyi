@@ -72,7 +72,7 @@ class Hit:
     inside: bool
     cone: bool
     ambiguous: bool
-    resolution: Optional[Literal["joint", "majority"]]
+    resolution: Optional[Literal["joint", "majority", "simplest"]]
     command: Literal["transition", "track", "hold", "unrecoverable"]
     next: Optional[int]
     candidates: List[Tuple[int, float]]

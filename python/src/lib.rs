@@ -258,7 +258,7 @@ struct Hit {
     cone: bool,
     /// Whether states with different commands explain it.
     ambiguous: bool,
-    /// `"joint"` or `"majority"` for an ambiguous wrench, else None.
+    /// `"joint"`, `"majority"` or `"simplest"` for an ambiguous wrench, else None.
     resolution: Option<&'static str>,
     /// `"transition"`, `"track"`, `"hold"` or `"unrecoverable"`.
     command: &'static str,
@@ -298,6 +298,7 @@ fn method_name(m: ResolutionMethod) -> &'static str {
     match m {
         ResolutionMethod::Joint => "joint",
         ResolutionMethod::Majority => "majority",
+        ResolutionMethod::Simplest => "simplest",
     }
 }
 

@@ -67,7 +67,7 @@ def test_query_batch_equals_per_row_query_and_the_cli(block_map, cli):
         assert want["key"] == hit.key
         assert want["velocity"] == hit.twist
         assert want["distance"] == hit.distance
-        assert (want["inside"], want["ambiguous"]) == (hit.inside, hit.ambiguous)
+        assert (want["inside"], want["cone"], want["ambiguous"]) == (hit.inside, hit.cone, hit.ambiguous)
         assert want["resolution"] == hit.resolution
         assert (want["command"], want["next"]) == (hit.command, hit.next)
         assert [(c["state"], c["weight"]) for c in want["candidates"]] == hit.candidates

@@ -103,6 +103,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
     let method = |m: ResolutionMethod| match m {
         ResolutionMethod::Joint => "joint",
         ResolutionMethod::Majority => "majority",
+        ResolutionMethod::Simplest => "simplest",
     };
     if args.json {
         let out = InspectJson {
@@ -215,7 +216,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
             match r.method {
                 ResolutionMethod::Joint =>
                     format!(" (margin {:.4})", r.joint_margin.unwrap_or(f64::NAN)),
-                ResolutionMethod::Majority => format!(
+                ResolutionMethod::Majority | ResolutionMethod::Simplest => format!(
                     " — state {}, its twist serving states {:?}; flagged",
                     r.state, r.served
                 ),

@@ -57,7 +57,7 @@ struct QueryJson {
     inside: bool,
     /// Whether the state's wrench cone, rather than one of its points, explains the wrench.
     cone: bool,
-    /// `joint` or `majority` for an ambiguous wrench.
+    /// `joint`, `majority` or `simplest` for an ambiguous wrench.
     resolution: Option<&'static str>,
     /// The state's command: `transition`, `track`, `hold` or `unrecoverable`.
     command: Option<&'static str>,
@@ -77,6 +77,7 @@ fn method_name(m: ResolutionMethod) -> &'static str {
     match m {
         ResolutionMethod::Joint => "joint",
         ResolutionMethod::Majority => "majority",
+        ResolutionMethod::Simplest => "simplest",
     }
 }
 
@@ -165,6 +166,10 @@ pub fn run(args: QueryArgs) -> anyhow::Result<ExitCode> {
         }
         (Some(ResolutionMethod::Majority), _) => {
             "the majority's twist, flagged (no one twist serves every state here)".to_string()
+        }
+        (Some(ResolutionMethod::Simplest), _) => {
+            "the twist of the state of the smallest wrench cone that holds the wrench, flagged"
+                .to_string()
         }
         (None, Some(n)) => format!("transition to state {n}"),
         (None, None) => s.command.kind().to_string(),

@@ -46,11 +46,12 @@ pub struct StateCloud {
     pub constraints: Option<MotionConstraints>,
     /// Representative contact wrenches `ŵ_c`, scaled.
     pub points: Vec<Vector6<f64>>,
-    /// The generators of the state's frictionless wrench cone at its representative pose: each
-    /// contact's scaled wrench direction `ĥ_i / ‖ĥ_i‖` (docs/design.md §8). A sensed wrench no
-    /// point explains is tested against this cone; empty for a state with no pose (one the
-    /// rollouts discovered), which is known by its points alone.
-    pub cone: Vec<Vector6<f64>>,
+    /// The state's frictionless wrench cone at a few of its representatives' poses (at most
+    /// [`super::MAX_CONES`]), each as its generators: every contact's scaled wrench direction
+    /// `ĥ_i / ‖ĥ_i‖` there (docs/design.md §8). A sensed wrench no point explains is tested
+    /// against them; none for a state with no pose (one the rollouts discovered), which is known
+    /// by its points alone.
+    pub cones: Vec<Vec<Vector6<f64>>>,
 }
 
 /// Map-building settings.
@@ -361,7 +362,11 @@ pub fn build_map(
             command: c.command,
             constraints: c.constraints,
             class: classes[i],
-            cone: c.cone.iter().map(|g| (*g).into()).collect(),
+            cones: c
+                .cones
+                .iter()
+                .map(|k| k.iter().map(|g| (*g).into()).collect())
+                .collect(),
         })
         .collect();
     let body = MapBody {

@@ -53,34 +53,77 @@ pub fn cone_points(
     out
 }
 
-/// The unit generators of the state's frictionless wrench cone at its representative pose: each
-/// elementary contact's wrench `h_i = [n_i; r_i × n_i]` about the reference point, scaled
-/// `[f; m/L]` and normalised. Every contact wrench the state can carry, at any share of the load
-/// among its contacts, is a nonnegative combination of them.
-pub fn cone_generators(
+/// The most poses at which [`state_cones`] gives a state's wrench cone.
+pub const MAX_CONES: usize = 8;
+
+/// The state's frictionless wrench cone at up to [`MAX_CONES`] of its representatives' touch
+/// poses, each by its unit generators: every elementary contact's wrench `h_i = [n_i; r_i × n_i]`
+/// about the reference point, scaled `[f; m/L]` and normalised. Every contact wrench the state can
+/// carry at that pose, at any share of the load among its contacts, is a nonnegative
+/// combination of them. The cone moves with the pose (a peg tilted on an edge has the edge
+/// nearer its axis), so the poses are spread: the representatives whose signatures lie
+/// farthest from those already chosen, starting from the first. A state with no signature has
+/// its cone at its one pose.
+pub fn state_cones(
     task: &Task,
     state: &StateSolution,
     scale: crate::solve::Scale,
-) -> Vec<Vector6<f64>> {
-    let reference = Pt3::from(state.pose.translation.vector);
-    state
-        .state
-        .ids()
-        .filter_map(|id| {
-            let h = scale.wrench(&evaluate(&task.scene, id, &state.pose).h(&reference));
-            let n = h.norm();
-            (n > 0.0 && n.is_finite()).then(|| h / n)
-        })
+) -> Vec<Vec<Vector6<f64>>> {
+    let unit = |columns: &[Vector6<f64>]| -> Vec<Vector6<f64>> {
+        columns
+            .iter()
+            .filter_map(|h| {
+                let n = h.norm();
+                (n > 0.0 && n.is_finite()).then(|| h / n)
+            })
+            .collect()
+    };
+    let signatures = &state.signatures;
+    if signatures.is_empty() {
+        let reference = Pt3::from(state.pose.translation.vector);
+        let columns: Vec<Vector6<f64>> = state
+            .state
+            .ids()
+            .map(|id| scale.wrench(&evaluate(&task.scene, id, &state.pose).h(&reference)))
+            .collect();
+        return vec![unit(&columns)];
+    }
+    let mut chosen = vec![0usize];
+    let mut gap: Vec<f64> = signatures
+        .iter()
+        .map(|s| (s.force.wrench - signatures[0].force.wrench).norm())
+        .collect();
+    while chosen.len() < MAX_CONES.min(signatures.len()) {
+        let (far, d) = gap
+            .iter()
+            .enumerate()
+            .fold((0, -1.0), |b, (i, &d)| if d > b.1 { (i, d) } else { b });
+        if d <= 0.0 {
+            break;
+        }
+        chosen.push(far);
+        for (g, s) in gap.iter_mut().zip(signatures) {
+            *g = g.min((s.force.wrench - signatures[far].force.wrench).norm());
+        }
+    }
+    chosen
+        .into_iter()
+        .map(|i| unit(&signatures[i].columns))
         .collect()
 }
 
 /// One cloud per solved state, in id order, then one per state the rollouts discovered (ids
-/// after the report's); with `cones`, each solved state's points include its `cone_points`.
+/// after the report's). A map planned by `rollouts` adds each solved state's `cone_points` to its
+/// points and keeps no cones; any other keeps each state's `state_cones` for the query's cone
+/// test (docs/design.md §8). Rollout maps do without the test because their rollouts learned
+/// what each identified state does under the cone points' identification, and the test, measured
+/// on peg_in_hole at 5 000 samples (`--rollouts 4`, 200 trials, seed 101), lost trials
+/// (87.0 % against 92.5 %) and made the trials ten times slower (54 s against 5 s of wall time).
 pub fn state_clouds(
     task: &Task,
     synthesis: &Synthesis,
     discovered: &[Discovered],
-    cones: bool,
+    rollouts: bool,
 ) -> Vec<StateCloud> {
     let labels = |s: &crate::contact::ContactState| -> Vec<String> {
         s.ids()
@@ -97,7 +140,7 @@ pub fn state_clouds(
         command: d.command.clone(),
         constraints: None,
         points: d.points.clone(),
-        cone: Vec::new(),
+        cones: Vec::new(),
     });
     synthesis
         .states
@@ -118,13 +161,17 @@ pub fn state_clouds(
                 .signatures
                 .iter()
                 .map(|g| g.force.wrench)
-                .chain(if cones {
+                .chain(if rollouts {
                     cone_points(task, s, synthesis.scale)
                 } else {
                     Vec::new()
                 })
                 .collect(),
-            cone: cone_generators(task, s, synthesis.scale),
+            cones: if rollouts {
+                Vec::new()
+            } else {
+                state_cones(task, s, synthesis.scale)
+            },
         })
         .chain(found)
         .collect()

@@ -42,9 +42,10 @@ pub struct MapState {
     pub constraints: Option<MotionConstraints>,
     /// States with equal commands share a class; only different classes conflict.
     pub class: u32,
-    /// Unit generators of the state's frictionless wrench cone, scaled `[f; m/L]`
-    /// ([`super::StateCloud::cone`]); empty for a state known by its points alone.
-    pub cone: Vec<[f64; 6]>,
+    /// The state's frictionless wrench cone at a few representative poses, each by its unit
+    /// generators, scaled `[f; m/L]` ([`super::StateCloud::cones`]); none for a state known by
+    /// its points alone.
+    pub cones: Vec<Vec<[f64; 6]>>,
 }
 
 impl MapState {
@@ -76,6 +77,11 @@ pub enum ResolutionMethod {
     /// No joint twist for all: the state with the most samples, with the overlapping states one
     /// joint twist can serve along with it (see `Resolution::served`).
     Majority,
+    /// A wrench the states' wrench cones explain, not their points: the command of the state of
+    /// the smallest cone (by dimension) among those whose cones hold it
+    /// ([`ComplianceMap::cone_hit_scaled`]).
+    /// Never stored in a map; only a hit has it.
+    Simplest,
 }
 
 /// The command for a set of overlapping states.
@@ -168,7 +174,7 @@ pub struct ComplianceMap {
     coarse: FxHashMap<CellKey, (u32, u32)>,
     /// Points, grouped by coarse cell.
     homes: Vec<u32>,
-    /// Each state's wrench cone, by id.
+    /// Every state's wrench cones, state by state.
     cones: Vec<Cone>,
 }
 
@@ -177,7 +183,11 @@ pub struct ComplianceMap {
 /// from below at the cost of a dot product.
 #[derive(Clone, Debug)]
 struct Cone {
+    state: StateId,
     generators: Vec<Vector6<f64>>,
+    /// The dimension of the wrenches the generators span (singular values above `1e-6` of the
+    /// largest): the cone's size, by which nested cones are told apart.
+    rank: usize,
     /// The generators' normalised sum.
     axis: Vector6<f64>,
     /// The largest angle from `axis` to a generator (rad); `None` when the generators do not all
@@ -186,7 +196,7 @@ struct Cone {
 }
 
 impl Cone {
-    fn new(generators: &[[f64; 6]]) -> Self {
+    fn new(state: StateId, generators: &[[f64; 6]]) -> Self {
         let generators: Vec<Vector6<f64>> = generators.iter().map(|g| Vector6::from(*g)).collect();
         let sum: Vector6<f64> = generators.iter().sum();
         let axis = sum.try_normalize(1e-12).unwrap_or_else(Vector6::zeros);
@@ -199,8 +209,18 @@ impl Cone {
                 .fold(0.0, f64::max);
             (worst < std::f64::consts::FRAC_PI_2 - 1e-6).then_some(worst)
         };
+        let rank = if generators.is_empty() {
+            0
+        } else {
+            let m = nalgebra::DMatrix::from_fn(6, generators.len(), |i, j| generators[j][i]);
+            let s = m.singular_values();
+            let top = s.max();
+            s.iter().filter(|&&x| x > 1e-6 * top).count()
+        };
         Cone {
+            state,
             generators,
+            rank,
             axis,
             half_angle,
         }
@@ -227,15 +247,13 @@ impl Cone {
         }
     }
 
-    /// The cone's point nearest `q` (nonnegative least squares), with its distance; `None` for a
-    /// state with no cone or a solve that did not finish.
+    /// The cone's point nearest `q` (nonnegative least squares, allocating nothing), with its
+    /// distance; `None` for a state with no cone or a solve that did not finish.
     fn nearest(&self, q: &Vector6<f64>) -> Option<(Vector6<f64>, f64)> {
         if self.generators.is_empty() {
             return None;
         }
-        let x = crate::solve::nnls(&self.generators, q)?;
-        let p: Vector6<f64> = self.generators.iter().zip(&x).map(|(g, x)| g * *x).sum();
-        Some((p, (p - q).norm()))
+        crate::solve::nearest_in_cone(&self.generators, q)
     }
 }
 
@@ -419,7 +437,11 @@ impl ComplianceMap {
             start += group.len() as u32;
         }
         let homes = keyed.into_iter().map(|(_, i)| i).collect();
-        let cones = body.states.iter().map(|s| Cone::new(&s.cone)).collect();
+        let cones = body
+            .states
+            .iter()
+            .flat_map(|s| s.cones.iter().map(|g| Cone::new(s.id, g)))
+            .collect();
         ComplianceMap {
             cones,
             body,
@@ -551,7 +573,7 @@ impl ComplianceMap {
                     let r = &self.body.resolutions[r as usize];
                     return Some(Hit {
                         state: match r.method {
-                            ResolutionMethod::Majority => r.state,
+                            ResolutionMethod::Majority | ResolutionMethod::Simplest => r.state,
                             ResolutionMethod::Joint => best.1,
                         },
                         twist: r.velocity.map(Twist::from),
@@ -575,45 +597,65 @@ impl ComplianceMap {
     }
 
     /// A state whose frictionless wrench cone, widened by the state's reach, holds scaled wrench
-    /// `q` (docs/design.md §8): the one with the most samples among all that do (ties by the
-    /// distance, then the id), with every such state as a candidate; `None` when no cone does.
+    /// `q` (docs/design.md §8): of all that do, the one whose cone spans the fewest dimensions
+    /// — the simplest explanation — then of the most samples (ties by the distance, then the id),
+    /// with every such state as a candidate weighted by its sample count; `None` when no cone
+    /// does. A cone point no farther from zero than the reach explains nothing: every cone holds
+    /// the zero wrench, and so does free space.
+    ///
+    /// The smallest cone first because cones nest: a peg on one edge has a cone (two dimensions:
+    /// the push and one moment) that is a face of the cone of the peg flat on that face (three),
+    /// and a wrench near the smaller cone is far likelier from the edge state than from a flat
+    /// peg whose far contacts happen to carry nothing. Choosing the flat state there would command
+    /// it to tilt about the edge it already rests on, and tilt it further at every period. By
+    /// dimension, not by contacts: the flat peg's four corners span no more than three of them,
+    /// and its cone is the union of the cones of two three-corner states of equal dimension,
+    /// which the flat state outnumbers.
     ///
     /// This finds what the points miss: a stiffness-controlled part's contact wrench moves over
     /// its state's whole cone as the load shifts among the contacts — a peg flat on a face whose
     /// spring is wound up presses on one edge — while the points are the cone's no-moment
     /// wrenches and a few more. Each state's circular bound passes over most cones at the cost of
     /// a dot product; the rest take a nonnegative least squares over at most `MAX_CONTACTS`
-    /// generators (which allocates). States with different commands among those that hold `q`
-    /// make the hit ambiguous, resolved by the majority (the chosen state's command).
+    /// generators, in fixed arrays: like the rest of the query, it allocates nothing. States with different commands among those that hold `q`
+    /// make the hit ambiguous, resolved by the chosen state's command
+    /// ([`ResolutionMethod::Simplest`]).
     pub fn cone_hit_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
         let mut found = Found::default();
-        // (count, distance, state, nearest cone point)
-        let mut best: Option<(u64, f64, StateId, Vector6<f64>)> = None;
+        // (rank, count, distance, state, nearest cone point)
+        let mut best: Option<(usize, u64, f64, StateId, Vector6<f64>)> = None;
         let mut classes = None;
         let mut mixed = false;
-        for (i, cone) in self.cones.iter().enumerate() {
-            let state = &self.body.states[i];
+        for cone in &self.cones {
+            let state = &self.body.states[cone.state.index()];
             if cone.generators.is_empty() || cone.distance_bound(q) > state.reach {
                 continue;
             }
             let Some((p, d)) = cone.nearest(q) else {
                 continue;
             };
-            if d > state.reach {
+            // Every cone holds the zero wrench; a cone point within the sensor's reach of zero is
+            // no more a contact than free space is.
+            if d > state.reach || p.norm() <= state.reach {
                 continue;
             }
-            let id = StateId::from_index(i);
+            let id = cone.state;
             let count = state.count.max(1);
             found.add(id, || count);
             mixed |= *classes.get_or_insert(state.class) != state.class;
+            let n = cone.rank;
             let better = best.as_ref().is_none_or(|b| {
-                count > b.0 || (count == b.0 && (d < b.1 || (d == b.1 && id < b.2)))
+                (n, std::cmp::Reverse(count))
+                    .cmp(&(b.0, std::cmp::Reverse(b.1)))
+                    .then(d.total_cmp(&b.2))
+                    .then(id.cmp(&b.3))
+                    .is_lt()
             });
             if better {
-                best = Some((count, d, id, p));
+                best = Some((n, count, d, id, p));
             }
         }
-        let (_, distance, id, p) = best?;
+        let (_, _, distance, id, p) = best?;
         Some(Hit {
             state: id,
             twist: self.body.states[id.index()].command.velocity(),
@@ -621,7 +663,7 @@ impl ComplianceMap {
             signature: self.scale.unscale_wrench(&p),
             inside: true,
             ambiguous: mixed,
-            resolution: mixed.then_some(ResolutionMethod::Majority),
+            resolution: mixed.then_some(ResolutionMethod::Simplest),
             candidates: found.candidates(),
             nearest: id,
             cone: true,
@@ -695,6 +737,9 @@ impl MapBody {
             if !s.reach.is_finite() || s.reach < 0.0 {
                 return Err(format!("state {i}'s reach is not a distance"));
             }
+            if s.cones.iter().flatten().flatten().any(|x| !x.is_finite()) {
+                return Err(format!("state {i}'s wrench cone is not finite"));
+            }
         }
         if self.point_states.len() != self.points.len() {
             return Err("points and their states differ in number".into());
@@ -726,6 +771,9 @@ impl MapBody {
         for r in &self.resolutions {
             if r.state.index() >= n || r.states.iter().chain(&r.served).any(|&s| s.index() >= n) {
                 return Err("a resolution names no state".into());
+            }
+            if r.method == ResolutionMethod::Simplest {
+                return Err("a stored resolution is `simplest`, which only a query gives".into());
             }
         }
         Ok(())

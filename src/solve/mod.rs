@@ -20,7 +20,7 @@ pub use force::{
     ForceMethod, ForceSolution, ForceSolver, ForceStatus, solve_force, solve_force_clarabel,
 };
 pub use graph::{Arc, Route, TransitionGraph};
-pub use nnls::{kkt_certified, nnls, nnls_dense};
+pub use nnls::{kkt_certified, nearest_in_cone, nnls, nnls_dense};
 pub use scale::Scale;
 pub use search::COMPLETE_GRAPH_NODES;
 pub use signatures::{PoseSource, Signature, applied_wrench};

@@ -35,6 +35,9 @@ pub struct Signature {
     pub force: ForceSolution,
     /// The sample's sensor error `e` (scaled, from `sensor_error`).
     pub sensor: Vector6<f64>,
+    /// The force QP's columns: each contact's wrench `ĥ_i` at the sample's touch pose, scaled
+    /// — the generators of the state's wrench cone there.
+    pub columns: Vec<Vector6<f64>>,
 }
 
 impl Signature {
@@ -78,6 +81,7 @@ fn signature(
             index,
             force,
             sensor: sensor_error(task, index),
+            columns,
         },
     ))
 }
