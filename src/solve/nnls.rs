@@ -186,8 +186,8 @@ fn passive_solve(
     for r in 0..n {
         for c in 0..=r {
             let mut v = gram[idx[r]][idx[c]];
-            for t in 0..c {
-                v -= l[r][t] * l[c][t];
+            for (a, b) in l[r][..c].iter().zip(&l[c][..c]) {
+                v -= a * b;
             }
             if r == c {
                 if v <= 1e-12 * scale {
