@@ -11,7 +11,7 @@ mod table;
 pub use build::{
     MAX_LISTINGS, MapSettings, MapTooLarge, Overlap, StateCloud, build_map, merge_tolerance,
 };
-pub use clouds::{MAX_CONES, state_clouds};
+pub use clouds::{MAX_CONES, state_clouds, state_cones};
 pub use file::{
     FORMAT_VERSION, MAGIC, MapFileError, MapProblem, decode, encode, read_map, write_map,
 };
