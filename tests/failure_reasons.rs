@@ -146,15 +146,9 @@ fn listed(f: Failure) -> Failure {
 
 #[test]
 fn every_failure_reason_has_its_own_key() {
-    let all = [
-        Failure::Timeout,
-        Failure::OverForce,
-        Failure::LostContact,
-        Failure::LeftGoal,
-        Failure::Unrecoverable,
-        Failure::UnknownWrench,
-        Failure::Physics,
-    ];
-    let keys: std::collections::BTreeSet<&str> = all.iter().map(|&f| listed(f).key()).collect();
-    assert_eq!(keys.len(), all.len());
+    let keys: std::collections::BTreeSet<&str> =
+        Failure::ALL.iter().map(|&f| listed(f).key()).collect();
+    assert_eq!(keys.len(), Failure::ALL.len());
+    // As many as the arms of `listed`'s exhaustive match: `ALL` misses none.
+    assert_eq!(Failure::ALL.len(), 7);
 }

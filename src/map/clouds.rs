@@ -80,12 +80,7 @@ pub fn state_cones(
     };
     let signatures = &state.signatures;
     if signatures.is_empty() {
-        let reference = Pt3::from(state.pose.translation.vector);
-        let columns: Vec<Vector6<f64>> = state
-            .state
-            .ids()
-            .map(|id| scale.wrench(&evaluate(&task.scene, id, &state.pose).h(&reference)))
-            .collect();
+        let columns = crate::solve::contact_columns(task, &state.state, &state.pose, scale);
         return vec![unit(&columns)];
     }
     let mut chosen = vec![0usize];

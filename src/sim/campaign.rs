@@ -82,18 +82,10 @@ pub fn run_campaign(
         .into_par_iter()
         .map(|i| run_trial(task, policy, seed, i, false))
         .collect();
-    let mut failures: BTreeMap<String, u64> = [
-        Failure::Timeout,
-        Failure::OverForce,
-        Failure::LostContact,
-        Failure::LeftGoal,
-        Failure::Unrecoverable,
-        Failure::UnknownWrench,
-        Failure::Physics,
-    ]
-    .iter()
-    .map(|f| (f.key().to_string(), 0))
-    .collect();
+    let mut failures: BTreeMap<String, u64> = Failure::ALL
+        .iter()
+        .map(|f| (f.key().to_string(), 0))
+        .collect();
     let mut times: Vec<f64> = results.iter().filter_map(|r| r.time_to_goal).collect();
     times.sort_by(f64::total_cmp);
     let mut successes = 0;

@@ -176,6 +176,17 @@ pub enum Failure {
 }
 
 impl Failure {
+    /// Every reason, in the order reports list them.
+    pub const ALL: [Failure; 7] = [
+        Failure::Timeout,
+        Failure::OverForce,
+        Failure::LostContact,
+        Failure::LeftGoal,
+        Failure::Unrecoverable,
+        Failure::UnknownWrench,
+        Failure::Physics,
+    ];
+
     /// The reason's key in `comply-sim/1` (`failures`, `failed_trials`): `timeout`,
     /// `over_force`, `lost_contact`, `left_goal`, `unrecoverable`, `unknown_wrench`, `physics`.
     pub fn key(&self) -> &'static str {

@@ -23,7 +23,7 @@ pub use graph::{Arc, Route, TransitionGraph};
 pub use nnls::{kkt_certified, nearest_in_cone, nnls, nnls_dense};
 pub use scale::Scale;
 pub use search::COMPLETE_GRAPH_NODES;
-pub use signatures::{PoseSource, Signature, applied_wrench};
+pub use signatures::{PoseSource, Signature, applied_wrench, contact_columns};
 pub use synthesis::{
     SolveCounts, SolveSettings, SolveTiming, StateInput, StateSolution, Synthesis, synthesise,
 };

@@ -53,6 +53,22 @@ pub fn applied_wrench(task: &Task, direction: &Vec3) -> Vector6<f64> {
     Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
 }
 
+/// The scaled wrench `ĥ_i` of each of `state`'s elementary contacts with the moving part at
+/// `pose`, about the reference point (the pose's origin): the force QP's columns, the generators
+/// of the state's wrench cone there.
+pub fn contact_columns(
+    task: &Task,
+    state: &ContactState,
+    pose: &Pose,
+    scale: Scale,
+) -> Vec<Vector6<f64>> {
+    let reference = Pt3::from(pose.translation.vector);
+    state
+        .ids()
+        .map(|id| scale.wrench(&evaluate(&task.scene, id, pose).h(&reference)))
+        .collect()
+}
+
 /// The force QP of one representative sample; `None` when it does not regenerate a touch.
 /// `Some((pose, matches, signature))`.
 fn signature(
@@ -68,11 +84,7 @@ fn signature(
     let pose = sampler.touch_pose(&draw).ok()?;
     let matches = ContactState::from_ids(classifier.classify(&pose).iter().map(|c| c.id))
         .is_some_and(|s| s == *state);
-    let reference = Pt3::from(pose.translation.vector);
-    let columns: Vec<Vector6<f64>> = state
-        .ids()
-        .map(|id| scale.wrench(&evaluate(&task.scene, id, &pose).h(&reference)))
-        .collect();
+    let columns = contact_columns(task, state, &pose, scale);
     let force = solve_force(&columns, &applied_wrench(task, &draw.direction), method);
     Some((
         pose,
