@@ -50,13 +50,14 @@ struct Params {
 
 // Plane `dot(n, x) = offset` with outward unit normal n, and the face's sides in `points`.
 // `support` is the polyhedron's lowest projection on n: the polyhedron spans
-// [support, offset] along its own face normal.
+// [support, offset] along its own face normal. A fixed surface's face (a planar region,
+// `cells` > 0) has its triangles' corners in the side range instead, three points each.
 struct Face {
     plane: vec4<f32>,
     side_start: u32,
     side_count: u32,
     support: f32,
-    _pad0: u32,
+    cells: u32,
 }
 
 struct Edge {
@@ -68,11 +69,17 @@ struct Edge {
 
 // A fixed piece in world coordinates with its bounds. A box piece also has its half axes
 // (world axes scaled by the half extents, w = 1; w = 0 for other shapes), centred on its bounds.
+// A fixed surface (a non-convex mesh used as it is) has `tri_count` triangles, three corners
+// each in `points` from `tri_start` on; the sweep takes it triangle by triangle.
 struct Piece {
     aabb_min: vec4<f32>,
     aabb_max: vec4<f32>,
     half_axes: array<vec4<f32>, 3>,
     poly: Poly,
+    tri_start: u32,
+    tri_count: u32,
+    _pad0: u32,
+    _pad1: u32,
 }
 
 // Bindings (BINDING_*) from the prelude, as `shaders::binding` in src/gpu/shaders.rs.
@@ -161,8 +168,45 @@ fn moving_direction(i: u32) -> vec3<f32> {
     return points[params.moving.dir_start + i].xyz;
 }
 
+// The squared distance from p, on the plane of triangle (a, b, c) whose unit normal is n, to
+// the triangle: zero inside, else to its nearest side. Twin of `in_plane_distance_squared` in
+// src/geometry/polyhedron.rs.
+fn triangle_distance_squared(p: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, n: vec3<f32>) -> f32 {
+    if dot(cross(b - a, p - a), n) >= 0.0 && dot(cross(c - b, p - b), n) >= 0.0
+        && dot(cross(a - c, p - c), n) >= 0.0 {
+        return 0.0;
+    }
+    var best = 3.0e38;
+    for (var k = 0u; k < 3u; k++) {
+        let u = select(select(c, b, k == 1u), a, k == 0u);
+        let w = select(select(a, c, k == 1u), b, k == 0u);
+        let e = w - u;
+        let t = clamp(dot(p - u, e) / dot(e, e), 0.0, 1.0);
+        let q = p - (u + e * t);
+        best = min(best, dot(q, q));
+    }
+    return best;
+}
+
+// Whether x lies over a fixed surface's face grown by `grow`: within `grow`, in the plane, of
+// one of its triangles.
+fn covers_cells(face: Face, x: vec3<f32>, grow: f32) -> bool {
+    let n = face.plane.xyz;
+    let p = x - n * (dot(n, x) - face.plane.w);
+    for (var c = 0u; c < face.cells; c++) {
+        let k = face.side_start + 3u * c;
+        if triangle_distance_squared(p, points[k].xyz, points[k + 1u].xyz, points[k + 2u].xyz, n) <= grow * grow {
+            return true;
+        }
+    }
+    return false;
+}
+
 // Whether x lies over the face polygon grown by `grow`.
 fn covers(face: Face, x: vec3<f32>, grow: f32) -> bool {
+    if face.cells > 0u {
+        return covers_cells(face, x, grow);
+    }
     for (var j = 0u; j < face.side_count; j++) {
         let side = points[face.side_start + j];
         if dot(side.xyz, x) - side.w > grow {

@@ -1,5 +1,6 @@
 // The sweep to the first touch: the exact time of impact of the translating convex moving part
-// against each convex fixed piece, by the separating-axis theorem in interval form. Each
+// against each convex fixed piece (and each triangle of a fixed surface), by the
+// separating-axis theorem in interval form. Each
 // candidate axis is one feature-pair family — a moving face's normal (fixed vertex vs moving
 // face), a fixed face's normal (moving vertex vs fixed face), the cross product of an edge
 // direction of each (edge vs edge). Along the sweep x(s) = x0 + s·d the projections on an axis
@@ -127,6 +128,72 @@ fn sweep_piece(piece: Piece, d: vec3<f32>, travel: f32) -> f32 {
     return iv.x;
 }
 
+fn project_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {
+    let p = vec3<f32>(dot(axis, a), dot(axis, b), dot(axis, c));
+    return vec2<f32>(min(p.x, min(p.y, p.z)), max(p.x, max(p.y, p.z)));
+}
+
+// As `sweep_piece` for one triangle (a, b, c) of a fixed surface, a convex set with no volume:
+// the axes are the moving part's face normals, the triangle's normal, and the cross products of
+// the moving part's edge directions with the triangle's sides.
+fn sweep_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>, travel: f32) -> f32 {
+    var iv = vec2<f32>(-3.0e38, 3.0e38);
+    let m = params.moving;
+    for (var i = 0u; i < m.face_count; i++) {
+        let face = moving_face(i);
+        let axis = mrot * face.plane.xyz;
+        let am = vec2<f32>(face.support, face.plane.w) + dot(axis, mpos);
+        if !clip(am, project_triangle(a, b, c, axis), dot(axis, d), &iv) {
+            return NO_HIT;
+        }
+    }
+    let n = normalize(cross(b - a, c - a));
+    if !clip(project_moving(n), vec2<f32>(dot(n, a)), dot(n, d), &iv) {
+        return NO_HIT;
+    }
+    for (var k = 0u; k < 3u; k++) {
+        let e2 = normalize(select(select(a - c, c - b, k == 1u), b - a, k == 0u));
+        for (var i = 0u; i < m.dir_count; i++) {
+            let x = cross(mrot * moving_direction(i), e2);
+            let len = length(x);
+            if len > 1e-6 {
+                let axis = x / len;
+                if !clip(project_moving(axis), project_triangle(a, b, c, axis), dot(axis, d), &iv) {
+                    return NO_HIT;
+                }
+            }
+        }
+    }
+    if iv.y < 0.0 || iv.x > travel {
+        return NO_HIT;
+    }
+    if iv.x <= 0.0 {
+        return OVERLAP_AT_START;
+    }
+    return iv.x;
+}
+
+// The first touch against a fixed surface: the earliest over its triangles whose bounds the
+// swept bounds `lo..hi` reach (the CPU twin is parry's time of impact against its `TriMesh`).
+fn sweep_surface(piece: Piece, d: vec3<f32>, travel: f32, lo: vec3<f32>, hi: vec3<f32>) -> f32 {
+    var best = NO_HIT;
+    for (var t = 0u; t < piece.tri_count; t++) {
+        let k = piece.tri_start + 3u * t;
+        let a = points[k].xyz;
+        let b = points[k + 1u].xyz;
+        let c = points[k + 2u].xyz;
+        if any(max(a, max(b, c)) + 1e-6 < lo) || any(min(a, min(b, c)) - 1e-6 > hi) {
+            continue;
+        }
+        let s = sweep_triangle(a, b, c, d, travel);
+        if s == OVERLAP_AT_START {
+            return OVERLAP_AT_START;
+        }
+        best = min(best, s);
+    }
+    return best;
+}
+
 // World bounds of the moving part: its local bounding box turned by the rotation (exact for a
 // box, conservative otherwise).
 fn moving_bounds() -> array<vec3<f32>, 2> {
@@ -166,7 +233,12 @@ fn sweep(d: vec3<f32>, travel: f32) -> f32 {
         while near != 0u {
             let p = p0 + firstTrailingBit(near);
             near &= near - 1u;
-            let s = sweep_piece(pieces[p], d, travel);
+            var s: f32;
+            if pieces[p].tri_count > 0u {
+                s = sweep_surface(pieces[p], d, travel, lo, hi);
+            } else {
+                s = sweep_piece(pieces[p], d, travel);
+            }
             if s == OVERLAP_AT_START {
                 return OVERLAP_AT_START;
             }

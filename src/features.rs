@@ -78,6 +78,7 @@ fn local_polyhedron(primitive: &Primitive, world: &Polyhedron, pose: &Pose) -> P
         Primitive::Box(size) => {
             box_polyhedron(*size).unwrap_or_else(|_| world.transformed(&pose.inverse()))
         }
+        Primitive::Surface(_) => world.transformed(&pose.inverse()),
         Primitive::Convex(mesh) => {
             let mut local = world.transformed(&pose.inverse());
             if mesh.vertices.len() == local.vertices.len() {
@@ -90,36 +91,72 @@ fn local_polyhedron(primitive: &Primitive, world: &Polyhedron, pose: &Pose) -> P
 
 /// Appends the features of `shape` (in its part's frame, placed in the world by `pose`).
 fn list(out: &mut Vec<BoundaryFeature>, part: &str, moving: bool, shape: &Polyhedron, pose: &Pose) {
-    let mut push = |kind: FeatureKind, label: &str, corners: &[usize], normal: Option<Vec3>| {
-        let points: Vec<Pt3> = corners.iter().map(|&v| shape.vertices[v]).collect();
-        let centroid =
-            Pt3::from(points.iter().map(|p| p.coords).sum::<Vec3>() / points.len() as f64);
-        let size = points
-            .iter()
-            .flat_map(|a| points.iter().map(move |b| (a - b).norm()))
-            .fold(0.0, f64::max);
-        out.push(BoundaryFeature {
-            label: format!("{part}:{label}"),
-            part: part.to_string(),
-            feature: label.to_string(),
-            kind: kind_name(kind),
-            moving,
-            centroid: centroid.coords.into(),
-            normal: normal.map(Into::into),
-            size,
-            world_centroid: (pose * centroid).coords.into(),
-            world_normal: normal.map(|n| (pose.rotation * n).into()),
-        });
-    };
+    let mut push =
+        |kind: FeatureKind, label: &str, points: Vec<Pt3>, centroid: Pt3, normal: Option<Vec3>| {
+            let size = points
+                .iter()
+                .flat_map(|a| points.iter().map(move |b| (a - b).norm()))
+                .fold(0.0, f64::max);
+            out.push(BoundaryFeature {
+                label: format!("{part}:{label}"),
+                part: part.to_string(),
+                feature: label.to_string(),
+                kind: kind_name(kind),
+                moving,
+                centroid: centroid.coords.into(),
+                normal: normal.map(Into::into),
+                size,
+                world_centroid: (pose * centroid).coords.into(),
+                world_normal: normal.map(|n| (pose.rotation * n).into()),
+            });
+        };
+    let corners =
+        |list: &[usize]| -> Vec<Pt3> { list.iter().map(|&v| shape.vertices[v]).collect() };
     for (face, label) in shape.faces.iter().zip(&shape.face_labels) {
-        push(FeatureKind::Face, label, &face.vertices, Some(face.normal));
+        // A surface's region: its triangles' points and area-weighted centroid (its corners may
+        // be few or none, as on a hole's floor).
+        let (points, centroid) = if face.cells.is_empty() {
+            let points = corners(&face.vertices);
+            let c = mean(&points);
+            (points, c)
+        } else {
+            let (mut sum, mut area) = (Vec3::zeros(), 0.0);
+            for [a, b, c] in &face.cells {
+                let w = (b - a).cross(&(c - a)).norm();
+                sum += (a.coords + b.coords + c.coords) * (w / 3.0);
+                area += w;
+            }
+            let mut points: Vec<Pt3> = face.cells.iter().flatten().copied().collect();
+            points.sort_by(|a, b| {
+                a.coords
+                    .as_slice()
+                    .partial_cmp(b.coords.as_slice())
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
+            points.dedup();
+            (points, Pt3::from(sum / area))
+        };
+        push(
+            FeatureKind::Face,
+            label,
+            points,
+            centroid,
+            Some(face.normal),
+        );
     }
     for (edge, label) in shape.edges.iter().zip(&shape.edge_labels) {
-        push(FeatureKind::Edge, label, &edge.vertices, None);
+        let points = corners(&edge.vertices);
+        let c = mean(&points);
+        push(FeatureKind::Edge, label, points, c, None);
     }
     for (v, label) in shape.vertex_labels.iter().enumerate() {
-        push(FeatureKind::Vertex, label, &[v], None);
+        let points = corners(&[v]);
+        push(FeatureKind::Vertex, label, points, shape.vertices[v], None);
     }
+}
+
+fn mean(points: &[Pt3]) -> Pt3 {
+    Pt3::from(points.iter().map(|p| p.coords).sum::<Vec3>() / points.len() as f64)
 }
 
 fn kind_name(kind: FeatureKind) -> &'static str {

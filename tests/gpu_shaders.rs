@@ -295,10 +295,17 @@ fn buffer_structs_match_naga_layouts() {
         &m,
         "Face",
         GpuFace,
-        [plane, side_start, side_count, support, _pad0]
+        [plane, side_start, side_count, support, cells]
     );
     check_layout!(&m, "Edge", GpuEdge, [a, b, f0, f1]);
-    check_layout!(&m, "Piece", GpuPiece, [aabb_min, aabb_max, half_axes, poly]);
+    check_layout!(
+        &m,
+        "Piece",
+        GpuPiece,
+        [
+            aabb_min, aabb_max, half_axes, poly, tri_start, tri_count, _pad0, _pad1
+        ]
+    );
     let r = parse("rng_check", &shaders::rng_check_source());
     check_layout!(
         &r,

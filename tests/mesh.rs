@@ -158,18 +158,19 @@ fn mesh_task_with_parts(parts: &[&str]) -> (tempfile::TempDir, String) {
     (dir, text)
 }
 
-#[test]
-fn a_task_with_a_non_convex_fixed_mesh_warns_with_the_volume_error_and_samples() {
+/// The output of `comply sample` on `mesh_block_tracking` with the block replaced by
+/// `slot.obj`, its shape table ending in `extra`, the goal `goal`.
+fn sample_over_the_slot(extra: &str, goal: &str) -> std::process::Output {
     let (dir, text) = mesh_task_with_parts(&["slot.obj", "peg.stl"]);
     let text = text
         .replace(
             "shape = { mesh = \"parts/block.stl\", units = \"mm\" }\npose = { position = [0.0, 0.0, -0.025] }",
-            "shape = { mesh = \"parts/slot.obj\", units = \"mm\" }\npose = { position = [0.0, 0.0, -0.015] }",
+            &format!("shape = {{ mesh = \"parts/slot.obj\", units = \"mm\"{extra} }}\npose = {{ position = [0.0, 0.0, -0.015] }}"),
         )
-        .replace("[goal]\ncontacts = [\"block:f3 / peg:v0\", \"block:f3 / peg:v2\"]", "[goal]\ncontacts = [\"block.hull0:f0 / peg:v0\"]");
+        .replace("[goal]\ncontacts = [\"block:f3 / peg:v0\", \"block:f3 / peg:v2\"]", &format!("[goal]\ncontacts = [\"{goal}\"]"));
     let path = dir.path().join("slot.toml");
     std::fs::write(&path, &text).unwrap();
-    let out = Command::new(common::BIN)
+    Command::new(common::BIN)
         .args([
             "sample",
             path.to_str().unwrap(),
@@ -179,7 +180,25 @@ fn a_task_with_a_non_convex_fixed_mesh_warns_with_the_volume_error_and_samples()
             "cpu",
         ])
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+#[test]
+fn a_non_convex_fixed_mesh_is_used_as_its_own_surface_without_a_warning() {
+    let out = sample_over_the_slot("", "block:f0 / peg:v0");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("warning:"), "{stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("block:f") && !stdout.contains("block.hull"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn a_non_convex_fixed_mesh_decomposed_on_request_warns_with_the_volume_error_and_samples() {
+    let out = sample_over_the_slot(", decompose = \"vhacd\"", "block.hull0:f0 / peg:v0");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     let warning = stderr

@@ -122,7 +122,7 @@ seed = {seed}
 fn box_size(p: &Primitive) -> Vec3 {
     match p {
         Primitive::Box(size) => Vec3::from(*size),
-        Primitive::Convex(_) => panic!("these tests build box tasks only"),
+        Primitive::Convex(_) | Primitive::Surface(_) => panic!("these tests build box tasks only"),
     }
 }
 

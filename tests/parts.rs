@@ -203,10 +203,13 @@ length_scale = 0.05
         parts.join("rect_tray.obj").display()
     );
     assert_eq!(notes, [want.as_str()], "{stderr}");
-    // The tray is not convex, so today it is decomposed, and says so.
-    assert!(stderr.contains("warning: fixed part `tray`"), "{stderr}");
+    // The tray is not convex: it is used as its own surface, not decomposed, without a warning.
+    assert!(!stderr.contains("warning:"), "{stderr}");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("tray.hull"), "{stdout}");
+    assert!(
+        stdout.contains("tray:f") && !stdout.contains("tray.hull"),
+        "{stdout}"
+    );
 }
 
 /// The box `[0, 1]³` with each face a grid of its own resolution (`n[axis]` steps on the faces

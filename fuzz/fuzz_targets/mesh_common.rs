@@ -1,7 +1,8 @@
 //! What both mesh targets do with a mesh that reads: hull it, and when that works, build the
-//! collision shape the sweep uses — the task loader's path after the reader.
+//! collision shape the sweep uses; and find its boundary features as a fixed surface, with its
+//! triangle mesh — the task loader's paths after the reader.
 
-use comply::geometry::mesh::{TriangleMesh, convex_hull};
+use comply::geometry::mesh::{TriangleMesh, convex_hull, surface};
 use comply::geometry::{ConvexMesh, Primitive};
 
 pub fn exercise(mesh: TriangleMesh) {
@@ -10,5 +11,14 @@ pub fn exercise(mesh: TriangleMesh) {
         assert!(hull.vertices.len() >= 4 && hull.faces.len() >= 4);
         assert!(hull.volume() > 0.0);
         let _ = Primitive::Convex(ConvexMesh::of(&hull)).collision_shape();
+    }
+    if let Ok(s) = surface(&mesh) {
+        let cells: usize = s.faces.iter().map(|f| f.cells.len()).sum();
+        assert_eq!(cells, mesh.triangles.len(), "every triangle is in one face");
+        for e in &s.edges {
+            assert!(e.vertices[0] < s.vertices.len() && e.vertices[1] < s.vertices.len());
+            assert!(e.faces[0] < e.faces[1] && e.faces[1] < s.faces.len());
+        }
+        let _ = Primitive::Surface(mesh).collision_shape();
     }
 }

@@ -7,8 +7,10 @@ import subprocess
 import sys
 import threading
 import time
+import warnings
 
 import numpy as np
+
 import pytest
 
 import comply
@@ -255,8 +257,10 @@ tolerance = 0.0002
 applied_force = 10.0
 length_scale = 0.05
 """
-    # The tray is not convex: today it is decomposed, which is a warning of its own.
-    with pytest.warns(comply.ComplyWarning, match="not convex"):
+    # The tray is not convex: it is used as its own surface, with no warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
         task = comply.Task.from_toml(text, str(root))
+    assert [f["label"] for f in task.features() if f["label"] == "tray:f5"] == ["tray:f5"]
     assert task.notes == [f"`{parts / 'rect_tray.obj'}`: split 18 triangles at T-junctions"]
     assert comply.Task.load(root / "tasks" / "block_tracking.toml").notes == []

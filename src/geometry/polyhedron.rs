@@ -33,6 +33,11 @@ pub struct Face {
     pub side_normals: Vec<Vec3>,
     /// Per side `j`: `side_normals[j] · vertices[j]` (m).
     pub side_offsets: Vec<f64>,
+    /// For a face of a fixed surface ([`mesh::surface`](super::mesh::surface)): the planar region's triangles,
+    /// in the same frame as the vertices. Such a region may be non-convex and have holes (a
+    /// tray's top around a hole's mouth), so its corners in `vertices` do not bound it, and its
+    /// `side_normals` and `side_offsets` are empty. Empty for a convex polygon face.
+    pub cells: Vec<[Pt3; 3]>,
 }
 
 impl Face {
@@ -42,12 +47,65 @@ impl Face {
     }
 
     /// Whether the projection of `x` on the plane lies inside the face polygon grown by `grow` (m).
+    /// A convex polygon is grown by moving each side out by `grow`; a surface's region is grown
+    /// by `grow` in the plane exactly (within `grow` of one of its triangles), so that a long,
+    /// thin triangle of its triangulation does not reach across the region's boundary.
     pub fn covers(&self, x: &Pt3, grow: f64) -> bool {
-        self.side_normals
+        if self.cells.is_empty() {
+            return self
+                .side_normals
+                .iter()
+                .zip(&self.side_offsets)
+                .all(|(m, c)| m.dot(&x.coords) - c <= grow);
+        }
+        let p = x - self.normal * self.plane_distance(x);
+        self.cells
             .iter()
-            .zip(&self.side_offsets)
-            .all(|(m, c)| m.dot(&x.coords) - c <= grow)
+            .any(|cell| in_plane_distance_squared(&p, cell, &self.normal) <= grow * grow)
     }
+}
+
+impl Face {
+    /// How far (m) the projection of `x` on the plane lies outside the face: for a convex
+    /// polygon the largest of its sides' signed distances (negative inside), for a surface's
+    /// region the in-plane distance to its nearest cell (zero inside). `covers(x, g)` holds
+    /// exactly when this is at most `g`.
+    pub fn outside(&self, x: &Pt3) -> f64 {
+        if self.cells.is_empty() {
+            return self
+                .side_normals
+                .iter()
+                .zip(&self.side_offsets)
+                .map(|(m, c)| m.dot(&x.coords) - c)
+                .fold(f64::NEG_INFINITY, f64::max);
+        }
+        let p = x - self.normal * self.plane_distance(x);
+        self.cells
+            .iter()
+            .map(|cell| in_plane_distance_squared(&p, cell, &self.normal))
+            .fold(f64::INFINITY, f64::min)
+            .sqrt()
+    }
+}
+
+/// The squared distance (m²) from `p` (on the triangle's plane, whose unit normal is `n`) to
+/// triangle `t`: zero inside it, else to its nearest side.
+fn in_plane_distance_squared(p: &Pt3, t: &[Pt3; 3], n: &Vec3) -> f64 {
+    let inside = (0..3).all(|k| {
+        let (a, b) = (t[k], t[(k + 1) % 3]);
+        (b - a).cross(&(p - a)).dot(n) >= 0.0
+    });
+    if inside {
+        return 0.0;
+    }
+    (0..3)
+        .map(|k| {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let ab = b - a;
+            let u = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+            (p - (a + ab * u)).norm_squared()
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The kind of a polyhedron's feature, ordered by dimension.
@@ -229,12 +287,20 @@ impl Polyhedron {
                     .zip(&f.vertices)
                     .map(|(m, &v)| m.dot(&vertices[v].coords))
                     .collect();
+                let cells: Vec<[Pt3; 3]> = f.cells.iter().map(|c| c.map(|p| pose * p)).collect();
+                let on_plane = f
+                    .vertices
+                    .first()
+                    .map(|&v| vertices[v])
+                    .or_else(|| cells.first().map(|c| c[0]))
+                    .unwrap_or_else(|| pose * Pt3::from(f.normal * f.offset));
                 Face {
                     vertices: f.vertices.clone(),
                     normal,
-                    offset: normal.dot(&vertices[f.vertices[0]].coords),
+                    offset: normal.dot(&on_plane.coords),
                     side_normals,
                     side_offsets,
+                    cells,
                 }
             })
             .collect();
@@ -327,6 +393,13 @@ fn enclosed_volume(vertices: &[Pt3], faces: &[Face]) -> f64 {
     faces
         .iter()
         .map(|f| {
+            if !f.cells.is_empty() {
+                return f
+                    .cells
+                    .iter()
+                    .map(|[a, b, c]| a.coords.dot(&b.coords.cross(&c.coords)) / 6.0)
+                    .sum();
+            }
             let p0 = vertices[f.vertices[0]].coords;
             (1..f.vertices.len() - 1)
                 .map(|j| {
@@ -381,5 +454,6 @@ fn make_face(vertices: &[Pt3], loop_: Vec<usize>, scale: f64) -> Option<Face> {
         offset,
         side_normals,
         side_offsets,
+        cells: Vec::new(),
     })
 }

@@ -2,9 +2,10 @@
 //! every convex piece of every fixed part in world coordinates.
 
 use super::aabb::Aabb;
+use super::mesh::TriangleMesh;
 use super::polyhedron::{Feature, Polyhedron};
 use crate::math::{Pose, Pt3, Vec3, to_parry};
-use parry3d_f64::shape::{ConvexPolyhedron, Cuboid, Shape};
+use parry3d_f64::shape::{ConvexPolyhedron, Cuboid, Shape, TriMesh};
 
 /// The shape a polyhedron was made from, for the sweep's collision shapes.
 #[derive(Clone, Debug, PartialEq)]
@@ -13,6 +14,9 @@ pub enum Primitive {
     Box([f64; 3]),
     /// A convex polyhedron (a mesh's hull or a piece of its decomposition), in the local frame.
     Convex(ConvexMesh),
+    /// A fixed part's closed mesh used as it is, non-convex or not (docs/design.md §3): its
+    /// triangles in the local frame, swept against as parry's `TriMesh`.
+    Surface(TriangleMesh),
 }
 
 /// A convex polyhedron as the sweep's collision shape takes it: the vertices and the faces fanned
@@ -60,7 +64,23 @@ impl Primitive {
                 ConvexPolyhedron::from_convex_mesh(points, &m.triangles)
                     .map(|c| Box::new(c) as Box<dyn Shape>)
             }
+            Primitive::Surface(m) => {
+                let points = m
+                    .vertices
+                    .iter()
+                    .map(|p| to_parry::vector(&p.coords))
+                    .collect();
+                TriMesh::new(points, m.triangles.clone())
+                    .ok()
+                    .map(|t| Box::new(t) as Box<dyn Shape>)
+            }
         }
+    }
+
+    /// Whether the shape is a fixed mesh's own surface, whose faces are planar regions of its
+    /// triangles ([`Face::cells`](super::Face::cells)) rather than convex polygons.
+    pub fn is_surface(&self) -> bool {
+        matches!(self, Primitive::Surface(_))
     }
 
     /// Whether the shape is a box (the GPU path projects boxes in closed form).
@@ -80,9 +100,14 @@ pub struct MovingPart {
     pub shape: Polyhedron,
     /// The nominal start pose (local frame in world).
     pub pose: Pose,
+    /// Where the local origin lies in the frame the shape was given in (m): zero, unless
+    /// `[moving] reference` moved the reference point off the mesh's or box's own origin. Poses
+    /// written in the task (`pose`, `goal.pose`) place that frame; the scene's poses place this
+    /// one: `written * translation(reference)`.
+    pub reference: Vec3,
 }
 
-/// One convex piece of a fixed part.
+/// One piece of a fixed part: convex, or a whole mesh's own surface ([`Primitive::Surface`]).
 #[derive(Clone, Debug)]
 pub struct FixedPiece {
     /// `part` or `part.piece`: the prefix of this piece's labels.
@@ -104,7 +129,9 @@ impl FixedPiece {
     /// polyhedron and bounds computed once.
     pub fn new(label: String, primitive: Primitive, local: &Polyhedron, pose: Pose) -> Self {
         let world = local.transformed(&pose);
-        let aabb = Aabb::from_points(&world.vertices);
+        // A surface's corners need not bound it (a hole's floor has none): its cells do.
+        let cells = world.faces.iter().flat_map(|f| f.cells.iter().flatten());
+        let aabb = Aabb::from_points(world.vertices.iter().chain(cells));
         FixedPiece {
             label,
             primitive,
@@ -134,17 +161,20 @@ pub fn mark_hidden_faces(pieces: &mut [FixedPiece]) {
                 .faces
                 .iter()
                 .map(|f| {
-                    pieces.iter().enumerate().any(|(j, other)| {
-                        j != i
-                            && other.aabb.overlaps(&own.aabb, HIDDEN_SLACK)
-                            && other.world.faces.iter().any(|g| {
-                                g.normal.dot(&f.normal) < -1.0 + 1e-9
-                                    && (g.offset + f.offset).abs() <= HIDDEN_SLACK
-                                    && f.vertices
-                                        .iter()
-                                        .all(|&v| g.covers(&own.world.vertices[v], HIDDEN_SLACK))
-                            })
-                    })
+                    // A surface's region is not bounded by its corners: it is never taken as
+                    // hidden (a mesh given as one surface has no inner faces to hide).
+                    f.cells.is_empty()
+                        && pieces.iter().enumerate().any(|(j, other)| {
+                            j != i
+                                && other.aabb.overlaps(&own.aabb, HIDDEN_SLACK)
+                                && other.world.faces.iter().any(|g| {
+                                    g.normal.dot(&f.normal) < -1.0 + 1e-9
+                                        && (g.offset + f.offset).abs() <= HIDDEN_SLACK
+                                        && f.vertices.iter().all(|&v| {
+                                            g.covers(&own.world.vertices[v], HIDDEN_SLACK)
+                                        })
+                                })
+                        })
                 })
                 .collect()
         })

@@ -119,9 +119,15 @@ pub struct GpuFace {
     /// The least `n · v` (m) over the polyhedron's vertices `v`, computed in f64; WGSL
     /// `Face.support`.
     pub support: f32,
-    /// Zero: makes the size 32 bytes, the stride WGSL gives `array<Face>` (its `vec4` aligns
-    /// it to 16). WGSL `Face._pad0`.
-    pub _pad0: u32,
+    /// Triangles of a fixed surface's face (a planar region, [`Face::cells`]): then its side
+    /// range holds their corners instead, three points each (xyz, `w = 0`), `side_count` being
+    /// three times this, and a point is over the face when it is within the grown distance of
+    /// one of them in the plane. Zero for a convex polygon face. It also makes the size 32
+    /// bytes, the stride WGSL gives `array<Face>` (its `vec4` aligns it to 16). WGSL
+    /// `Face.cells`.
+    ///
+    /// [`Face::cells`]: crate::geometry::Face::cells
+    pub cells: u32,
 }
 
 /// Twin of WGSL `Edge`: absolute vertex and face indices.
@@ -145,7 +151,7 @@ pub struct GpuEdge {
 /// Twin of WGSL `Piece`: bounds, a box's half axes (`w = 1`; all zero for other shapes), and
 /// the polyhedron.
 ///
-/// One fixed piece, in world coordinates. 112 bytes.
+/// One fixed piece, in world coordinates. 128 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuPiece {
@@ -161,6 +167,17 @@ pub struct GpuPiece {
     pub half_axes: [[f32; 4]; 3],
     /// The piece's ranges in the geometry buffers (world frame); WGSL `Piece.poly`.
     pub poly: GpuPoly,
+    /// For a fixed surface (`Primitive::Surface`): the index in `points` of its first triangle's
+    /// first corner, the triangles being its faces' cells one after the other (three points
+    /// each). The sweep takes a surface triangle by triangle. WGSL `Piece.tri_start`.
+    pub tri_start: u32,
+    /// The surface's triangles; zero for a convex piece. WGSL `Piece.tri_count`.
+    pub tri_count: u32,
+    /// Zero: with `_pad1`, pads the struct to 128 bytes, the stride of `array<Piece>` (16-byte
+    /// aligned). WGSL `Piece._pad0`.
+    pub _pad0: u32,
+    /// Zero (see `_pad0`); WGSL `Piece._pad1`.
+    pub _pad1: u32,
 }
 
 /// Twin of WGSL `RngParams` (shaders/rng_check.wgsl).
@@ -276,6 +293,24 @@ fn piece_loop_bound(m: &GpuPoly, moving_box: bool, p: &GpuPoly, piece_box: bool)
     sweep + classify + 6
 }
 
+/// As [`piece_loop_bound`] for a fixed surface of `t` triangles (its faces' cells): the sweep
+/// takes each triangle's bounds, then the axes of the moving part's faces, the triangle's normal
+/// and the cross products of the moving part's edge directions with its three sides, projecting
+/// the moving part (`V` points) and the triangle (3); the classification's face test runs through
+/// a face's cells, `3t` points over all faces, for every moving vertex.
+fn surface_loop_bound(m: &GpuPoly, moving_box: bool, p: &GpuPoly, t: u64) -> u64 {
+    let (mv, me, mf, md) = [m.vertex_count, m.edge_count, m.face_count, m.dir_count]
+        .map(u64::from)
+        .into();
+    let (pv, pe, pf) = [p.vertex_count, p.edge_count, p.face_count]
+        .map(u64::from)
+        .into();
+    let project_m = if moving_box { 0 } else { mv };
+    let sweep = t * (1 + mf * 4 + (1 + project_m) + 3 * md * (1 + project_m + 3));
+    let classify = pf + mv * (pf + 3 * t) + pv * (1 + mf + 2 * me) + pe * (2 + me);
+    sweep + classify + 6
+}
+
 fn v4(v: &Vec3, w: f64) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, w as f32]
 }
@@ -308,21 +343,36 @@ impl GpuScene {
         s.loop_bound = 1024 + task.sampling.keep as u64;
         for piece in &scene.pieces {
             let poly = s.push(&piece.world);
+            // A surface's cells follow each other from its first face's sides on (its faces
+            // have no sides of their own).
+            let (tri_start, tri_count) = if piece.primitive.is_surface() {
+                let first = s.faces[poly.face_start as usize].side_start;
+                let cells: usize = piece.world.faces.iter().map(|f| f.cells.len()).sum();
+                (first, cells as u32)
+            } else {
+                (0, 0)
+            };
             // Boxes are projected in closed form; any other convex shape by its vertices.
             let half_axes = match piece.primitive {
                 Primitive::Box(size) => {
                     let r = piece.pose.rotation.to_rotation_matrix();
                     [0, 1, 2].map(|k| v4(&(r.matrix().column(k) * size[k] / 2.0), 1.0))
                 }
-                Primitive::Convex(_) => [[0.0; 4]; 3],
+                Primitive::Convex(_) | Primitive::Surface(_) => [[0.0; 4]; 3],
             };
-            s.loop_bound +=
-                piece_loop_bound(&s.moving, moving_box, &poly, piece.primitive.is_box());
+            s.loop_bound += if tri_count > 0 {
+                surface_loop_bound(&s.moving, moving_box, &poly, u64::from(tri_count))
+            } else {
+                piece_loop_bound(&s.moving, moving_box, &poly, piece.primitive.is_box())
+            };
             s.pieces.push(GpuPiece {
                 aabb_min: v4(&piece.aabb.min.coords, 0.0),
                 aabb_max: v4(&piece.aabb.max.coords, 0.0),
                 half_axes,
                 poly,
+                tri_start,
+                tri_count,
+                ..Default::default()
             });
         }
         Ok(s)
@@ -391,16 +441,18 @@ impl GpuScene {
                     .zip(&f.side_offsets)
                     .map(|(m, c)| v4(m, *c)),
             );
+            self.points
+                .extend(f.cells.iter().flatten().map(|c| v4(&c.coords, 0.0)));
             self.faces.push(GpuFace {
                 plane: v4(&f.normal, f.offset),
                 side_start,
-                side_count: f.side_normals.len() as u32,
+                side_count: self.points.len() as u32 - side_start,
+                cells: f.cells.len() as u32,
                 support: p
                     .vertices
                     .iter()
                     .map(|v| f.normal.dot(&v.coords))
                     .fold(f64::INFINITY, f64::min) as f32,
-                ..Default::default()
             });
         }
         let edge_start = self.edges.len() as u32;

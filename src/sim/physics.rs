@@ -354,6 +354,11 @@ fn separating(scene: &Scene, pose: &Pose, contacts: &[Contact], delta: f64) -> V
     contacts
         .iter()
         .filter(|c| match c.id.kind() {
+            ContactKind::FixedFaceMovingVertex
+                if scene.pieces[c.id.piece()].primitive.is_surface() =>
+            {
+                !beyond_a_convex_edge(scene, c, contacts, slack)
+            }
             ContactKind::FixedFaceMovingVertex => {
                 let piece = scene.polyhedron(Side::Fixed(c.id.piece()));
                 c.gap >= farthest(&piece.faces, &c.point) - slack
@@ -367,6 +372,28 @@ fn separating(scene: &Scene, pose: &Pose, contacts: &[Contact], delta: f64) -> V
         })
         .copied()
         .collect()
+}
+
+/// For a vertex–face contact `c` on a fixed surface (a non-convex solid, where no one face's
+/// plane separates a point from the whole part): whether the same vertex touches a face next to
+/// `c`'s across a convex edge and lies farther outside that face's plane (by more than `slack`).
+/// Across a convex edge the solid is the intersection of the two faces' half-spaces, as on a
+/// convex piece, and only the farther face separates; across a concave one (a hole's floor
+/// meeting its wall) it is their union, and the vertex must stay outside both.
+fn beyond_a_convex_edge(scene: &Scene, c: &Contact, contacts: &[Contact], slack: f64) -> bool {
+    let (piece, face) = (c.id.piece(), c.id.fixed_feature().index);
+    let edges = &scene.pieces[piece].world.edges;
+    contacts.iter().any(|o| {
+        o.id.kind() == ContactKind::FixedFaceMovingVertex
+            && o.id.piece() == piece
+            && o.id.moving_feature() == c.id.moving_feature()
+            && o.gap > c.gap + slack
+            && {
+                let other = o.id.fixed_feature().index;
+                let pair = [face.min(other), face.max(other)];
+                edges.iter().any(|e| e.faces == pair)
+            }
+    })
 }
 
 /// The stiffness QP's stopping tolerances, tighter than clarabel's defaults (`1e-8`).

@@ -27,6 +27,7 @@ pub struct PartFile {
     pub name: S<String>,
     pub shape: S<ShapeFile>,
     pub pose: PoseFile,
+    pub reference: Option<S<[S<f64>; 3]>>,
 }
 
 #[derive(Deserialize)]
@@ -55,6 +56,7 @@ pub struct ShapeFile {
     pub box_: Option<S<[S<f64>; 3]>>,
     pub mesh: Option<S<String>>,
     pub units: Option<S<String>>,
+    pub decompose: Option<S<String>>,
 }
 
 #[derive(Deserialize, Default)]

@@ -71,6 +71,10 @@ impl Fnv {
             self.str(&format!("{key}.units"), units);
             let d = meshes.get(key).copied().unwrap_or(0);
             self.field(&format!("{key}.mesh.bytes"), &d.to_le_bytes());
+            // Hashed only when given, so that tasks without it keep their fingerprints.
+            if let Some(how) = &s.decompose {
+                self.str(&format!("{key}.decompose"), how.get_ref());
+            }
         }
     }
 }
@@ -82,6 +86,10 @@ pub(super) fn of(f: &TaskFile, meshes: &HashMap<String, u64>) -> String {
     h.str("moving.name", f.moving.name.get_ref());
     h.shape("moving.shape", f.moving.shape.get_ref(), meshes);
     h.pose("moving.pose", &f.moving.pose);
+    // Hashed only when given, so that tasks without it keep their fingerprints.
+    if let Some(r) = &f.moving.reference {
+        h.vector("moving.reference", Some(r));
+    }
     for (i, part) in f.fixed.get_ref().iter().enumerate() {
         let key = format!("fixed[{i}]");
         h.str(&format!("{key}.name"), part.name.get_ref());

@@ -89,7 +89,8 @@ impl Checker<'_> {
         scene: &Scene,
         tolerance: f64,
     ) -> R<(Vec<String>, ContactState)> {
-        let at = self.pose(pose.get_ref(), "goal.pose")?;
+        let at = self.pose(pose.get_ref(), "goal.pose")?
+            * nalgebra::Translation3::from(scene.moving.reference);
         let mut classifier = Classifier::new(scene, tolerance);
         let contacts = classifier.classify(&at);
         if contacts.is_empty() {

@@ -8,8 +8,9 @@
 use super::file::{FixedFile, PartFile, PieceFile, S, ShapeFile, TaskFile};
 use super::shape::Role;
 use super::validate::{Checker, R};
-use crate::geometry::{FixedPiece, MovingPart, Scene};
-use crate::math::Pose;
+use crate::geometry::{ConvexMesh, FixedPiece, MovingPart, Primitive, Scene};
+use crate::math::{Pose, Vec3};
+use nalgebra::{Translation3, UnitQuaternion};
 use std::collections::HashSet;
 
 impl Checker<'_> {
@@ -40,7 +41,8 @@ impl Checker<'_> {
         Ok(Scene { moving, pieces })
     }
 
-    /// `[moving]`: one convex piece (a mesh's convex hull) at its start pose.
+    /// `[moving]`: one convex piece (a mesh's convex hull) at its start pose, its local origin
+    /// moved to `reference` (in the shape's own frame, m) when the task gives one.
     fn moving(&self, m: &PartFile) -> R<MovingPart> {
         let name = self.name(&m.name, "moving.name")?;
         #[allow(
@@ -52,11 +54,31 @@ impl Checker<'_> {
             .pieces
             .pop()
             .expect("a moving shape is one convex piece");
+        let written = self.pose(&m.pose, "moving.pose")?;
+        let Some(r) = &m.reference else {
+            return Ok(MovingPart {
+                name,
+                primitive,
+                shape,
+                pose: written,
+                reference: Vec3::zeros(),
+            });
+        };
+        let reference = self.vector(r, "moving.reference")?;
+        // The shape moved so that `reference` is its origin: a box stays its labelled
+        // polyhedron but is no longer centred, so it is swept as a convex mesh.
+        let back = Pose::from_parts((-reference).into(), UnitQuaternion::identity());
+        let shape = shape.transformed(&back);
+        let primitive = match primitive {
+            Primitive::Box(_) | Primitive::Convex(_) => Primitive::Convex(ConvexMesh::of(&shape)),
+            other => other,
+        };
         Ok(MovingPart {
             name,
             primitive,
             shape,
-            pose: self.pose(&m.pose, "moving.pose")?,
+            pose: written * Translation3::from(reference),
+            reference,
         })
     }
 

@@ -5,9 +5,10 @@
 //! A mesh is repaired as it is read (near-duplicate vertices, T-junctions, degenerate triangles),
 //! with a note saying what was repaired.
 //! The moving part is the mesh's convex hull (with a warning when the mesh is not convex). A
-//! fixed part's mesh that is convex is one piece; one that is not is decomposed with VHACD into
-//! pieces `part.hull0`, `part.hull1`, … with a warning stating the volume error. A piece in
-//! `pieces = [...]` must be convex.
+//! fixed part's mesh that is convex is one piece; one that is not is one piece too, its own
+//! surface as it is (blind holes, slots and chamfers kept: `mesh::surface`), unless the shape
+//! says `decompose = "vhacd"`: then VHACD makes pieces `part.hull0`, `part.hull1`, … with a
+//! warning stating the volume error. A piece in `pieces = [...]` must be convex.
 
 use super::file::{S, ShapeFile};
 use super::fingerprint;
@@ -26,7 +27,7 @@ pub(super) enum Role<'a> {
     Piece,
 }
 
-/// The convex pieces of a shape, in its local frame.
+/// The pieces of a shape, in its local frame: convex, or one mesh's own surface.
 pub(super) struct Made {
     pub pieces: Vec<(Primitive, Polyhedron)>,
     /// Whether the pieces are a decomposition of one non-convex mesh.
@@ -51,6 +52,13 @@ impl Checker<'_> {
                 "give either `box` or `mesh`, not both",
             ),
             (Some(b), None) => {
+                if let Some(d) = &shape.decompose {
+                    return self.err(
+                        d.span(),
+                        &format!("{key}.decompose"),
+                        "`decompose` applies to a fixed part's `mesh` only (a box is convex)",
+                    );
+                }
                 if let Some(units) = &shape.units {
                     return self.err(
                         units.span(),
@@ -145,6 +153,27 @@ impl Checker<'_> {
         let (hull_volume, mesh_volume) = (hull.volume(), mesh.volume());
         let excess = (hull_volume - mesh_volume) / hull_volume;
         let convex = excess <= CONVEX_TOLERANCE;
+        let vhacd = match (&shape.decompose, role) {
+            (None, _) => false,
+            (Some(d), Role::Fixed(_)) if d.get_ref() == "vhacd" => true,
+            (Some(d), Role::Fixed(_)) => {
+                return self.err(
+                    d.span(),
+                    &format!("{key}.decompose"),
+                    format!(
+                        "must be \"vhacd\" (or left out, to use the mesh as it is), got \"{}\"",
+                        d.get_ref()
+                    ),
+                );
+            }
+            (Some(d), _) => {
+                return self.err(
+                    d.span(),
+                    &format!("{key}.decompose"),
+                    "`decompose` applies to a fixed part's `shape` only (the moving part is its convex hull; a piece must be convex)",
+                );
+            }
+        };
         let pieces = match role {
             Role::Moving(name) => {
                 if !convex {
@@ -167,6 +196,24 @@ impl Checker<'_> {
             }
             Role::Piece => vec![hull],
             Role::Fixed(_) if convex => vec![hull],
+            Role::Fixed(_) if !vhacd => {
+                let local = match mesh::surface(&mesh) {
+                    Ok(p) => p,
+                    Err(e) => return fail(e),
+                };
+                let primitive = Primitive::Surface(mesh);
+                if primitive.collision_shape().is_none() {
+                    return self.err(
+                        m.span(),
+                        &mkey,
+                        format!("`{shown}`: parry cannot make a triangle mesh of it"),
+                    );
+                }
+                return Ok(Made {
+                    pieces: vec![(primitive, local)],
+                    decomposed: false,
+                });
+            }
             Role::Fixed(name) => {
                 let d = match mesh::decompose(&mesh, budget) {
                     Ok(d) => d,

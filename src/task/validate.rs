@@ -244,7 +244,7 @@ impl Checker<'_> {
         Ok(x)
     }
 
-    fn vector(&self, v: &S<[S<f64>; 3]>, key: &str) -> R<Vec3> {
+    pub(super) fn vector(&self, v: &S<[S<f64>; 3]>, key: &str) -> R<Vec3> {
         let mut out = Vec3::zeros();
         for (k, c) in v.get_ref().iter().enumerate() {
             out[k] = self.number(

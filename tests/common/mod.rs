@@ -257,12 +257,7 @@ pub fn borderline(task: &Task, pose: &Pose, rel: f64) -> bool {
         for f in &piece.world.faces {
             for v in &moving {
                 let gap = f.plane_distance(v);
-                let side = f
-                    .side_normals
-                    .iter()
-                    .zip(&f.side_offsets)
-                    .map(|(m, c)| m.dot(&v.coords) - c)
-                    .fold(f64::MIN, f64::max);
+                let side = f.outside(v);
                 if (gap.abs() <= delta + eps && (near(gap.abs(), delta) || near(side, delta)))
                     || (near(gap.abs(), delta) && side <= delta + eps)
                 {
@@ -274,12 +269,7 @@ pub fn borderline(task: &Task, pose: &Pose, rel: f64) -> bool {
             let ul = pose.inverse_transform_point(u);
             for f in &scene.moving.shape.faces {
                 let gap = f.plane_distance(&ul);
-                let side = f
-                    .side_normals
-                    .iter()
-                    .zip(&f.side_offsets)
-                    .map(|(m, c)| m.dot(&ul.coords) - c)
-                    .fold(f64::MIN, f64::max);
+                let side = f.outside(&ul);
                 if (gap.abs() <= delta + eps && near(side, delta))
                     || (near(gap.abs(), delta) && side <= delta + eps)
                 {

@@ -34,6 +34,7 @@ fn main() -> std::process::ExitCode {
         parity::a_full_state_table_is_an_error_not_a_silent_drop,
         mesh::the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_gpu,
         mesh::a_decomposed_fixed_mesh_and_a_mesh_peg_sample_alike_on_both_backends,
+        mesh::a_fixed_mesh_used_as_its_surface_samples_alike_on_both_backends,
         mesh::a_scene_too_heavy_for_lavapipe_is_refused_there_and_agrees_elsewhere,
         shards::a_gpu_shard_merges_with_a_cpu_shard_and_the_backends_are_listed,
     ])

@@ -45,8 +45,9 @@ pub fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_gpu(g: 
     }
 }
 
-/// A peg over `slot.obj`, decomposed into convex pieces, with the peg's shape from `shape`.
-fn slot_task(dir: &std::path::Path, shape: &str, z: f64) -> Task {
+/// A peg over `slot.obj`, with the peg's shape from `shape`; the slot decomposed into convex
+/// pieces (`decompose = "vhacd"`) or, with `decompose` empty, used as its own surface.
+fn slot_task(dir: &std::path::Path, shape: &str, z: f64, decompose: &str) -> Task {
     std::fs::create_dir_all(dir.join("parts")).unwrap();
     for f in ["slot.obj", "peg.obj"] {
         std::fs::write(dir.join("parts").join(f), part(f)).unwrap();
@@ -59,7 +60,7 @@ shape = {shape}
 pose = {{ position = [0.0, 0.0, {z}], rotation = [0.0, 0.0, 0.3] }}
 [[fixed]]
 name = "slot"
-shape = {{ mesh = "parts/slot.obj", units = "mm" }}
+shape = {{ mesh = "parts/slot.obj", units = "mm"{decompose} }}
 [motion]
 direction = [0.0, 0.0, -1.0]
 travel = 0.04
@@ -87,7 +88,7 @@ pub fn a_decomposed_fixed_mesh_and_a_mesh_peg_sample_alike_on_both_backends(g: &
         ("{ box = [0.018, 0.018, 0.05] }", 0.042),
     ];
     for (shape, z) in pegs {
-        let t = slot_task(dir.path(), shape, z);
+        let t = slot_task(dir.path(), shape, z, ", decompose = \"vhacd\"");
         assert!(t.scene.pieces.len() >= 3);
         assert_eq!(t.warnings.len(), 1, "{:?}", t.warnings);
         let range = SampleRange::first(30_000);
@@ -116,6 +117,54 @@ pub fn a_decomposed_fixed_mesh_and_a_mesh_peg_sample_alike_on_both_backends(g: &
             "{shape}: {d} disagreements"
         );
     }
+}
+
+pub fn a_fixed_mesh_used_as_its_surface_samples_alike_on_both_backends(g: &Gpu) {
+    let dir = tempfile::tempdir().unwrap();
+    // The slot as one non-convex surface: the wide OBJ peg lands on its shoulders and edges,
+    // the turned box peg drops in and touches its walls and floor.
+    let pegs = [
+        ("{ mesh = \"parts/peg.obj\", units = \"mm\" }", 0.070),
+        ("{ box = [0.018, 0.018, 0.05] }", 0.042),
+    ];
+    for (shape, z) in pegs {
+        let t = slot_task(dir.path(), shape, z, "");
+        assert_eq!(t.scene.pieces.len(), 1);
+        assert!(t.scene.pieces[0].primitive.is_surface());
+        let range = SampleRange::first(30_000);
+        let got = gpu_outcomes(g, &t, range);
+        let want = cpu_outcomes(&t, range);
+        let touched = want.iter().filter(|(_, p)| p.is_some()).count();
+        assert!(
+            touched > range.len() as usize / 2,
+            "{shape}: {touched} touches"
+        );
+        let d = disagreements(&t, &want, &got, range, shape);
+        println!(
+            "slot surface, peg {shape}: {d} of {} samples differ",
+            range.len()
+        );
+        assert!(
+            d as f64 <= 1e-3 * range.len() as f64,
+            "{shape}: {d} disagreements"
+        );
+    }
+}
+
+/// The GPU's outcome of every sample in `range`, as `mesh_support::cpu_outcomes` gives the CPU's.
+fn gpu_outcomes(g: &Gpu, t: &Task, range: SampleRange) -> Vec<(Outcome, Option<f64>)> {
+    GpuSampler::new(&g.device, &g.queue, t)
+        .unwrap()
+        .outcomes(range)
+        .unwrap()
+        .into_iter()
+        .map(|o| match o {
+            GpuOutcome::State { state, s } => (Outcome::State(state), Some(s as f64)),
+            GpuOutcome::Overflow { s, .. } => (Outcome::Overflow, Some(s as f64)),
+            GpuOutcome::Missed => (Outcome::Missed, None),
+            GpuOutcome::StartOverlap => (Outcome::StartOverlap, None),
+        })
+        .collect()
 }
 
 /// A 64-sided prism (a tessellated cylinder, 18 mm across, 50 mm long) as OBJ, in mm.
@@ -161,6 +210,7 @@ pub fn a_scene_too_heavy_for_lavapipe_is_refused_there_and_agrees_elsewhere(g: &
         dir.path(),
         "{ mesh = \"parts/cylinder.obj\", units = \"mm\" }",
         0.042,
+        ", decompose = \"vhacd\"",
     );
     let m = &t.scene.moving.shape;
     assert_eq!(

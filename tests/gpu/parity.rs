@@ -16,11 +16,12 @@ fn task(name: &str) -> Task {
     comply::task::load(Path::new(&path)).unwrap()
 }
 
-const TASKS: [&str; 4] = [
+const TASKS: [&str; 5] = [
     "block_tracking",
     "cube_on_plane",
     "box_in_corner",
     "peg_in_hole",
+    "rect_peg_tray",
 ];
 
 pub fn a_million_draws_from_the_shader_equal_the_rust_draws_bit_for_bit(g: &Gpu) {

@@ -8,11 +8,13 @@ mod decompose;
 mod hull;
 mod read;
 mod repair;
+mod surface;
 
 pub use decompose::{Decomposition, decompose};
 pub use hull::{CONVEX_TOLERANCE, FLATNESS, convex_hull};
 pub use read::{MeshFormat, read_mesh, read_obj, read_stl};
 pub use repair::{REPAIR_TOLERANCE, Repair};
+pub use surface::surface;
 
 use crate::math::{Pt3, Vec3};
 use std::collections::HashMap;
