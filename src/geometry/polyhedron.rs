@@ -367,6 +367,19 @@ impl Polyhedron {
             })
     }
 
+    /// The edge directions up to sign, one unit vector per class of parallel edges (a box has
+    /// three), in edge order: the edge–edge axes of the separating-axis sweeps.
+    pub fn edge_directions(&self) -> Vec<Vec3> {
+        let mut dirs: Vec<Vec3> = Vec::new();
+        for e in &self.edges {
+            let d = (self.vertices[e.vertices[1]] - self.vertices[e.vertices[0]]).normalize();
+            if dirs.iter().all(|u| u.cross(&d).norm() > 1e-9) {
+                dirs.push(d);
+            }
+        }
+        dirs
+    }
+
     /// The enclosed volume (m³).
     pub fn volume(&self) -> f64 {
         enclosed_volume(&self.vertices, &self.faces)

@@ -463,7 +463,7 @@ impl GpuScene {
             f1: face_start + e.faces[1] as u32,
         }));
         let dir_start = self.points.len() as u32;
-        let dirs = unique_directions(p);
+        let dirs = p.edge_directions();
         self.points.extend(dirs.iter().map(|d| v4(d, 0.0)));
         GpuPoly {
             vertex_start,
@@ -476,17 +476,4 @@ impl GpuScene {
             dir_count: dirs.len() as u32,
         }
     }
-}
-
-/// The polyhedron's edge directions up to sign, one per parallel class (a box has three): the
-/// edge–edge axes of the separating-axis sweep.
-fn unique_directions(p: &Polyhedron) -> Vec<Vec3> {
-    let mut dirs: Vec<Vec3> = Vec::new();
-    for e in &p.edges {
-        let d = (p.vertices[e.vertices[1]] - p.vertices[e.vertices[0]]).normalize();
-        if dirs.iter().all(|u| u.cross(&d).norm() > 1e-9) {
-            dirs.push(d);
-        }
-    }
-    dirs
 }

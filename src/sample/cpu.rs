@@ -4,7 +4,8 @@ use super::SampleRange;
 use super::backend::{SampleOutcome, Sampler};
 use super::draw::{SampleDraw, draw_sample};
 use super::histogram::StateHistogram;
-use super::sweep::{SweepOutcome, Sweeper};
+use super::sat::SatSweeper;
+use super::sweep::SweepOutcome;
 use crate::contact::{Classifier, ContactState};
 use crate::math::Pose;
 use crate::task::Task;
@@ -17,16 +18,17 @@ const CHUNK: u64 = 2048;
 /// Samples a task on the CPU.
 pub struct CpuSampler<'t> {
     task: &'t Task,
-    sweeper: Sweeper,
+    sweeper: SatSweeper,
 }
 
 impl<'t> CpuSampler<'t> {
-    /// A sampler of `task` (its seed, keep, tolerance and travel); builds the collision shapes
-    /// once.
+    /// A sampler of `task` (its seed, keep, tolerance and travel); builds the sweep's shapes
+    /// once. The sweep is the closed-form separating-axis one ([`SatSweeper`]), the GPU's
+    /// algorithm in f64; parry's ([`super::Sweeper`]) is its reference in the tests.
     pub fn new(task: &'t Task) -> Self {
         CpuSampler {
             task,
-            sweeper: Sweeper::new(&task.scene, task.motion.travel),
+            sweeper: SatSweeper::new(&task.scene, task.motion.travel),
         }
     }
 

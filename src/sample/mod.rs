@@ -5,6 +5,7 @@ mod backend;
 mod cpu;
 mod draw;
 mod histogram;
+mod sat;
 mod shard;
 mod sweep;
 
@@ -12,6 +13,7 @@ pub use backend::{Backend, SampleOutcome, Sampler};
 pub use cpu::{CPU_BATCH, CpuSampler};
 pub use draw::{SampleDraw, draw_sample, sensor_error};
 pub use histogram::{StateHistogram, StateStats, merge_smallest, report_order};
+pub use sat::SatSweeper;
 pub use shard::{Shard, ShardError};
 pub use sweep::{SweepOutcome, Sweeper};
 

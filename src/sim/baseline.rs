@@ -4,7 +4,7 @@
 
 use super::trial::{Answer, MotionCommand, Nominal, Observation, Policy};
 use crate::math::{Pose, Vec3, Wrench};
-use crate::sample::{SweepOutcome, Sweeper};
+use crate::sample::{SatSweeper, SweepOutcome};
 use crate::task::{SpiralSettings, Task};
 use nalgebra::Vector6;
 
@@ -124,7 +124,7 @@ impl TiltInsertion {
             (nominal.translation.vector + e1 * width).into(),
             nominal.rotation,
         );
-        let surface = match Sweeper::new(&task.scene, task.motion.travel).sweep(&beside, &d0) {
+        let surface = match SatSweeper::new(&task.scene, task.motion.travel).sweep(&beside, &d0) {
             SweepOutcome::Touch { s, .. } => s,
             SweepOutcome::Missed | SweepOutcome::StartOverlap => f64::INFINITY,
         };
