@@ -66,10 +66,12 @@ fn project_piece(piece: Piece, axis: vec3<f32>) -> vec2<f32> {
 }
 
 // Narrows `iv`, the interval of s where the sweep may overlap, by one unit axis along which the
-// moving part spans `a` and the piece `b` at s = 0; false when the projections never overlap.
-fn clip(a: vec2<f32>, b: vec2<f32>, ad: f32, iv: ptr<function, vec2<f32>>) -> bool {
+// moving part spans `a` and the piece `b` at s = 0; false when the projections never overlap,
+// or overlap only after `limit` (the travel, or an earlier touch: no later axis brings the
+// interval back, so the rest of the axes are skipped).
+fn clip(a: vec2<f32>, b: vec2<f32>, ad: f32, iv: ptr<function, vec2<f32>>, limit: f32) -> bool {
     if abs(ad) < 1e-9 {
-        return a.x <= b.y && a.y >= b.x;
+        return a.x <= b.y && a.y >= b.x && (*iv).x <= limit;
     }
     var t0 = (b.x - a.y) / ad;
     var t1 = (b.y - a.x) / ad;
@@ -80,12 +82,13 @@ fn clip(a: vec2<f32>, b: vec2<f32>, ad: f32, iv: ptr<function, vec2<f32>>) -> bo
     }
     (*iv).x = max((*iv).x, t0);
     (*iv).y = min((*iv).y, t1);
-    return (*iv).x <= (*iv).y;
+    return (*iv).x <= (*iv).y && (*iv).x <= limit;
 }
 
-// The first touch s in [0, travel] of the moving part swept along unit d against `poly`;
-// NO_HIT when it touches nothing, OVERLAP_AT_START when they overlap at s = 0.
-fn sweep_piece(piece: Piece, d: vec3<f32>, travel: f32) -> f32 {
+// The first touch s in [0, limit] of the moving part swept along unit d against `poly`;
+// NO_HIT when it touches nothing before `limit` (the travel or an earlier touch),
+// OVERLAP_AT_START when they overlap at s = 0.
+fn sweep_piece(piece: Piece, d: vec3<f32>, limit: f32) -> f32 {
     let poly = piece.poly;
     var iv = vec2<f32>(-3.0e38, 3.0e38);
     let m = params.moving;
@@ -94,14 +97,14 @@ fn sweep_piece(piece: Piece, d: vec3<f32>, travel: f32) -> f32 {
         let face = moving_face(i);
         let axis = mrot * face.plane.xyz;
         let a = vec2<f32>(face.support, face.plane.w) + dot(axis, mpos);
-        if !clip(a, project_piece(piece, axis), dot(axis, d), &iv) {
+        if !clip(a, project_piece(piece, axis), dot(axis, d), &iv, limit) {
             return NO_HIT;
         }
     }
     for (var j = 0u; j < poly.face_count; j++) {
         let face = faces[poly.face_start + j];
         let b = vec2<f32>(face.support, face.plane.w);
-        if !clip(project_moving(face.plane.xyz), b, dot(face.plane.xyz, d), &iv) {
+        if !clip(project_moving(face.plane.xyz), b, dot(face.plane.xyz, d), &iv, limit) {
             return NO_HIT;
         }
     }
@@ -113,13 +116,13 @@ fn sweep_piece(piece: Piece, d: vec3<f32>, travel: f32) -> f32 {
             let len = length(c);
             if len > 1e-6 {
                 let axis = c / len;
-                if !clip(project_moving(axis), project_piece(piece, axis), dot(axis, d), &iv) {
+                if !clip(project_moving(axis), project_piece(piece, axis), dot(axis, d), &iv, limit) {
                     return NO_HIT;
                 }
             }
         }
     }
-    if iv.y < 0.0 || iv.x > travel {
+    if iv.y < 0.0 || iv.x > limit {
         return NO_HIT;
     }
     if iv.x <= 0.0 {
@@ -136,19 +139,19 @@ fn project_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, axis: vec3<f32>) -
 // As `sweep_piece` for one triangle (a, b, c) of a fixed surface, a convex set with no volume:
 // the axes are the moving part's face normals, the triangle's normal, and the cross products of
 // the moving part's edge directions with the triangle's sides.
-fn sweep_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>, travel: f32) -> f32 {
+fn sweep_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>, limit: f32) -> f32 {
     var iv = vec2<f32>(-3.0e38, 3.0e38);
     let m = params.moving;
     for (var i = 0u; i < m.face_count; i++) {
         let face = moving_face(i);
         let axis = mrot * face.plane.xyz;
         let am = vec2<f32>(face.support, face.plane.w) + dot(axis, mpos);
-        if !clip(am, project_triangle(a, b, c, axis), dot(axis, d), &iv) {
+        if !clip(am, project_triangle(a, b, c, axis), dot(axis, d), &iv, limit) {
             return NO_HIT;
         }
     }
     let n = normalize(cross(b - a, c - a));
-    if !clip(project_moving(n), vec2<f32>(dot(n, a)), dot(n, d), &iv) {
+    if !clip(project_moving(n), vec2<f32>(dot(n, a)), dot(n, d), &iv, limit) {
         return NO_HIT;
     }
     for (var k = 0u; k < 3u; k++) {
@@ -158,13 +161,13 @@ fn sweep_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>, travel
             let len = length(x);
             if len > 1e-6 {
                 let axis = x / len;
-                if !clip(project_moving(axis), project_triangle(a, b, c, axis), dot(axis, d), &iv) {
+                if !clip(project_moving(axis), project_triangle(a, b, c, axis), dot(axis, d), &iv, limit) {
                     return NO_HIT;
                 }
             }
         }
     }
-    if iv.y < 0.0 || iv.x > travel {
+    if iv.y < 0.0 || iv.x > limit {
         return NO_HIT;
     }
     if iv.x <= 0.0 {
@@ -173,19 +176,33 @@ fn sweep_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>, travel
     return iv.x;
 }
 
-// The first touch against a fixed surface: the earliest over its triangles whose bounds the
-// swept bounds `lo..hi` reach (the CPU twin is parry's time of impact against its `TriMesh`).
-fn sweep_surface(piece: Piece, d: vec3<f32>, travel: f32, lo: vec3<f32>, hi: vec3<f32>) -> f32 {
+// When the moving part's start bounds `lo..hi`, swept along d, first meet the box `blo..bhi`;
+// 3e38 when they do not before `limit`.
+fn entry(lo: vec3<f32>, hi: vec3<f32>, blo: vec3<f32>, bhi: vec3<f32>, d: vec3<f32>, limit: f32) -> f32 {
+    var iv = vec2<f32>(-3.0e38, 3.0e38);
+    for (var k = 0u; k < 3u; k++) {
+        if !clip(vec2<f32>(lo[k] - 1e-6, hi[k] + 1e-6), vec2<f32>(blo[k], bhi[k]), d[k], &iv, limit) {
+            return 3.0e38;
+        }
+    }
+    return select(3.0e38, iv.x, iv.y >= 0.0);
+}
+
+// The first touch against a fixed surface before `limit`: the earliest over its triangles whose
+// bounds the moving part's start bounds `lo..hi`, swept, meet before the earliest touch so far
+// (the CPU twin, src/sample/sat.rs, walks a hierarchy of the same triangles).
+fn sweep_surface(piece: Piece, d: vec3<f32>, limit: f32, lo: vec3<f32>, hi: vec3<f32>) -> f32 {
     var best = NO_HIT;
     for (var t = 0u; t < piece.tri_count; t++) {
         let k = piece.tri_start + 3u * t;
         let a = points[k].xyz;
         let b = points[k + 1u].xyz;
         let c = points[k + 2u].xyz;
-        if any(max(a, max(b, c)) + 1e-6 < lo) || any(min(a, min(b, c)) - 1e-6 > hi) {
+        let bound = min(limit, best);
+        if entry(lo, hi, min(a, min(b, c)), max(a, max(b, c)), d, bound) > bound {
             continue;
         }
-        let s = sweep_triangle(a, b, c, d, travel);
+        let s = sweep_triangle(a, b, c, d, bound);
         if s == OVERLAP_AT_START {
             return OVERLAP_AT_START;
         }
@@ -233,11 +250,12 @@ fn sweep(d: vec3<f32>, travel: f32) -> f32 {
         while near != 0u {
             let p = p0 + firstTrailingBit(near);
             near &= near - 1u;
+            let limit = min(travel, best);
             var s: f32;
             if pieces[p].tri_count > 0u {
-                s = sweep_surface(pieces[p], d, travel, lo, hi);
+                s = sweep_surface(pieces[p], d, limit, b[0], b[1]);
             } else {
-                s = sweep_piece(pieces[p], d, travel);
+                s = sweep_piece(pieces[p], d, limit);
             }
             if s == OVERLAP_AT_START {
                 return OVERLAP_AT_START;
