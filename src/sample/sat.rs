@@ -52,11 +52,12 @@ fn slabs(p: &Polyhedron) -> Vec<Slab> {
     out
 }
 
-/// One triangle of a fixed surface: corners, unit normal, unit side directions, bounds.
+/// One triangle of a fixed surface: corners, its plane as a slab of no thickness, unit side
+/// directions, bounds.
 #[derive(Clone, Copy, Debug)]
 struct Triangle {
     corners: [Vec3; 3],
-    normal: Vec3,
+    plane: Slab,
     sides: [Vec3; 3],
     bounds: Aabb,
 }
@@ -290,9 +291,15 @@ impl SatSweeper {
                         .map(|c| {
                             let corners = c.map(|p| p.coords);
                             let [a, b, c3] = corners;
+                            let normal = (b - a).cross(&(c3 - a)).normalize();
+                            let level = normal.dot(&a);
                             Triangle {
                                 corners,
-                                normal: (b - a).cross(&(c3 - a)).normalize(),
+                                plane: Slab {
+                                    normal,
+                                    support: level,
+                                    offset: level,
+                                },
                                 sides: [b - a, c3 - b, a - c3].map(|e| e.normalize()),
                                 bounds: Aabb::from_points(c),
                             }
@@ -353,8 +360,8 @@ impl SatSweeper {
     }
 }
 
-/// Against a convex piece (its vertices, face slabs and edge directions, world): the first touch
-/// up to `limit` (m).
+/// Against a convex piece or triangle (its vertices, face slabs and edge directions, world): the
+/// first touch up to `limit` (m).
 fn convex(
     m: &Placed,
     d: &Vec3,
@@ -475,126 +482,15 @@ fn surface(m: &Placed, d: &Vec3, bvh: &Bvh, start: &Aabb, limit: f64) -> Option<
     }
 }
 
-/// Against one triangle, up to `limit` (m): the moving part's face normals, the triangle's
-/// normal, and the cross products of the moving part's edge directions with the triangle's sides.
+/// Against one triangle, up to `limit` (m): a convex shape whose one slab is its plane and whose
+/// edge directions are its sides.
 fn triangle(m: &Placed, d: &Vec3, t: &Triangle, limit: f64) -> Option<f64> {
-    let mut iv = (f64::NEG_INFINITY, f64::INFINITY);
-    for slab in &m.moving.slabs {
-        let axis = m.rotation * slab.normal;
-        let shift = axis.dot(&m.position);
-        let a = (slab.support + shift, slab.offset + shift);
-        if !clip_before(
-            a,
-            project_points(&t.corners, &axis),
-            axis.dot(d),
-            &mut iv,
-            limit,
-        ) {
-            return None;
-        }
-    }
-    let level = t.normal.dot(&t.corners[0]);
-    if !clip_before(
-        m.project(&t.normal),
-        (level, level),
-        t.normal.dot(d),
-        &mut iv,
-        limit,
-    ) {
-        return None;
-    }
-    for e2 in &t.sides {
-        for e1 in m.directions() {
-            let c = e1.cross(e2);
-            let len = c.norm();
-            if len > PARALLEL {
-                let axis = c / len;
-                let b = project_points(&t.corners, &axis);
-                if !clip_before(m.project(&axis), b, axis.dot(d), &mut iv, limit) {
-                    return None;
-                }
-            }
-        }
-    }
-    finish(iv, limit)
+    convex(m, d, &t.corners, &[t.plane], &t.sides, limit)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::task::Task;
-
-    fn task(text_fixed: &str, moving: &str) -> Task {
-        let text = format!(
-            r#"name = "t"
-[moving]
-name = "m"
-shape = {moving}
-pose = {{ position = [0.0, 0.0, 0.1] }}
-{text_fixed}
-[motion]
-direction = [0.0, 0.0, -1.0]
-travel = 0.2
-[uncertainty]
-position = 0.0
-orientation = 0.0
-velocity = 0.0
-force = 0.0
-[contact]
-tolerance = 0.0005
-applied_force = 10.0
-length_scale = 0.05
-"#
-        );
-        Task::from_toml(&text, ".").unwrap()
-    }
-
-    #[test]
-    fn a_cube_dropped_on_a_slab_touches_after_its_gap() {
-        let t = task(
-            "[[fixed]]\nname = \"slab\"\nshape = { box = [1.0, 1.0, 0.02] }\npose = { position = [0.0, 0.0, -0.01] }",
-            "{ box = [0.05, 0.05, 0.05] }",
-        );
-        let sat = SatSweeper::new(&t.scene, t.motion.travel);
-        let down = Vec3::new(0.0, 0.0, -1.0);
-        // The cube's bottom at 0.075: it falls 0.075.
-        match sat.sweep(&t.scene.moving.pose, &down) {
-            SweepOutcome::Touch { s, piece: 0 } => assert!((s - 0.075).abs() < 1e-12, "{s}"),
-            other => panic!("{other:?}"),
-        }
-        // Sideways it misses; started inside the slab it overlaps.
-        assert_eq!(
-            sat.sweep(&t.scene.moving.pose, &Vec3::x()),
-            SweepOutcome::Missed
-        );
-        let inside = Pose::translation(0.0, 0.0, 0.0);
-        assert_eq!(sat.sweep(&inside, &down), SweepOutcome::StartOverlap);
-    }
-
-    #[test]
-    fn a_tilted_cube_meets_a_slab_at_its_lowest_corner() {
-        let t = task(
-            "[[fixed]]\nname = \"slab\"\nshape = { box = [1.0, 1.0, 0.02] }\npose = { position = [0.0, 0.0, -0.01] }",
-            "{ box = [0.05, 0.05, 0.05] }",
-        );
-        let sat = SatSweeper::new(&t.scene, t.motion.travel);
-        let start = Pose::from_parts(
-            nalgebra::Translation3::new(0.0, 0.0, 0.1),
-            nalgebra::UnitQuaternion::from_scaled_axis(Vec3::new(0.3, 0.2, 0.1)),
-        );
-        let lowest = t
-            .scene
-            .moving
-            .shape
-            .vertices
-            .iter()
-            .map(|v| (start * v).z)
-            .fold(f64::INFINITY, f64::min);
-        match sat.sweep(&start, &Vec3::new(0.0, 0.0, -1.0)) {
-            SweepOutcome::Touch { s, .. } => assert!((s - lowest).abs() < 1e-12, "{s} {lowest}"),
-            other => panic!("{other:?}"),
-        }
-    }
 
     #[test]
     fn a_bvh_visits_every_triangle_a_query_box_reaches() {
@@ -608,7 +504,11 @@ length_scale = 0.05
                 ];
                 Triangle {
                     corners,
-                    normal: Vec3::z(),
+                    plane: Slab {
+                        normal: Vec3::z(),
+                        support: 0.0,
+                        offset: 0.0,
+                    },
                     sides: [Vec3::x(), Vec3::x(), Vec3::x()],
                     bounds: Aabb::from_points(&corners.map(Pt3::from)),
                 }

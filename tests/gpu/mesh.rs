@@ -79,58 +79,33 @@ length_scale = 0.05
 }
 
 pub fn a_decomposed_fixed_mesh_and_a_mesh_peg_sample_alike_on_both_backends(g: &Gpu) {
-    let dir = tempfile::tempdir().unwrap();
-    // The peg as an OBJ hull (generic GPU loops on both sides), wider than the slot: it lands on
-    // the shoulders, the slot's edges and the pieces' shared faces. Then an 18 mm box peg,
-    // turned, that drops into the 20 mm slot and touches its walls and floor.
-    let pegs = [
-        ("{ mesh = \"parts/peg.obj\", units = \"mm\" }", 0.070),
-        ("{ box = [0.018, 0.018, 0.05] }", 0.042),
-    ];
-    for (shape, z) in pegs {
-        let t = slot_task(dir.path(), shape, z, ", decompose = \"vhacd\"");
+    slot_samples_alike(g, ", decompose = \"vhacd\"", |t| {
         assert!(t.scene.pieces.len() >= 3);
         assert_eq!(t.warnings.len(), 1, "{:?}", t.warnings);
-        let range = SampleRange::first(30_000);
-        let got: Vec<(Outcome, Option<f64>)> = GpuSampler::new(&g.device, &g.queue, &t)
-            .unwrap()
-            .outcomes(range)
-            .unwrap()
-            .into_iter()
-            .map(|o| match o {
-                GpuOutcome::State { state, s } => (Outcome::State(state), Some(s as f64)),
-                GpuOutcome::Overflow { s, .. } => (Outcome::Overflow, Some(s as f64)),
-                GpuOutcome::Missed => (Outcome::Missed, None),
-                GpuOutcome::StartOverlap => (Outcome::StartOverlap, None),
-            })
-            .collect();
-        let want = cpu_outcomes(&t, range);
-        let touched = want.iter().filter(|(_, p)| p.is_some()).count();
-        assert!(
-            touched > range.len() as usize / 2,
-            "{shape}: {touched} touches"
-        );
-        let d = disagreements(&t, &want, &got, range, shape);
-        println!("slot, peg {shape}: {d} of {} samples differ", range.len());
-        assert!(
-            d as f64 <= 1e-3 * range.len() as f64,
-            "{shape}: {d} disagreements"
-        );
-    }
+    });
 }
 
 pub fn a_fixed_mesh_used_as_its_surface_samples_alike_on_both_backends(g: &Gpu) {
+    slot_samples_alike(g, "", |t| {
+        assert_eq!(t.scene.pieces.len(), 1);
+        assert!(t.scene.pieces[0].primitive.is_surface());
+    });
+}
+
+/// Two pegs over the slot (its shape table ending in `decompose`), each task checked by `check`,
+/// sample alike on both backends. The peg as an OBJ hull (generic GPU loops on both sides),
+/// wider than the slot, lands on the shoulders and the slot's edges (and, decomposed, the
+/// pieces' shared faces); an 18 mm box peg, turned, drops into the 20 mm slot and touches its
+/// walls and floor.
+fn slot_samples_alike(g: &Gpu, decompose: &str, check: impl Fn(&Task)) {
     let dir = tempfile::tempdir().unwrap();
-    // The slot as one non-convex surface: the wide OBJ peg lands on its shoulders and edges,
-    // the turned box peg drops in and touches its walls and floor.
     let pegs = [
         ("{ mesh = \"parts/peg.obj\", units = \"mm\" }", 0.070),
         ("{ box = [0.018, 0.018, 0.05] }", 0.042),
     ];
     for (shape, z) in pegs {
-        let t = slot_task(dir.path(), shape, z, "");
-        assert_eq!(t.scene.pieces.len(), 1);
-        assert!(t.scene.pieces[0].primitive.is_surface());
+        let t = slot_task(dir.path(), shape, z, decompose);
+        check(&t);
         let range = SampleRange::first(30_000);
         let got = gpu_outcomes(g, &t, range);
         let want = cpu_outcomes(&t, range);
@@ -141,7 +116,7 @@ pub fn a_fixed_mesh_used_as_its_surface_samples_alike_on_both_backends(g: &Gpu) 
         );
         let d = disagreements(&t, &want, &got, range, shape);
         println!(
-            "slot surface, peg {shape}: {d} of {} samples differ",
+            "slot{decompose}, peg {shape}: {d} of {} samples differ",
             range.len()
         );
         assert!(
@@ -153,10 +128,18 @@ pub fn a_fixed_mesh_used_as_its_surface_samples_alike_on_both_backends(g: &Gpu) 
 
 /// The GPU's outcome of every sample in `range`, as `mesh_support::cpu_outcomes` gives the CPU's.
 fn gpu_outcomes(g: &Gpu, t: &Task, range: SampleRange) -> Vec<(Outcome, Option<f64>)> {
-    GpuSampler::new(&g.device, &g.queue, t)
-        .unwrap()
-        .outcomes(range)
-        .unwrap()
+    as_outcomes(
+        GpuSampler::new(&g.device, &g.queue, t)
+            .unwrap()
+            .outcomes(range)
+            .unwrap(),
+    )
+}
+
+/// GPU outcomes as `mesh_support::cpu_outcomes` gives the CPU's: the state (or overflow) and the
+/// touch distance.
+fn as_outcomes(outcomes: Vec<GpuOutcome>) -> Vec<(Outcome, Option<f64>)> {
+    outcomes
         .into_iter()
         .map(|o| match o {
             GpuOutcome::State { state, s } => (Outcome::State(state), Some(s as f64)),
@@ -235,17 +218,7 @@ pub fn a_scene_too_heavy_for_lavapipe_is_refused_there_and_agrees_elsewhere(g: &
         Ok(sampler) => {
             assert!(!g.info.name.contains("llvmpipe"));
             let range = SampleRange::first(20_000);
-            let got: Vec<(Outcome, Option<f64>)> = sampler
-                .outcomes(range)
-                .unwrap()
-                .into_iter()
-                .map(|o| match o {
-                    GpuOutcome::State { state, s } => (Outcome::State(state), Some(s as f64)),
-                    GpuOutcome::Overflow { s, .. } => (Outcome::Overflow, Some(s as f64)),
-                    GpuOutcome::Missed => (Outcome::Missed, None),
-                    GpuOutcome::StartOverlap => (Outcome::StartOverlap, None),
-                })
-                .collect();
+            let got = as_outcomes(sampler.outcomes(range).unwrap());
             let want = cpu_outcomes(&t, range);
             let d = disagreements(&t, &want, &got, range, "cylinder");
             assert!(d as f64 <= 1e-3 * range.len() as f64, "{d} disagreements");
