@@ -32,13 +32,15 @@ pub struct BoundaryFeature {
     /// Whether the part is the moving one (otherwise a fixed piece).
     pub moving: bool,
     /// The mean of the feature's corners (m), in the part's frame: the vertex itself, an edge's
-    /// midpoint, the mean of a face's corners.
+    /// midpoint, the mean of a face's corners; for a face of a fixed surface (a planar region of
+    /// a non-convex mesh, which may have few corners or none) the area-weighted centroid of its
+    /// triangles.
     pub centroid: [f64; 3],
     /// A face's outward unit normal, in the part's frame; `None` for edges and vertices, whose
     /// normals span a cone.
     pub normal: Option<[f64; 3]>,
     /// The largest distance between two of the feature's corners (m): 0 for a vertex, an edge's
-    /// length, a face's diameter.
+    /// length, a face's diameter (a surface's face: over its triangles' corners).
     pub size: f64,
     /// `centroid` in the world frame at the nominal pose (m).
     pub world_centroid: [f64; 3],

@@ -340,7 +340,7 @@ fn a_non_convex_mesh_as_a_piece() {
             "`fixed[0].pieces[0].shape.mesh`",
             "not convex",
             "larger in volume",
-            "decomposed",
+            "own surface",
         ],
     );
 }

@@ -159,10 +159,12 @@ fn mesh_task_with_parts(parts: &[&str]) -> (tempfile::TempDir, String) {
 }
 
 /// The output of `comply sample` on `mesh_block_tracking` with the block replaced by
-/// `slot.obj`, its shape table ending in `extra`, the goal `goal`.
-fn sample_over_the_slot(extra: &str, goal: &str) -> std::process::Output {
+/// `slot.obj`, its shape table ending in `extra`, the goal `goal`, `contact.tolerance` the
+/// given one (m).
+fn sample_over_the_slot(extra: &str, goal: &str, tolerance: f64) -> std::process::Output {
     let (dir, text) = mesh_task_with_parts(&["slot.obj", "peg.stl"]);
     let text = text
+        .replace("tolerance = 0.0005", &format!("tolerance = {tolerance}"))
         .replace(
             "shape = { mesh = \"parts/block.stl\", units = \"mm\" }\npose = { position = [0.0, 0.0, -0.025] }",
             &format!("shape = {{ mesh = \"parts/slot.obj\", units = \"mm\"{extra} }}\npose = {{ position = [0.0, 0.0, -0.015] }}"),
@@ -185,7 +187,7 @@ fn sample_over_the_slot(extra: &str, goal: &str) -> std::process::Output {
 
 #[test]
 fn a_non_convex_fixed_mesh_is_used_as_its_own_surface_without_a_warning() {
-    let out = sample_over_the_slot("", "block:f0 / peg:v0");
+    let out = sample_over_the_slot("", "block:f0 / peg:v0", 0.0005);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     assert!(!stderr.contains("warning:"), "{stderr}");
@@ -198,7 +200,19 @@ fn a_non_convex_fixed_mesh_is_used_as_its_own_surface_without_a_warning() {
 
 #[test]
 fn a_non_convex_fixed_mesh_decomposed_on_request_warns_with_the_volume_error_and_samples() {
-    let out = sample_over_the_slot(", decompose = \"vhacd\"", "block.hull0:f0 / peg:v0");
+    // VHACD's pieces reach 1.74 mm out of the slot: refused at the task's δ of 0.5 mm, taken at
+    // 2 mm.
+    let vhacd = ", decompose = \"vhacd\"";
+    let out = sample_over_the_slot(vhacd, "block.hull0:f0 / peg:v0", 0.0005);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("`fixed[0].shape.decompose`")
+            && stderr.contains("reach 1.74 mm outside")
+            && stderr.contains("leave `decompose` out"),
+        "{stderr}"
+    );
+    let out = sample_over_the_slot(vhacd, "block.hull0:f0 / peg:v0", 0.002);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     let warning = stderr

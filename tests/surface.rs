@@ -247,11 +247,23 @@ fn a_box_with_a_reference_point_is_swept_as_a_convex_mesh_and_touches_alike() {
 
 #[test]
 fn decompose_takes_vhacd_only_and_only_on_a_fixed_mesh() {
-    let task = edited(
-        "shape = { mesh = \"parts/rect_tray.obj\" }",
-        "shape = { mesh = \"parts/rect_tray.obj\", decompose = \"vhacd\" }",
-    )
-    .unwrap();
+    // VHACD's pieces reach 3.3 mm into the hole: refused at the task's δ (0.1 mm), taken at 4 mm.
+    let vhacd = "shape = { mesh = \"parts/rect_tray.obj\", decompose = \"vhacd\" }";
+    let e = edited("shape = { mesh = \"parts/rect_tray.obj\" }", vhacd).unwrap_err();
+    assert!(e.is_bad_input());
+    let m = e.to_string();
+    assert!(
+        m.contains("`fixed[0].shape.decompose`") && m.contains("outside its mesh, more than"),
+        "{m}"
+    );
+    let text = std::fs::read_to_string(common::tasks_dir().join("rect_peg_tray.toml"))
+        .unwrap()
+        .replacen("shape = { mesh = \"parts/rect_tray.obj\" }", vhacd, 1)
+        .replacen("tolerance = 0.0001", "tolerance = 0.004", 1);
+    // Without the goal, which at so coarse a δ touches through more contacts than a state holds.
+    let (head, rest) = text.split_once("[goal]").unwrap();
+    let text = format!("{head}{}", &rest[rest.find("[sampling]").unwrap()..]);
+    let task = Task::from_toml(&text, common::tasks_dir()).unwrap();
     assert!(task.scene.pieces.len() > 1);
     assert!(task.scene.pieces.iter().all(|p| !p.primitive.is_surface()));
     assert!(

@@ -26,7 +26,7 @@ pub fn run(args: FeaturesArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     say!(
-        "{}: {} boundary features; centroids and normals in each part's frame (m), size = the largest distance between two corners (m)",
+        "{}: {} boundary features; centroids and normals in each part's frame (m), size = the largest distance between two of a feature's points (m)",
         task.name,
         list.len()
     );

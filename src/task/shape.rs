@@ -8,7 +8,8 @@
 //! fixed part's mesh that is convex is one piece; one that is not is one piece too, its own
 //! surface as it is (blind holes, slots and chamfers kept: `mesh::surface`), unless the shape
 //! says `decompose = "vhacd"`: then VHACD makes pieces `part.hull0`, `part.hull1`, … with a
-//! warning stating the volume error. A piece in `pieces = [...]` must be convex.
+//! warning stating the volume error, refused (once `contact.tolerance` is read) when they reach
+//! more than δ outside the mesh. A piece in `pieces = [...]` must be convex.
 
 use super::file::{S, ShapeFile};
 use super::fingerprint;
@@ -189,7 +190,7 @@ impl Checker<'_> {
                     m.span(),
                     &mkey,
                     format!(
-                        "`{shown}` is not convex (its convex hull is {} larger in volume): a piece must be convex; give the whole part as `shape = {{ mesh = ... }}` to have it decomposed",
+                        "`{shown}` is not convex (its convex hull is {} larger in volume): a piece must be convex; give the whole part as `shape = {{ mesh = ... }}` to use the mesh as its own surface",
                         percent(excess)
                     ),
                 );
@@ -219,6 +220,14 @@ impl Checker<'_> {
                     Ok(d) => d,
                     Err(e) => return fail(e),
                 };
+                if let Some(how) = &shape.decompose {
+                    self.decompositions.borrow_mut().push((
+                        how.span(),
+                        format!("{key}.decompose"),
+                        name.to_string(),
+                        d.overshoot,
+                    ));
+                }
                 let n = d.pieces.len();
                 let names = if n == 1 {
                     format!("1 convex piece `{name}.hull0`")

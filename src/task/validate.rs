@@ -81,6 +81,7 @@ pub fn parse(path: &Path, source: &str) -> Result<Task, TaskError> {
         warnings: Default::default(),
         notes: Default::default(),
         mesh_digests: Default::default(),
+        decompositions: Default::default(),
     };
     let mut task = checker.task(&file)?;
     task.fingerprint = fingerprint::of(&file, &checker.mesh_digests.borrow());
@@ -196,6 +197,10 @@ pub(super) struct Checker<'a> {
     pub(super) notes: RefCell<Vec<String>>,
     /// FNV-1a digests of the mesh files read, by shape key (`moving.shape`, `fixed[0].shape`).
     pub(super) mesh_digests: RefCell<HashMap<String, u64>>,
+    /// Each `decompose = "vhacd"` asked for: where it is written, its key, the part, and how far
+    /// (m) the pieces reach outside the mesh — checked against `contact.tolerance` once that is
+    /// read.
+    pub(super) decompositions: RefCell<Vec<(std::ops::Range<usize>, String, String, f64)>>,
 }
 
 pub(super) type R<T> = Result<T, TaskError>;
@@ -301,6 +306,19 @@ impl Checker<'_> {
         let motion = self.approach(&f.motion)?;
         let uncertainty = self.uncertainty(&f.uncertainty)?;
         let contact = self.contact(&f.contact)?;
+        for (span, key, part, overshoot) in self.decompositions.borrow().iter() {
+            if *overshoot > contact.tolerance {
+                return self.err(
+                    span.clone(),
+                    key,
+                    format!(
+                        "VHACD's pieces of `{part}` reach {} mm outside its mesh, more than `contact.tolerance` ({} mm): contacts would be found where the part is not; leave `decompose` out to use the mesh as it is",
+                        show_number((overshoot * 1e5).round() / 100.0),
+                        show_number(contact.tolerance * 1000.0)
+                    ),
+                );
+            }
+        }
         let goal = f
             .goal
             .as_ref()

@@ -46,8 +46,10 @@ pub fn the_mesh_task_gives_the_box_tasks_states_under_mesh_labels_on_the_gpu(g: 
 }
 
 /// A peg over `slot.obj`, with the peg's shape from `shape`; the slot decomposed into convex
-/// pieces (`decompose = "vhacd"`) or, with `decompose` empty, used as its own surface.
+/// pieces (`decompose = "vhacd"`, δ = 2 mm, which VHACD's pieces 1.74 mm out of the slot need)
+/// or, with `decompose` empty, used as its own surface (δ = 0.5 mm).
 fn slot_task(dir: &std::path::Path, shape: &str, z: f64, decompose: &str) -> Task {
+    let tolerance = if decompose.is_empty() { 0.0005 } else { 0.002 };
     std::fs::create_dir_all(dir.join("parts")).unwrap();
     for f in ["slot.obj", "peg.obj"] {
         std::fs::write(dir.join("parts").join(f), part(f)).unwrap();
@@ -70,7 +72,7 @@ orientation = 0.08
 velocity = 0.05
 force = 0.5
 [contact]
-tolerance = 0.0005
+tolerance = {tolerance}
 applied_force = 10.0
 length_scale = 0.05
 "#
