@@ -13,7 +13,7 @@
 
 use super::file::{S, ShapeFile};
 use super::fingerprint;
-use super::validate::{Checker, MAX_MAGNITUDE, R};
+use super::validate::{Checker, Decomposed, MAX_MAGNITUDE, R};
 use crate::geometry::mesh::{self, CONVEX_TOLERANCE, MeshFormat, TriangleMesh};
 use crate::geometry::{ConvexMesh, Polyhedron, Primitive, box_polyhedron};
 
@@ -221,12 +221,12 @@ impl Checker<'_> {
                     Err(e) => return fail(e),
                 };
                 if let Some(how) = &shape.decompose {
-                    self.decompositions.borrow_mut().push((
-                        how.span(),
-                        format!("{key}.decompose"),
-                        name.to_string(),
-                        d.overshoot,
-                    ));
+                    self.decompositions.borrow_mut().push(Decomposed {
+                        span: how.span(),
+                        key: format!("{key}.decompose"),
+                        part: name.to_string(),
+                        overshoot: d.overshoot,
+                    });
                 }
                 let n = d.pieces.len();
                 let names = if n == 1 {

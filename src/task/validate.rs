@@ -197,10 +197,20 @@ pub(super) struct Checker<'a> {
     pub(super) notes: RefCell<Vec<String>>,
     /// FNV-1a digests of the mesh files read, by shape key (`moving.shape`, `fixed[0].shape`).
     pub(super) mesh_digests: RefCell<HashMap<String, u64>>,
-    /// Each `decompose = "vhacd"` asked for: where it is written, its key, the part, and how far
-    /// (m) the pieces reach outside the mesh — checked against `contact.tolerance` once that is
+    /// Each `decompose = "vhacd"` asked for, checked against `contact.tolerance` once that is
     /// read.
-    pub(super) decompositions: RefCell<Vec<(std::ops::Range<usize>, String, String, f64)>>,
+    pub(super) decompositions: RefCell<Vec<Decomposed>>,
+}
+
+/// A `decompose = "vhacd"` that made pieces.
+pub(super) struct Decomposed {
+    /// Where the value is written, and its key (`fixed[0].shape.decompose`).
+    pub span: std::ops::Range<usize>,
+    pub key: String,
+    /// The fixed part's name.
+    pub part: String,
+    /// How far (m) the pieces reach outside the mesh (`Decomposition::overshoot`).
+    pub overshoot: f64,
 }
 
 pub(super) type R<T> = Result<T, TaskError>;
@@ -306,7 +316,13 @@ impl Checker<'_> {
         let motion = self.approach(&f.motion)?;
         let uncertainty = self.uncertainty(&f.uncertainty)?;
         let contact = self.contact(&f.contact)?;
-        for (span, key, part, overshoot) in self.decompositions.borrow().iter() {
+        for Decomposed {
+            span,
+            key,
+            part,
+            overshoot,
+        } in self.decompositions.borrow().iter()
+        {
             if *overshoot > contact.tolerance {
                 return self.err(
                     span.clone(),
