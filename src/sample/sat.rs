@@ -435,6 +435,8 @@ fn entry(start: &Aabb, d: &Vec3, b: &Aabb, limit: f64) -> Option<f64> {
 /// found so far is skipped.
 fn surface(m: &Placed, d: &Vec3, bvh: &Bvh, start: &Aabb, limit: f64) -> Option<f64> {
     let mut best: Option<f64> = None;
+    // One deferred child per level: median splits make a tree at most ⌈log₂ n⌉ ≤ 32 deep for
+    // u32-indexed triangles, so the stack cannot fill.
     let mut stack: [(usize, f64); 64] = [(0, 0.0); 64];
     let mut depth = 0;
     let mut next = entry(start, d, &bvh.nodes[0].bounds, limit).map(|t| (0usize, t));
@@ -464,9 +466,7 @@ fn surface(m: &Placed, d: &Vec3, bvh: &Bvh, start: &Aabb, limit: f64) -> Option<
                     (Some(x), Some(y)) if y.1 < x.1 => (Some(y), Some(x)),
                     (x, y) => (x.or(y), x.and(y)),
                 };
-                if let Some(f) = far
-                    && depth < stack.len()
-                {
+                if let Some(f) = far {
                     stack[depth] = f;
                     depth += 1;
                 }

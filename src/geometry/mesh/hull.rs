@@ -59,15 +59,19 @@ fn extent(points: &[Pt3]) -> f64 {
     (hi - lo).max()
 }
 
-/// The region (merged face) of every hull triangle: grown from the largest triangles first
-/// across shared edges, a neighbour joining when its three vertices lie within `tol` of the
-/// seed triangle's plane.
-fn merge_coplanar(v: &[Pt3], t: &[[u32; 3]], tol: f64) -> Result<Vec<usize>, MeshError> {
+/// The region (merged planar face) of every triangle of a closed, consistently oriented set —
+/// a hull, or a mesh used as its own surface (`surface.rs`): grown from the largest triangles
+/// first across shared edges, a neighbour joining when its three vertices lie within `tol` of
+/// the seed triangle's plane and it faces the same way. Regions are numbered from 0 in the order
+/// they are grown.
+pub(super) fn merge_coplanar(v: &[Pt3], t: &[[u32; 3]], tol: f64) -> Result<Vec<usize>, MeshError> {
     let mut twin: HashMap<(u32, u32), usize> = HashMap::new();
     for (i, tri) in t.iter().enumerate() {
         for k in 0..3 {
             if twin.insert((tri[k], tri[(k + 1) % 3]), i).is_some() {
-                return Err(MeshError::Hull("a hull edge is run twice".into()));
+                return Err(MeshError::Hull(
+                    "an edge is run twice by the triangles".into(),
+                ));
             }
         }
     }
@@ -98,7 +102,7 @@ fn merge_coplanar(v: &[Pt3], t: &[[u32; 3]], tol: f64) -> Result<Vec<usize>, Mes
                 let (a, b) = (t[i][k], t[i][(k + 1) % 3]);
                 let j = *twin
                     .get(&(b, a))
-                    .ok_or_else(|| MeshError::Hull("the hull is not closed".into()))?;
+                    .ok_or_else(|| MeshError::Hull("the triangles are not closed".into()))?;
                 if region[j] == usize::MAX && on_plane(&t[j]) {
                     region[j] = next;
                     queue.push_back(j);

@@ -16,10 +16,11 @@
 //! their coordinates (x, then y, then z), edges by their corners' numbers, faces by their
 //! area-weighted centroids (x, then y, then z).
 
+use super::hull::merge_coplanar;
 use super::{FLATNESS, MeshError, TriangleMesh};
 use crate::geometry::polyhedron::{Edge, Face, Polyhedron};
 use crate::math::{Pt3, Vec3};
-use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::collections::{BTreeMap, HashMap};
 
 /// Two mesh edges continue one straight edge when the sine of the angle between them is below
 /// this.
@@ -48,37 +49,10 @@ pub fn surface(mesh: &TriangleMesh) -> Result<Polyhedron, MeshError> {
         })
     };
 
-    // Faces: grown from the largest triangles first across shared edges, a neighbour joining
-    // when its three vertices lie within `tol` of the seed's plane and it faces the same way.
+    // Faces: coplanar regions, grown as a hull's faces are.
+    let region = merge_coplanar(v, t, tol)?;
+    let regions = region.iter().max().map_or(0, |&r| r + 1);
     let area: Vec<f64> = t.iter().map(|tri| cross(tri).norm()).collect();
-    let mut order: Vec<usize> = (0..t.len()).collect();
-    order.sort_by(|&a, &b| area[b].total_cmp(&area[a]).then(a.cmp(&b)));
-    let mut region = vec![usize::MAX; t.len()];
-    let mut regions = 0;
-    for &seed in &order {
-        if region[seed] != usize::MAX {
-            continue;
-        }
-        let n = cross(&t[seed]) / area[seed];
-        let offset = n.dot(&v[t[seed][0] as usize].coords);
-        let on_plane = |tri: &[u32; 3]| {
-            tri.iter()
-                .all(|&i| (n.dot(&v[i as usize].coords) - offset).abs() <= tol)
-                && cross(tri).dot(&n) > 0.0
-        };
-        region[seed] = regions;
-        let mut queue = VecDeque::from([seed]);
-        while let Some(i) = queue.pop_front() {
-            for k in 0..3 {
-                let j = neighbour(i, k)?;
-                if region[j] == usize::MAX && on_plane(&t[j]) {
-                    region[j] = regions;
-                    queue.push_back(j);
-                }
-            }
-        }
-        regions += 1;
-    }
 
     // The faces' planes: area-weighted normals, through their area-weighted centroids.
     let mut weighted = vec![Vec3::zeros(); regions];
