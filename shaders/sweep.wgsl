@@ -85,6 +85,14 @@ fn clip(a: vec2<f32>, b: vec2<f32>, ad: f32, iv: ptr<function, vec2<f32>>, limit
     return (*iv).x <= (*iv).y && (*iv).x <= limit;
 }
 
+// The unit cross product of the moving part's edge direction `i` (world) with `e2`, w = 1; w = 0
+// when they are nearly parallel and make no axis.
+fn edge_axis(i: u32, e2: vec3<f32>) -> vec4<f32> {
+    let c = cross(mrot * moving_direction(i), e2);
+    let len = length(c);
+    return select(vec4<f32>(0.0), vec4<f32>(c / len, 1.0), len > 1e-6);
+}
+
 // The first touch s in [0, limit] of the moving part swept along unit d against `poly`;
 // NO_HIT when it touches nothing before `limit` (the travel or an earlier touch),
 // OVERLAP_AT_START when they overlap at s = 0.
@@ -112,13 +120,9 @@ fn sweep_piece(piece: Piece, d: vec3<f32>, limit: f32) -> f32 {
     for (var j = 0u; j < poly.dir_count; j++) {
         let e2 = points[poly.dir_start + j].xyz;
         for (var i = 0u; i < m.dir_count; i++) {
-            let c = cross(mrot * moving_direction(i), e2);
-            let len = length(c);
-            if len > 1e-6 {
-                let axis = c / len;
-                if !clip(project_moving(axis), project_piece(piece, axis), dot(axis, d), &iv, limit) {
-                    return NO_HIT;
-                }
+            let axis = edge_axis(i, e2);
+            if axis.w > 0.0 && !clip(project_moving(axis.xyz), project_piece(piece, axis.xyz), dot(axis.xyz, d), &iv, limit) {
+                return NO_HIT;
             }
         }
     }
@@ -157,13 +161,9 @@ fn sweep_triangle(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>, limit:
     for (var k = 0u; k < 3u; k++) {
         let e2 = normalize(select(select(a - c, c - b, k == 1u), b - a, k == 0u));
         for (var i = 0u; i < m.dir_count; i++) {
-            let x = cross(mrot * moving_direction(i), e2);
-            let len = length(x);
-            if len > 1e-6 {
-                let axis = x / len;
-                if !clip(project_moving(axis), project_triangle(a, b, c, axis), dot(axis, d), &iv, limit) {
-                    return NO_HIT;
-                }
+            let axis = edge_axis(i, e2);
+            if axis.w > 0.0 && !clip(project_moving(axis.xyz), project_triangle(a, b, c, axis.xyz), dot(axis.xyz, d), &iv, limit) {
+                return NO_HIT;
             }
         }
     }

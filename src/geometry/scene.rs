@@ -56,24 +56,12 @@ impl Primitive {
                 &(Vec3::from(*size) / 2.0),
             )))),
             Primitive::Convex(m) => {
-                let points = m
-                    .vertices
-                    .iter()
-                    .map(|p| to_parry::vector(&p.coords))
-                    .collect();
-                ConvexPolyhedron::from_convex_mesh(points, &m.triangles)
+                ConvexPolyhedron::from_convex_mesh(parry_points(&m.vertices), &m.triangles)
                     .map(|c| Box::new(c) as Box<dyn Shape>)
             }
-            Primitive::Surface(m) => {
-                let points = m
-                    .vertices
-                    .iter()
-                    .map(|p| to_parry::vector(&p.coords))
-                    .collect();
-                TriMesh::new(points, m.triangles.clone())
-                    .ok()
-                    .map(|t| Box::new(t) as Box<dyn Shape>)
-            }
+            Primitive::Surface(m) => TriMesh::new(parry_points(&m.vertices), m.triangles.clone())
+                .ok()
+                .map(|t| Box::new(t) as Box<dyn Shape>),
         }
     }
 
@@ -87,6 +75,10 @@ impl Primitive {
     pub fn is_box(&self) -> bool {
         matches!(self, Primitive::Box(_))
     }
+}
+
+fn parry_points(points: &[Pt3]) -> Vec<parry3d_f64::math::Vector> {
+    points.iter().map(|p| to_parry::vector(&p.coords)).collect()
 }
 
 /// The part the robot holds. Its local origin is the reference point of twists and wrenches.
