@@ -105,6 +105,7 @@ fn problems(name: &'static str) -> Problems {
     let constraints = |i: usize, j: usize| {
         MotionConstraints::transition(
             &task.scene,
+            task.contact.tolerance,
             &states[i].pose,
             &states[i].state,
             &states[j].state,

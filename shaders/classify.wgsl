@@ -1,19 +1,75 @@
-// Classification of the touch pose into elementary contacts by the rules of docs/design.md §4.
-// Twin of src/contact/classify.rs; contact ids are packed as in src/contact/id.rs:
-// kind (2 bits) | fixed piece (6) | fixed feature (12) | moving feature (12), with the kinds
-// (KIND_*) and the fields' shifts (ID_*_SHIFT) from the prelude, as are MAX_CONTACTS,
-// PARALLEL_EDGES and the outcome codes (OUTCOME_*, src/gpu/each.rs).
+// Classification of the touch pose into principal contacts by the rules of docs/design.md §4.
+// Twin of src/contact/classify.rs and src/contact/principal.rs; contact ids are packed as in
+// src/contact/id.rs: kind (2 bits) | fixed piece (6) | fixed feature (12) | moving feature (12),
+// a feature beside a face carrying its dimension (ELEMENT_EDGE, ELEMENT_FACE) above its index,
+// with the kinds (KIND_*) and the fields' shifts (ID_*_SHIFT) from the prelude, as are
+// MAX_CONTACTS, MEMBER_FRACTION, PARALLEL_EDGES and the outcome codes (OUTCOME_*,
+// src/gpu/each.rs).
 
-// The contacts found so far; more than MAX_CONTACTS is an overflow (counted, not kept).
+// The principal contacts found so far, ascending and distinct; more than MAX_CONTACTS is an
+// overflow (counted, not kept).
 var<private> ids: array<u32, MAX_CONTACTS>;
 var<private> n_contacts: u32;
 
-fn push_contact(kind: u32, piece: u32, fixed: u32, moving: u32) {
+// Inserts `id` in order, once. A full list only counts a new id: more than MAX_CONTACTS distinct.
+fn push_id(id: u32) {
+    let n = min(n_contacts, MAX_CONTACTS);
+    var at = 0u;
+    for (var i = 0u; i < n; i++) {
+        if ids[i] == id {
+            return;
+        }
+        if ids[i] < id {
+            at = i + 1u;
+        }
+    }
     if n_contacts < MAX_CONTACTS {
-        ids[n_contacts] = (kind << ID_KIND_SHIFT) | (piece << ID_PIECE_SHIFT)
-            | (fixed << ID_FIXED_SHIFT) | (moving << ID_MOVING_SHIFT);
+        for (var j = n; j > at; j--) {
+            ids[j] = ids[j - 1u];
+        }
+        ids[at] = id;
     }
     n_contacts++;
+}
+
+fn push_contact(kind: u32, piece: u32, fixed: u32, moving: u32) {
+    push_id((kind << ID_KIND_SHIFT) | (piece << ID_PIECE_SHIFT)
+        | (fixed << ID_FIXED_SHIFT) | (moving << ID_MOVING_SHIFT));
+}
+
+const NONE: u32 = 0xffffffffu;
+
+// Whether moving face `g` holds moving vertex `v` (both local): on its plane and over its
+// polygon, within `eps` (src/contact/principal.rs).
+fn moving_holds(g: u32, v: u32, eps: f32) -> bool {
+    let x = moving_local_vertex(v);
+    let f = moving_face(g);
+    return abs(dot(f.plane.xyz, x) - f.plane.w) <= eps && moving_face_covers(g, x, eps);
+}
+
+// Whether fixed face `face` holds the fixed point `x` (world), within `eps`.
+fn fixed_holds(face: Face, x: vec3<f32>, eps: f32) -> bool {
+    return abs(dot(face.plane.xyz, x) - face.plane.w) <= eps && covers(face, x, eps);
+}
+
+// Whether moving vertex `vi` touches fixed face `face` (its plane in the moving frame:
+// `local_normal`, `local_offset`): the SV rule.
+fn on_fixed_face(face: Face, local_normal: vec3<f32>, local_offset: f32, vi: u32, delta: f32) -> bool {
+    let gap = dot(local_normal, moving_local_vertex(vi)) - local_offset;
+    return abs(gap) <= delta && covers(face, moving_vertex(vi), delta);
+}
+
+// Whether fixed vertex `ui` of `poly` touches moving face `gi`: culled by the moving bounds
+// `lo..hi` grown by 2δ, then the SV rule in the moving frame.
+fn on_moving_face(poly: Poly, ui: u32, gi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>, delta: f32) -> bool {
+    let world = points[poly.vertex_start + ui].xyz;
+    let reach = 2.0 * delta;
+    if any(world < lo - reach) || any(world > hi + reach) {
+        return false;
+    }
+    let u = inv * (world - mpos);
+    let face = moving_face(gi);
+    return abs(dot(face.plane.xyz, u) - face.plane.w) <= delta && moving_face_covers(gi, u, delta);
 }
 
 fn interior(u: f32, len: f32, delta: f32) -> bool {
@@ -43,11 +99,12 @@ fn edge_edge(p1: vec3<f32>, q1: vec3<f32>, p2: vec3<f32>, q2: vec3<f32>, delta: 
     return abs(dot(w, n)) / len_n <= delta;
 }
 
-// Every elementary contact of the moving part (placed by `place_moving`, world bounds `lo..hi`,
-// rotation `inv` from world to local) with piece `pi`: the same tests, in the same frames up to
-// rounding, as the CPU twin.
+// Every principal contact of the moving part (placed by `place_moving`, world bounds `lo..hi`,
+// rotation `inv` from world to local) with piece `pi`: the elementary tests, in the same frames
+// up to rounding, as the CPU twin, grouped by the rules of src/contact/principal.rs.
 fn classify_piece(pi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>) {
     let delta = params.delta;
+    let eps = MEMBER_FRACTION * delta;
     let m = params.moving;
     let poly = pieces[pi].poly;
     let center = 0.5 * (lo + hi);
@@ -61,26 +118,125 @@ fn classify_piece(pi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>) {
         // The plane in the moving part's local frame: gap = n_l·v − (offset − n·p).
         let local_normal = face.plane.xyz * mrot;
         let local_offset = face.plane.w - dot(face.plane.xyz, mpos);
+        var count = 0u;
+        var v0 = 0u;
+        var v1 = 0u;
         for (var vi = 0u; vi < m.vertex_count; vi++) {
-            let gap = dot(local_normal, moving_local_vertex(vi)) - local_offset;
-            if abs(gap) <= delta && covers(face, moving_vertex(vi), delta) {
+            if on_fixed_face(face, local_normal, local_offset, vi, delta) {
+                v1 = select(v1, vi, count == 1u);
+                v0 = select(v0, vi, count == 0u);
+                count++;
+            }
+        }
+        if count == 0u {
+            continue;
+        }
+        if count == 1u {
+            push_contact(KIND_FIXED_FACE_MOVING_VERTEX, pi, fi, v0);
+            continue;
+        }
+        if count == 2u {
+            var edge = NONE;
+            for (var ei = 0u; ei < m.edge_count; ei++) {
+                let e = moving_edge(ei);
+                if (e.x == v0 && e.y == v1) || (e.x == v1 && e.y == v0) {
+                    edge = ei;
+                    break;
+                }
+            }
+            if edge != NONE {
+                push_contact(KIND_FIXED_FACE_MOVING_VERTEX, pi, fi, ELEMENT_EDGE | edge);
+                continue;
+            }
+        }
+        var held = NONE;
+        for (var gi = 0u; gi < m.face_count; gi++) {
+            if !moving_holds(gi, v0, eps) || !moving_holds(gi, v1, eps) {
+                continue;
+            }
+            var all = true;
+            for (var vi = 0u; vi < m.vertex_count; vi++) {
+                if on_fixed_face(face, local_normal, local_offset, vi, delta) && !moving_holds(gi, vi, eps) {
+                    all = false;
+                    break;
+                }
+            }
+            if all {
+                held = gi;
+                break;
+            }
+        }
+        if held != NONE {
+            push_contact(KIND_FIXED_FACE_MOVING_VERTEX, pi, fi, ELEMENT_FACE | held);
+            continue;
+        }
+        for (var vi = 0u; vi < m.vertex_count; vi++) {
+            if on_fixed_face(face, local_normal, local_offset, vi, delta) {
                 push_contact(KIND_FIXED_FACE_MOVING_VERTEX, pi, fi, vi);
             }
         }
     }
-    // Culling as in the CPU twin: a vertex touching a face lies within 2δ of the face's part's
-    // bounds; segments within δ have bounds within δ.
-    let reach = 2.0 * delta;
-    for (var ui = 0u; ui < poly.vertex_count; ui++) {
-        let world = points[poly.vertex_start + ui].xyz;
-        if any(world < lo - reach) || any(world > hi + reach) {
+    for (var gi = 0u; gi < m.face_count; gi++) {
+        var count = 0u;
+        var u0 = 0u;
+        var u1 = 0u;
+        for (var ui = 0u; ui < poly.vertex_count; ui++) {
+            if on_moving_face(poly, ui, gi, lo, hi, inv, delta) {
+                u1 = select(u1, ui, count == 1u);
+                u0 = select(u0, ui, count == 0u);
+                count++;
+            }
+        }
+        if count == 0u {
             continue;
         }
-        let u = inv * (world - mpos);
-        for (var gi = 0u; gi < m.face_count; gi++) {
-            let face = moving_face(gi);
-            let gap = dot(face.plane.xyz, u) - face.plane.w;
-            if abs(gap) <= delta && moving_face_covers(gi, u, delta) {
+        if count == 1u {
+            push_contact(KIND_MOVING_FACE_FIXED_VERTEX, pi, u0, gi);
+            continue;
+        }
+        if count == 2u {
+            let a = poly.vertex_start + u0;
+            let b = poly.vertex_start + u1;
+            var edge = NONE;
+            for (var ej = 0u; ej < poly.edge_count; ej++) {
+                let e = edges[poly.edge_start + ej];
+                if (e.a == a && e.b == b) || (e.a == b && e.b == a) {
+                    edge = ej;
+                    break;
+                }
+            }
+            if edge != NONE {
+                push_contact(KIND_MOVING_FACE_FIXED_VERTEX, pi, ELEMENT_EDGE | edge, gi);
+                continue;
+            }
+        }
+        let x0 = points[poly.vertex_start + u0].xyz;
+        let x1 = points[poly.vertex_start + u1].xyz;
+        var held = NONE;
+        for (var fj = 0u; fj < poly.face_count; fj++) {
+            let face = faces[poly.face_start + fj];
+            if !fixed_holds(face, x0, eps) || !fixed_holds(face, x1, eps) {
+                continue;
+            }
+            var all = true;
+            for (var ui = 0u; ui < poly.vertex_count; ui++) {
+                if on_moving_face(poly, ui, gi, lo, hi, inv, delta)
+                    && !fixed_holds(face, points[poly.vertex_start + ui].xyz, eps) {
+                    all = false;
+                    break;
+                }
+            }
+            if all {
+                held = fj;
+                break;
+            }
+        }
+        if held != NONE {
+            push_contact(KIND_FIXED_FACE_MOVING_VERTEX, pi, held, ELEMENT_FACE | gi);
+            continue;
+        }
+        for (var ui = 0u; ui < poly.vertex_count; ui++) {
+            if on_moving_face(poly, ui, gi, lo, hi, inv, delta) {
                 push_contact(KIND_MOVING_FACE_FIXED_VERTEX, pi, ui, gi);
             }
         }
@@ -119,7 +275,7 @@ fn classify_piece(pi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>) {
     }
 }
 
-// Every elementary contact of the moving part with every piece whose bounds it reaches.
+// Every principal contact of the moving part with every piece whose bounds it reaches.
 fn classify() {
     n_contacts = 0u;
     let b = moving_bounds();
@@ -132,20 +288,6 @@ fn classify() {
             near &= near - 1u;
             classify_piece(pi, b[0], b[1], inv);
         }
-    }
-}
-
-// Sorts the kept ids ascending: the canonical order of a state.
-fn sort_contacts() {
-    let n = min(n_contacts, MAX_CONTACTS);
-    for (var i = 1u; i < n; i++) {
-        let x = ids[i];
-        var j = i;
-        while j > 0u && ids[j - 1u] > x {
-            ids[j] = ids[j - 1u];
-            j--;
-        }
-        ids[j] = x;
     }
 }
 
@@ -169,6 +311,5 @@ fn sample_outcome(index: vec2<u32>) -> u32 {
     if n_contacts > MAX_CONTACTS {
         return OUTCOME_OVERFLOW;
     }
-    sort_contacts();
     return OUTCOME_STATE;
 }

@@ -1,8 +1,8 @@
 //! The boundary features of a task's parts, by the labels that contacts name them with
 //! (docs/design.md §3): `comply features TASK`, Python's `task.features()`.
 //!
-//! A contact state lists elementary contacts as `part:feature` pairs — `block:+z / peg:-x-y-z`
-//! — and a goal is written in the same labels, so a user writing `[goal] contacts` needs to know
+//! A contact state lists principal contacts as `part:feature` pairs — `block:+z / peg:-z`, the
+//! peg's bottom face flat on the block's top — and a goal is written in the same labels, so a user writing `[goal] contacts` needs to know
 //! which label is where. [`features`] lists every vertex, edge and face of the moving part and
 //! of every convex piece of the fixed parts, with where it is.
 

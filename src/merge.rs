@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 pub struct Input {
     /// What errors call the report: its path as given, or any name the caller chooses.
     pub name: String,
-    /// The parsed `comply-report/1` (docs/design.md §11); checked only by [`merge`].
+    /// The parsed `comply-report/2` (docs/design.md §11); checked only by [`merge`].
     pub report: Report,
 }
 
@@ -97,7 +97,7 @@ fn inconsistent(file: &str, why: impl Into<String>) -> MergeError {
     }
 }
 
-/// Checks that one report is a self-consistent sampling report: a `comply-report/1` with the
+/// Checks that one report is a self-consistent sampling report: a `comply-report/2` with the
 /// keys merging needs, whose ranges, counts and representatives agree.
 fn check(input: &Input) -> Result<(), MergeError> {
     check_header(input)?;

@@ -279,7 +279,7 @@ fn overflowed(task: &Task, r: &Report) -> Option<(&'static str, String)> {
     Some((
         "contact.tolerance",
         format!(
-            "{} of the {touched} touching samples ({:.1} %) had more than {} elementary contacts, which no contact state holds (more than 1 % may not): lower `contact.tolerance` (now {} m), or simplify the parts (a round part's flat cap makes a contact per vertex)",
+            "{} of the {touched} touching samples ({:.1} %) had more than {} principal contacts, which no contact state holds (more than 1 % may not): lower `contact.tolerance` (now {} m), or simplify the parts (each facet of a faceted round surface is a face of its own)",
             r.overflow,
             100.0 * r.overflow as f64 / touched as f64,
             crate::contact::MAX_CONTACTS,
@@ -294,7 +294,7 @@ pub struct BuildOptions {
     /// How to sample; its shard must be the whole run (a shard's map would be a map of part of
     /// the run: sample the shards, merge their reports, build from the merged report).
     pub sampling: SampleOptions,
-    /// Build from the states of this complete sampling report (a `comply-report/1` file, e.g.
+    /// Build from the states of this complete sampling report (a `comply-report/2` file, e.g.
     /// merged shards) instead of sampling; its samples and seed are the run's, so `sampling`'s
     /// must be left unset. The map is the one a single run gives, byte for byte.
     pub from_report: Option<PathBuf>,

@@ -1,4 +1,4 @@
-//! The report (docs/design.md §11, `format = "comply-report/1"`).
+//! The report (docs/design.md §11, `format = "comply-report/2"`).
 
 use crate::contact::{ContactLabel, ContactState, StateId, form, state_key};
 use crate::sample::{SampleRange, Shard, StateHistogram, report_order};
@@ -12,7 +12,7 @@ mod read;
 pub use build::{MapSummary, RepresentativeWrench, WrenchStats};
 
 /// The `format` value of every report this build writes and reads.
-pub const FORMAT: &str = "comply-report/1";
+pub const FORMAT: &str = "comply-report/2";
 
 /// A sampling report, the JSON that `comply sample` writes: the run's provenance and counts and
 /// every reached contact state in report order. `comply build` adds the optional keys (marked
@@ -54,7 +54,7 @@ pub struct Report {
     /// Samples whose start pose already overlapped a fixed part: not swept.
     pub start_overlap: u64,
     /// Samples whose first touch had more than
-    /// [`MAX_CONTACTS`](crate::contact::MAX_CONTACTS) elementary contacts: counted, in no state.
+    /// [`MAX_CONTACTS`](crate::contact::MAX_CONTACTS) principal contacts: counted, in no state.
     pub overflow: u64,
     /// By descending count, ties by the smallest representative; the goal state is always
     /// listed, last when no sample reached it.
@@ -96,7 +96,7 @@ pub struct StateReport {
     pub count: u64,
     /// `count / samples`.
     pub fraction: f64,
-    /// The elementary contacts by feature labels, in canonical (contact id) order.
+    /// The principal contacts by feature labels, in canonical (contact id) order.
     pub contacts: Vec<ContactLabel>,
     /// The contact form, e.g. `(S,E)` or `(S,S)+(S,S)`.
     pub form: String,
@@ -188,7 +188,7 @@ pub struct Timing {
 pub struct StateEntry {
     /// Samples that reached the state (0 for an unreached goal).
     pub count: u64,
-    /// Its elementary contacts by feature labels, in canonical order.
+    /// Its principal contacts by feature labels, in canonical order.
     pub contacts: Vec<ContactLabel>,
     /// Its contact form.
     pub form: String,

@@ -62,7 +62,7 @@ fn report() -> Value {
 #[test]
 fn the_build_report_has_every_key_of_the_design() {
     let r = report();
-    assert_eq!(r["format"], "comply-report/1");
+    assert_eq!(r["format"], "comply-report/2");
     assert_eq!(r["samples"], 20000);
     let states = r["states"].as_array().unwrap();
     let goal = r["goal"].as_u64().unwrap() as usize;

@@ -1,7 +1,9 @@
-//! `cube_on_plane`: the fractions of 1-, 2-, 3- and 4-contact states from the sampler agree with
-//! an independent computation — a uniform random rotation vector by rejection from a cube, with
-//! a generator of its own, and the cube's vertices within δ of the lowest one.
+//! `cube_on_plane`: the fractions of vertex, edge and face states (`FV`, `FE`, `FF`) from the
+//! sampler agree with an independent computation — a uniform random rotation vector by rejection
+//! from a cube, with a generator of its own, and the cube's vertices within δ of the lowest one:
+//! one, two, or three or four (one face state, docs/design.md §4).
 
+use comply::contact::PrincipalKind;
 use comply::sample::{CpuSampler, SampleRange};
 use nalgebra::{UnitQuaternion, Vector3};
 use std::path::Path;
@@ -57,9 +59,23 @@ fn contact_counts_match_an_independent_computation() {
     let n = 200_000u64;
     let h = CpuSampler::new(&task).run(SampleRange::first(n), 1 << 16, |_| {});
     assert_eq!((h.missed, h.start_overlap, h.overflow), (0, 0, 0));
-    let mut ours = [0.0; 5];
+    // Principal contacts: one vertex (FV), an edge's two (FE), or a face's three or four (FF,
+    // one state however many of its corners are within δ).
+    let mut ours = [0.0; 4];
     for (state, stats) in &h.states {
-        ours[state.len().min(4)] += stats.count as f64 / n as f64;
+        assert_eq!(
+            state.len(),
+            1,
+            "the cube touches the plane through one principal contact"
+        );
+        let id = state.ids().next().unwrap();
+        let k = match id.principal_kind() {
+            PrincipalKind::FV => 1,
+            PrincipalKind::FE => 2,
+            PrincipalKind::FF => 3,
+            other => panic!("a cube on a plane makes no {other:?} contact"),
+        };
+        ours[k] += stats.count as f64 / n as f64;
     }
     let m = 400_000;
     let side = 0.05;
@@ -69,14 +85,15 @@ fn contact_counts_match_an_independent_computation() {
         task.uncertainty.orientation,
         task.contact.tolerance,
     );
+    let theirs = [theirs[0], theirs[1], theirs[2], theirs[3] + theirs[4]];
     println!("contacts: sampler {ours:?}\n          independent {theirs:?}");
-    for k in 1..=4 {
+    for k in 1..=3 {
         let p = theirs[k];
         let sigma = (p * (1.0 - p) * (1.0 / n as f64 + 1.0 / m as f64)).sqrt();
-        assert!(p > 0.005, "{k} contacts: too rare ({p}) to test anything");
+        assert!(p > 0.005, "{k} corners: too rare ({p}) to test anything");
         assert!(
             (ours[k] - p).abs() < 5.0 * sigma,
-            "{k} contacts: sampler {:.5}, independent {p:.5} (σ = {sigma:.5})",
+            "{k} corners: sampler {:.5}, independent {p:.5} (σ = {sigma:.5})",
             ours[k]
         );
     }

@@ -75,7 +75,9 @@ fn every_prelude_constant_has_its_rust_value_in_every_pipeline() {
 
 /// Constants the shader files declare themselves: GPU-only values with no Rust twin. Anything
 /// else shared with Rust belongs in `shaders::constants()`.
-const GPU_ONLY: [&str; 2] = [
+const GPU_ONLY: [&str; 3] = [
+    // "No such feature" in classify.wgsl's searches for the edge or face that groups contacts.
+    "NONE",
     // The sweep's results for "no touch" and "overlapping at the start" (sweep.wgsl); the host
     // reads the outcome codes, not these.
     "NO_HIT",

@@ -484,7 +484,7 @@ fn a_goal_no_state_can_reach_names_goal_contacts_and_writes_nothing() {
     for n in [
         "`goal.contacts`",
         "no sample reached the goal",
-        "none of the 13 sampled states has a feasible motion toward it",
+        "none of the 9 sampled states has a feasible motion toward it",
     ] {
         assert!(message.contains(n), "should say {n}:\n{message}");
     }

@@ -141,7 +141,9 @@ fn the_cpu_sampler_through_the_trait_gives_one_outcome_per_sample_and_the_same_h
 
 #[test]
 fn a_built_map_round_trips_and_its_hits_list_weighted_candidates() {
-    let task = common::task("block_tracking");
+    // box_in_corner: its states overlap in wrench space (block_tracking's, one per feature pair
+    // since principal contacts, no longer do at this sample count).
+    let task = common::task("box_in_corner");
     let built = build(&task, 20_000);
     assert!(built.report.map.is_some() && built.report.overlap.is_some());
     assert!(built.dot().starts_with("digraph"));
@@ -158,13 +160,18 @@ fn a_built_map_round_trips_and_its_hits_list_weighted_candidates() {
             .expect("a map's own point has an entry");
         let c = hit.candidates.as_slice();
         assert!(!c.is_empty());
-        assert!(c.iter().any(|c| c.state == hit.state) || hit.ambiguous);
+        // A full list keeps the heaviest candidates, which need not include the nearest point's.
+        let full = c.len() == comply::map::MAX_CANDIDATES;
+        assert!(
+            c.iter().any(|c| c.state == hit.state) || hit.ambiguous || full,
+            "{hit:?}"
+        );
         assert!(c.windows(2).all(|w| w[0].weight >= w[1].weight), "{c:?}");
         let sum: f64 = c.iter().map(|c| c.weight).sum();
         assert!((sum - 1.0).abs() < 1e-9 || c.len() == comply::map::MAX_CANDIDATES);
         ambiguous += usize::from(c.len() > 1);
     }
-    assert!(ambiguous > 0, "block_tracking has overlapping states");
+    assert!(ambiguous > 0, "box_in_corner has overlapping states");
     // `[f64; 6]` and `Wrench` ask the same question.
     let w = [0.0, 0.0, 9.32, 0.0, 0.126, 0.0];
     assert_eq!(map.query(&w), map.query(&comply::math::Wrench::from(w)));

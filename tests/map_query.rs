@@ -4,7 +4,7 @@
 
 mod common;
 
-use comply::contact::{ContactState, StateId, evaluate};
+use comply::contact::{ContactState, PrincipalKind, StateId, elementary, evaluate};
 use comply::map::{ComplianceMap, MapMeta, MapSettings, ResolutionMethod, StateCloud, build_map};
 use comply::math::{Pt3, Twist};
 use comply::sample::{CpuSampler, SampleOutcome, draw_sample, sensor_error};
@@ -40,7 +40,7 @@ fn held_out_wrenches_of_block_tracking_get_twists_that_satisfy_their_states_cons
     println!(
         "{also} of {pairs} ordered pairs of states: one's twist satisfies the other's constraints"
     );
-    assert!(pairs > 100 && also * 4 < pairs, "{also} of {pairs}");
+    assert!(pairs >= 56 && also * 4 < pairs, "{also} of {pairs}");
 
     // Held-out samples: indices the map was not built from.
     let sampler = CpuSampler::new(&task);
@@ -60,10 +60,11 @@ fn held_out_wrenches_of_block_tracking_get_twists_that_satisfy_their_states_cons
             continue;
         };
         let reference = Pt3::from(pose.translation.vector);
-        let columns: Vec<Vector6<f64>> = state
-            .ids()
-            .map(|c| scale.wrench(&evaluate(&task.scene, c, &pose).h(&reference)))
-            .collect();
+        let columns: Vec<Vector6<f64>> =
+            elementary(&task.scene, &state, &pose, task.contact.tolerance)
+                .into_iter()
+                .map(|c| scale.wrench(&evaluate(&task.scene, c, &pose).h(&reference)))
+                .collect();
         let direction = draw_sample(&task, task.sampling.seed, index).direction;
         let force = solve_force(
             &columns,
@@ -540,11 +541,15 @@ fn a_flat_peg_with_a_wound_up_moment_is_identified_by_its_wrench_cone() {
     let task = common::shipped("block_tracking");
     let (syn, map, _) = common::build(&task, 20_000);
     let scale = map.scale();
-    // The flat state: four vertex contacts on the block's top face, the most samples of any.
+    // The flat state: the peg's bottom face on the block's top face (`FF`, its four corners
+    // the contacts of its cone).
     let flat = syn
         .states
         .iter()
-        .filter(|s| s.state.ids().count() == 4)
+        .filter(|s| {
+            s.state.len() == 1
+                && s.state.ids().next().unwrap().principal_kind() == PrincipalKind::FF
+        })
         .max_by_key(|s| s.count)
         .expect("the peg lands flat");
     let cones = &map.state(flat.id).cones;
@@ -584,11 +589,20 @@ fn a_flat_peg_with_a_wound_up_moment_is_identified_by_its_wrench_cone() {
             } else {
                 // Seventy per cent of the way, the wrench is within the sensor radius of the cone
                 // of the line contact on the corner's edge too: ambiguous, the flat state a
-                // candidate, the chosen one (by sample count) a subset of its contacts.
+                // candidate, the chosen one (by sample count) an edge or a corner of the flat
+                // face on the same block face.
                 assert!(hit.candidates.as_slice().iter().any(|c| c.state == flat.id));
                 let chosen = map.state(hit.state);
                 let of_flat = map.state(flat.id);
-                assert!(chosen.contacts.iter().all(|c| of_flat.contacts.contains(c)));
+                assert_eq!(of_flat.contacts, ["block:+z / peg:-z"]);
+                assert!(
+                    chosen
+                        .contacts
+                        .iter()
+                        .all(|c| c.starts_with("block:+z / peg:") && c.ends_with("-z")),
+                    "{:?}",
+                    chosen.contacts
+                );
             }
         }
     }

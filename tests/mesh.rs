@@ -294,7 +294,7 @@ fn the_mesh_task_samples_builds_and_simulates_end_to_end() {
         }
     }
     let goal = b["goal"].as_u64().unwrap() as usize;
-    assert_eq!(bs[goal]["contacts"][0]["face"], "block:f3");
+    assert_eq!(bs[goal]["contacts"][0]["fixed"], "block:f3");
     assert_eq!(bs[goal]["command"], "track");
     // The map holds the report's states.
     let o = Command::new(common::BIN)

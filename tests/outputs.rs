@@ -112,7 +112,7 @@ fn a_report_through_a_symbolic_link_replaces_its_target_and_keeps_the_link() {
             .is_symlink()
     );
     let written = std::fs::read_to_string(&target).unwrap();
-    assert!(written.contains("comply-report/1"), "{written}");
+    assert!(written.contains("comply-report/2"), "{written}");
 }
 
 #[test]

@@ -99,7 +99,7 @@ fn a_build_report_is_drawn_with_every_states_signature_bar_and_first_sighting() 
     let text = lines(&svg);
     let rep = report(r);
     let reached: Vec<_> = rep.states.iter().filter(|s| s.count > 0).collect();
-    assert_eq!(reached.len(), 13);
+    assert_eq!(reached.len(), 9);
     let mut points = 0;
     for s in &reached {
         let bar = format!("{} {}{}", s.id, s.form, if s.goal { " goal" } else { "" });
@@ -129,9 +129,9 @@ fn a_build_report_is_drawn_with_every_states_signature_bar_and_first_sighting() 
         "fz (N) against fy (N)",
         "my / L (N) against mx / L (N)",
         "samples per state",
-        "distinct states against samples: 13 in 10000",
+        "distinct states against samples: 9 in 10000",
         "circles: sensor ball, radius 0.5 scaled N",
-        "block-tracking: 10000 samples, seed 1, 13 distinct states, map of 5080 entries",
+        "block-tracking: 10000 samples, seed 1, 9 distinct states, map of 5080 entries",
     ] {
         assert!(text.contains(&caption), "`{caption}` in the figure");
     }
@@ -179,7 +179,7 @@ fn a_sampling_report_is_drawn_without_the_scatter_and_says_why() {
         let bar = format!("{} {}{}", s.id, s.form, if s.goal { " goal" } else { "" });
         assert!(text.contains(&bar.as_str()), "bar `{bar}`");
     }
-    assert!(text.contains(&"distinct states against samples: 13 in 10000"));
+    assert!(text.contains(&"distinct states against samples: 9 in 10000"));
 }
 
 #[test]
@@ -284,7 +284,7 @@ fn bad_input_is_one_sentence_exit_2_and_nothing_written() {
     let d = dir.path();
     std::fs::write(
         d.join("garbage.json"),
-        "{\"format\": \"comply-report/1\", \"states\": [",
+        "{\"format\": \"comply-report/2\", \"states\": [",
     )
     .unwrap();
     std::fs::write(
@@ -295,7 +295,7 @@ fn bad_input_is_one_sentence_exit_2_and_nothing_written() {
     std::fs::write(d.join("bare.json"), "[1, 2, 3]").unwrap();
     std::fs::write(
         d.join("damaged.json"),
-        "{\"format\": \"comply-report/1\", \"task\": 3}",
+        "{\"format\": \"comply-report/2\", \"task\": 3}",
     )
     .unwrap();
     // Numbers no map holds, which no finite axes could draw.
@@ -339,7 +339,7 @@ fn bad_input_is_one_sentence_exit_2_and_nothing_written() {
         (
             [p("damaged.json"), "--out".into(), out.clone()],
             vec![],
-            "damaged comply-report/1",
+            "damaged comply-report/2",
             p("damaged.json"),
         ),
         (

@@ -225,14 +225,14 @@ fn corrupt_reports_and_an_unwritable_output_are_refused() {
     refused(
         &merge(&out, &[&truncated, &s1]),
         &out,
-        &["truncated.json", "is not a comply-report/1 report", "EOF"],
+        &["truncated.json", "is not a comply-report/2 report", "EOF"],
     );
     let garbage = d.join("garbage.json");
     std::fs::write(&garbage, [0xff, 0x00, 0x13, 0x37]).unwrap();
     refused(
         &merge(&out, &[&s1, &garbage]),
         &out,
-        &["garbage.json", "not a comply-report/1"],
+        &["garbage.json", "not a comply-report/2"],
     );
     let missing = d.join("missing.json");
     refused(

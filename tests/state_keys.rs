@@ -33,7 +33,7 @@ fn keys(samples: u64, seed: u32, shard: Shard) -> (BTreeMap<String, String>, Rep
 
 #[test]
 fn a_state_has_one_key_at_every_sample_count_seed_and_shard_while_its_id_moves() {
-    let (small, small_report) = keys(2_000, 1, Shard::WHOLE);
+    let (small, small_report) = keys(1_000, 1, Shard::WHOLE);
     let (large, large_report) = keys(50_000, 9, Shard::WHOLE);
     let (shard, _) = keys(50_000, 9, Shard::parse("1/3").unwrap());
     for (labels, key) in &small {
@@ -45,8 +45,8 @@ fn a_state_has_one_key_at_every_sample_count_seed_and_shard_while_its_id_moves()
     }
     // The goal, the peg's edge -x-z on the block: its key is pinned for scripts and CI.
     let goal = |r: &Report| r.states.iter().find(|s| s.goal).unwrap().clone();
-    assert_eq!(goal(&small_report).key, "s273fecc2ae");
-    assert_eq!(goal(&large_report).key, "s273fecc2ae");
+    assert_eq!(goal(&small_report).key, "s274209626b");
+    assert_eq!(goal(&large_report).key, "s274209626b");
     // Ids are ranks: across these runs some state changes id, which is why keys exist.
     let id_of = |r: &Report| -> BTreeMap<String, u32> {
         r.states.iter().map(|s| (s.key.clone(), s.id.0)).collect()

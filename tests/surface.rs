@@ -5,7 +5,7 @@
 mod common;
 
 use comply::Task;
-use comply::contact::ContactKind;
+use comply::contact::{ContactKind, PrincipalKind};
 use comply::geometry::{FeatureKind, Side};
 use comply::math::{Pose, Vec3};
 use comply::sample::{CpuSampler, SweepOutcome, draw_sample};
@@ -152,20 +152,43 @@ fn the_goal_by_pose_is_the_peg_flat_on_the_floor_and_equals_it_by_labels() {
     assert_eq!(floor.feature.kind, FeatureKind::Face);
     let face = &task.scene.pieces[0].world.faces[floor.feature.index];
     assert!((face.offset - FLOOR).abs() < 1e-9 && (face.normal - Vec3::z()).norm() < 1e-9);
-    // The peg's four bottom corners, no more.
-    assert_eq!(goal.labels.len(), 4, "{:?}", goal.labels);
-    let list = goal
-        .labels
+    // One principal contact: the peg's bottom face flat on the floor.
+    assert_eq!(goal.labels.len(), 1, "{:?}", goal.labels);
+    let id = goal.state.ids().next().unwrap();
+    assert_eq!(id.principal_kind(), PrincipalKind::FF);
+    let bottom = &task.scene.moving.shape.faces[id.moving_feature().index];
+    assert!((bottom.normal + Vec3::z()).norm() < 1e-9);
+    let goal_by = |list: &[String]| {
+        let list = list
+            .iter()
+            .map(|l| format!("\"{l}\""))
+            .collect::<Vec<_>>()
+            .join(", ");
+        edited(
+            "pose = { position = [0.0, 0.0, -0.013] }",
+            &format!("contacts = [{list}]"),
+        )
+        .unwrap()
+        .goal
+        .unwrap()
+        .state
+    };
+    assert_eq!(goal_by(&goal.labels), goal.state);
+    // Its four corners on the floor, as elementary contacts, group into the same state.
+    let floor_label = goal.labels[0].split(" / ").next().unwrap();
+    let corners: Vec<String> = bottom
+        .vertices
         .iter()
-        .map(|l| format!("\"{l}\""))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let by_labels = edited(
-        "pose = { position = [0.0, 0.0, -0.013] }",
-        &format!("contacts = [{list}]"),
-    )
-    .unwrap();
-    assert_eq!(by_labels.goal.unwrap().state, goal.state);
+        .map(|&v| {
+            let vertex = comply::geometry::Feature {
+                kind: FeatureKind::Vertex,
+                index: v,
+            };
+            format!("{floor_label} / {}", task.scene.label(Side::Moving, vertex))
+        })
+        .collect();
+    assert_eq!(corners.len(), 4);
+    assert_eq!(goal_by(&corners), goal.state);
 }
 
 #[test]

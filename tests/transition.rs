@@ -67,7 +67,7 @@ fn classified(task: &Task, pose: &Pose) -> ContactState {
 }
 
 fn solve(task: &Task, pose: &Pose, from: &ContactState, to: &ContactState) -> MotionSolution {
-    let c = MotionConstraints::transition(&task.scene, pose, from, to);
+    let c = MotionConstraints::transition(&task.scene, task.contact.tolerance, pose, from, to);
     solve_motion(&c, Scale::new(L), DEFAULT_MARGIN)
 }
 
@@ -124,13 +124,19 @@ fn vertex_to_edge_to_face_maintains_what_it_keeps_and_approaches_what_it_acquire
         assert!(s.margin > 1e-3 && acquired >= s.margin - 1e-12);
     }
     // The acquired vertices were evaluated where they are, above the plane.
-    let c = MotionConstraints::transition(&task.scene, &pose, &edge, &face);
+    let c = MotionConstraints::transition(&task.scene, task.contact.tolerance, &pose, &edge, &face);
     assert_eq!(c.rows.iter().filter(|r| r.role == Role::Acquire).count(), 2);
 
     // Face: flat, all four bottom vertices; nothing to acquire, tracking along the plane works.
     let pose = resting(&task, UnitQuaternion::identity());
     assert_eq!(classified(&task, &pose), face);
-    let c = MotionConstraints::tracking(&task.scene, &pose, &face, &Vec3::y());
+    let c = MotionConstraints::tracking(
+        &task.scene,
+        task.contact.tolerance,
+        &pose,
+        &face,
+        &Vec3::y(),
+    );
     let s = solve_motion(&c, Scale::new(L), DEFAULT_MARGIN);
     assert!(s.is_feasible() && (s.twist - Twist::new(0.0, 1.0, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-6);
 }
@@ -252,7 +258,13 @@ fn the_infeasibility_screen_never_contradicts_clarabel() {
             if to.id == from.id {
                 continue;
             }
-            let c = MotionConstraints::transition(&task.scene, &poses[i], &from.state, &to.state);
+            let c = MotionConstraints::transition(
+                &task.scene,
+                task.contact.tolerance,
+                &poses[i],
+                &from.state,
+                &to.state,
+            );
             let fast = solve_motion(&c, scale, DEFAULT_MARGIN);
             let reference = comply::solve::solve_motion_clarabel(&c, scale, DEFAULT_MARGIN);
             assert!(!reference.screened);

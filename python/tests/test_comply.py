@@ -212,7 +212,7 @@ def test_simulate_returns_the_campaign_report(block_task, block_map):
 def test_build_report_and_map_metadata(block_task):
     cmap = block_task.build(samples=5_000, backend="cpu")
     report = cmap.report
-    assert report["format"] == "comply-report/1" and report["samples"] == 5_000
+    assert report["format"] == "comply-report/2" and report["samples"] == 5_000
     assert report["map"]["entries"] == cmap.entries
     assert cmap.task == "block-tracking"
     assert [s["id"] for s in cmap.states()] == [s["id"] for s in report["states"]]

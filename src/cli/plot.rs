@@ -131,7 +131,13 @@ fn moment_about_goal_line(task: &Task, row: &TraceRow) -> Option<f64> {
     let vertices: Vec<Pt3> = goal
         .ids()
         .filter(|id| id.kind() == ContactKind::FixedFaceMovingVertex)
-        .map(|id| task.scene.moving.shape.vertices[id.moving_feature().index])
+        .flat_map(|id| {
+            task.scene
+                .moving
+                .shape
+                .feature_vertices(id.moving_feature())
+        })
+        .map(|v| task.scene.moving.shape.vertices[v])
         .collect();
     let (a, b) = (*vertices.first()?, *vertices.get(1)?);
     let along = (b - a).try_normalize(1e-12)?;

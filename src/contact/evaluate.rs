@@ -27,8 +27,10 @@ use crate::math::{Pose, Pt3};
 /// an `EE` *contact* exists.)
 const DEGENERATE_CROSS: f64 = 1e-9;
 
-/// Contact `id` of `scene` with the moving part at `pose`.
+/// Elementary contact `id` of `scene` with the moving part at `pose`. A principal contact of
+/// several points stands as its elementary contacts first ([`super::elementary_of`]).
 pub fn evaluate(scene: &Scene, id: ContactId, pose: &Pose) -> Contact {
+    debug_assert!(id.is_elementary(), "evaluate takes elementary contacts");
     let moving = &scene.moving.shape;
     let fixed = &scene.pieces[id.piece()].world;
     let (fixed_index, moving_index) = (id.fixed_feature().index, id.moving_feature().index);

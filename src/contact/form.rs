@@ -1,7 +1,8 @@
 //! The contact form of a state — `(S,S)`, `(S,E)`, `(S,V)`, `(E,E)`, `(E,V)`, `(V,V)` — derived
 //! from its labels alone, so that it is a function of the state.
 //!
-//! The contacts with one fixed piece make one principal contact. On each side, every contact
+//! The contacts with one fixed piece make one principal contact of the paper's reading (a
+//! state's principal contacts stand as their corner points here, [`points_of`]). On each side, every contact
 //! point lies in a feature of that part: a vertex point in its vertex, a point on a face in the
 //! face, an `EE` point in its edge. A point that touches several faces of one part (a vertex of
 //! the other part within δ of two faces) lies in their intersection. The side's element is the
@@ -10,6 +11,7 @@
 //! principal contacts are joined by `+`, highest first.
 
 use super::id::{ContactId, ContactKind};
+use super::principal::points_of;
 use super::state::ContactState;
 use crate::geometry::{Feature, FeatureKind, Polyhedron, Scene, Side};
 use std::collections::BTreeMap;
@@ -62,7 +64,7 @@ fn element_dimension(poly: &Polyhedron, points: &BTreeMap<PointKey, Vec<Feature>
 /// The form string of a state, e.g. `(S,E)` or `(S,S)+(S,S)+(S,S)`; empty for free space.
 pub fn form(scene: &Scene, state: &ContactState) -> String {
     let mut by_piece: BTreeMap<usize, Vec<ContactId>> = BTreeMap::new();
-    for id in state.ids() {
+    for id in state.ids().flat_map(|id| points_of(scene, id)) {
         by_piece.entry(id.piece()).or_default().push(id);
     }
     let mut parts: Vec<(u8, u8)> = by_piece

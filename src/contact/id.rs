@@ -2,7 +2,10 @@
 
 use crate::geometry::{Feature, FeatureKind, Side};
 
-/// The kind of an elementary contact, named by which part owns which feature.
+/// The kind of an elementary contact, named by which part owns which feature. A principal
+/// contact ([`PrincipalKind`]) keeps the kind of the elementary contacts it groups: a fixed face
+/// with moving features is `FixedFaceMovingVertex`, a moving face with fixed features
+/// `MovingFaceFixedVertex`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum ContactKind {
     /// `SV`: a face of the fixed piece and a vertex of the moving part.
@@ -13,18 +16,109 @@ pub enum ContactKind {
     EdgeEdge = 2,
 }
 
-/// An elementary contact by its features, packed into 32 bits:
-/// `kind (2) | fixed piece (6) | fixed feature (12) | moving feature (12)`, high to low.
+/// A principal contact's kind (docs/design.md §4), fixed part's element first: `FF` a fixed face
+/// on a moving face, `FE` a fixed face under a moving edge, `FV` a fixed face under a moving
+/// vertex, `EF` and `VF` a fixed edge or vertex on a moving face, `EE` two crossing edges.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PrincipalKind {
+    /// A fixed face and a moving vertex: the paper's (S,V).
+    FV,
+    /// A fixed face and a moving edge: (S,E).
+    FE,
+    /// A fixed face and a moving face: (S,S).
+    FF,
+    /// A fixed vertex and a moving face: (V,S).
+    VF,
+    /// A fixed edge and a moving face: (E,S).
+    EF,
+    /// Two crossing edges: (E,E).
+    EE,
+}
+
+impl PrincipalKind {
+    /// The two-letter name the report writes.
+    pub fn name(self) -> &'static str {
+        match self {
+            PrincipalKind::FV => "FV",
+            PrincipalKind::FE => "FE",
+            PrincipalKind::FF => "FF",
+            PrincipalKind::VF => "VF",
+            PrincipalKind::EF => "EF",
+            PrincipalKind::EE => "EE",
+        }
+    }
+
+    /// The kind a two-letter name names.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Some(match name {
+            "FV" => PrincipalKind::FV,
+            "FE" => PrincipalKind::FE,
+            "FF" => PrincipalKind::FF,
+            "VF" => PrincipalKind::VF,
+            "EF" => PrincipalKind::EF,
+            "EE" => PrincipalKind::EE,
+            _ => return None,
+        })
+    }
+
+    /// The kind by the fixed and the moving feature's kinds; `None` for pairs that make no
+    /// principal contact (a vertex or an edge against a vertex or a crossing-less edge).
+    pub fn of(fixed: FeatureKind, moving: FeatureKind) -> Option<Self> {
+        use FeatureKind::{Edge, Face, Vertex};
+        Some(match (fixed, moving) {
+            (Face, Vertex) => PrincipalKind::FV,
+            (Face, Edge) => PrincipalKind::FE,
+            (Face, Face) => PrincipalKind::FF,
+            (Vertex, Face) => PrincipalKind::VF,
+            (Edge, Face) => PrincipalKind::EF,
+            (Edge, Edge) => PrincipalKind::EE,
+            _ => return None,
+        })
+    }
+}
+
+/// Bits of a contact's 12-bit feature field that number the feature where the kind leaves the
+/// feature's dimension open (the moving feature of a fixed face, the fixed feature of a moving
+/// face); the two bits above hold its dimension (0 vertex, 1 edge, 2 face). An elementary
+/// contact's dimension bits are zero, so its id is the same as before principal contacts.
+pub const ELEMENT_BITS: u32 = 10;
+
+const ELEMENT_MASK: u32 = (1 << ELEMENT_BITS) - 1;
+
+fn dimension(kind: FeatureKind) -> u32 {
+    match kind {
+        FeatureKind::Vertex => 0,
+        FeatureKind::Edge => 1,
+        FeatureKind::Face => 2,
+    }
+}
+
+fn element(field: u32) -> Feature {
+    let kind = match field >> ELEMENT_BITS {
+        0 => FeatureKind::Vertex,
+        1 => FeatureKind::Edge,
+        _ => FeatureKind::Face,
+    };
+    Feature {
+        kind,
+        index: (field & ELEMENT_MASK) as usize,
+    }
+}
+
+/// A contact by its features, packed into 32 bits:
+/// `kind (2) | fixed piece (6) | fixed feature (12) | moving feature (12)`, high to low. The
+/// feature field beside a face is `dimension (2) | index (10)` ([`ELEMENT_BITS`]), so that one id
+/// names an elementary contact (`SV`, `EE`) or a principal one (`FE`, `FF`, `EF`, …).
 /// Sorting ids sorts contacts canonically; a contact state is a sorted set of ids.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ContactId(pub u32);
 
 impl ContactId {
-    /// Packs a contact. `piece` is the fixed piece's index in
+    /// Packs an elementary contact. `piece` is the fixed piece's index in
     /// [`Scene::pieces`](crate::geometry::Scene::pieces); `fixed` and `moving` number the fixed
     /// piece's and the moving part's feature among their polyhedron's features of the kind
     /// `kind` gives that side (for `FixedFaceMovingVertex`: a face of the piece, a vertex of the
-    /// moving part). They must fit their bits (`piece < 64`, features `< 4096`, checked in debug
+    /// moving part). They must fit their bits (`piece < 64`, features `< 1024`, checked in debug
     /// builds only); a loaded task guarantees it
     /// ([`Scene::MAX_PIECES`](crate::geometry::Scene::MAX_PIECES),
     /// [`Polyhedron::MAX_FEATURES`](crate::geometry::Polyhedron::MAX_FEATURES)).
@@ -33,13 +127,68 @@ impl ContactId {
         ContactId((kind as u32) << 30 | (piece as u32) << 24 | (fixed as u32) << 12 | moving as u32)
     }
 
-    /// The kind, from the top two bits.
+    /// Packs a principal contact of `kind` between the fixed piece's feature numbered `fixed`
+    /// and the moving part's numbered `moving`, each among its polyhedron's features of the
+    /// kind's dimension. `FV`, `VF` and `EE` are the elementary ids.
+    pub fn principal(kind: PrincipalKind, piece: usize, fixed: usize, moving: usize) -> Self {
+        debug_assert!(fixed < 1 << ELEMENT_BITS || kind == PrincipalKind::FV);
+        let dim = |k: FeatureKind, i: usize| dimension(k) << ELEMENT_BITS | i as u32;
+        let (contact, f, m) = match kind {
+            PrincipalKind::FV => (
+                ContactKind::FixedFaceMovingVertex,
+                fixed as u32,
+                moving as u32,
+            ),
+            PrincipalKind::FE => (
+                ContactKind::FixedFaceMovingVertex,
+                fixed as u32,
+                dim(FeatureKind::Edge, moving),
+            ),
+            PrincipalKind::FF => (
+                ContactKind::FixedFaceMovingVertex,
+                fixed as u32,
+                dim(FeatureKind::Face, moving),
+            ),
+            PrincipalKind::VF => (
+                ContactKind::MovingFaceFixedVertex,
+                fixed as u32,
+                moving as u32,
+            ),
+            PrincipalKind::EF => (
+                ContactKind::MovingFaceFixedVertex,
+                dim(FeatureKind::Edge, fixed),
+                moving as u32,
+            ),
+            PrincipalKind::EE => (ContactKind::EdgeEdge, fixed as u32, moving as u32),
+        };
+        ContactId((contact as u32) << 30 | (piece as u32) << 24 | (f & 0xfff) << 12 | (m & 0xfff))
+    }
+
+    /// The kind, from the top two bits: which part's face, if either, the contact rests on.
     pub fn kind(self) -> ContactKind {
         match self.0 >> 30 {
             0 => ContactKind::FixedFaceMovingVertex,
             1 => ContactKind::MovingFaceFixedVertex,
             _ => ContactKind::EdgeEdge,
         }
+    }
+
+    /// The principal kind, from the two features' kinds.
+    pub fn principal_kind(self) -> PrincipalKind {
+        #[allow(
+            clippy::expect_used,
+            reason = "every packed id pairs a face with a vertex, edge or face, or two edges"
+        )]
+        PrincipalKind::of(self.fixed_feature().kind, self.moving_feature().kind)
+            .expect("a packed id names a principal pair")
+    }
+
+    /// Whether the id is an elementary contact (`SV` or `EE`): one point.
+    pub fn is_elementary(self) -> bool {
+        matches!(
+            self.principal_kind(),
+            PrincipalKind::FV | PrincipalKind::VF | PrincipalKind::EE
+        )
     }
 
     /// The fixed piece's index in [`Scene::pieces`](crate::geometry::Scene::pieces).
@@ -49,27 +198,33 @@ impl ContactId {
 
     /// The fixed piece's feature.
     pub fn fixed_feature(self) -> Feature {
-        let kind = match self.kind() {
-            ContactKind::FixedFaceMovingVertex => FeatureKind::Face,
-            ContactKind::MovingFaceFixedVertex => FeatureKind::Vertex,
-            ContactKind::EdgeEdge => FeatureKind::Edge,
-        };
-        Feature {
-            kind,
-            index: (self.0 >> 12 & 0xfff) as usize,
+        let field = self.0 >> 12 & 0xfff;
+        match self.kind() {
+            ContactKind::FixedFaceMovingVertex => Feature {
+                kind: FeatureKind::Face,
+                index: field as usize,
+            },
+            ContactKind::MovingFaceFixedVertex => element(field),
+            ContactKind::EdgeEdge => Feature {
+                kind: FeatureKind::Edge,
+                index: field as usize,
+            },
         }
     }
 
     /// The moving part's feature.
     pub fn moving_feature(self) -> Feature {
-        let kind = match self.kind() {
-            ContactKind::FixedFaceMovingVertex => FeatureKind::Vertex,
-            ContactKind::MovingFaceFixedVertex => FeatureKind::Face,
-            ContactKind::EdgeEdge => FeatureKind::Edge,
-        };
-        Feature {
-            kind,
-            index: (self.0 & 0xfff) as usize,
+        let field = self.0 & 0xfff;
+        match self.kind() {
+            ContactKind::FixedFaceMovingVertex => element(field),
+            ContactKind::MovingFaceFixedVertex => Feature {
+                kind: FeatureKind::Face,
+                index: field as usize,
+            },
+            ContactKind::EdgeEdge => Feature {
+                kind: FeatureKind::Edge,
+                index: field as usize,
+            },
         }
     }
 
@@ -91,11 +246,40 @@ mod tests {
             ContactKind::MovingFaceFixedVertex,
             ContactKind::EdgeEdge,
         ] {
-            let id = ContactId::new(kind, 63, 4095, 17);
+            let id = ContactId::new(kind, 63, 1023, 17);
             assert_eq!(id.kind(), kind);
             assert_eq!(id.piece(), 63);
-            assert_eq!(id.fixed_feature().index, 4095);
+            assert_eq!(id.fixed_feature().index, 1023);
             assert_eq!(id.moving_feature().index, 17);
+            assert!(id.is_elementary());
         }
+    }
+
+    #[test]
+    fn principal_ids_round_trip_their_kinds_and_features() {
+        for kind in [
+            PrincipalKind::FV,
+            PrincipalKind::FE,
+            PrincipalKind::FF,
+            PrincipalKind::VF,
+            PrincipalKind::EF,
+            PrincipalKind::EE,
+        ] {
+            let id = ContactId::principal(kind, 5, 1000, 1023);
+            assert_eq!(id.principal_kind(), kind);
+            assert_eq!(id.piece(), 5);
+            assert_eq!(id.fixed_feature().index, 1000);
+            assert_eq!(id.moving_feature().index, 1023);
+            assert_eq!(PrincipalKind::from_name(kind.name()), Some(kind));
+        }
+        // The elementary kinds pack as before.
+        assert_eq!(
+            ContactId::principal(PrincipalKind::FV, 1, 2, 3),
+            ContactId::new(ContactKind::FixedFaceMovingVertex, 1, 2, 3)
+        );
+        assert_eq!(
+            ContactId::principal(PrincipalKind::VF, 1, 2, 3),
+            ContactId::new(ContactKind::MovingFaceFixedVertex, 1, 2, 3)
+        );
     }
 }

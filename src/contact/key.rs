@@ -2,7 +2,7 @@
 //! same state in every run of a task — any sample count, seed, shard or backend — where the
 //! report id (a rank by count) is not.
 
-/// The key of the state whose elementary contacts are `labels` (as reports write them,
+/// The key of the state whose contacts are `labels` (as reports write them,
 /// `face / vertex` or `edge x edge`, in any order): `s` and 10 hexadecimal digits of the FNV-1a
 /// (64-bit) digest of the sorted labels joined by line breaks. 40 bits: among 10⁴ states of one
 /// task, two share a key with a probability of 5·10⁻⁵.

@@ -1,55 +1,43 @@
-//! Elementary contacts as text: `face / vertex` for `SV`, `edge x edge` for `EE` (docs/design.md §10),
-//! and as report entries (docs/design.md §11).
+//! Contacts as text — `face / other` where either part's face rests on the other's vertex, edge
+//! or face, `edge x edge` for two crossing edges (docs/design.md §10) — and as report entries
+//! (`{"kind": "FE", "fixed": …, "moving": …}`, docs/design.md §11).
 
-use super::id::{ContactId, ContactKind};
+use super::id::{ContactId, PrincipalKind};
 use crate::geometry::{FeatureKind, LabelError, Scene, Side};
 use serde::{Deserialize, Serialize};
 
-/// An elementary contact by feature labels, as the report writes it.
+/// A principal contact by its kind and feature labels, as the report writes it.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(tag = "kind")]
-pub enum ContactLabel {
-    /// A face and a vertex touching (`face / vertex`); either part may own the face.
-    SV {
-        /// The face's full label `part:feature`, e.g. `block:+z`.
-        face: String,
-        /// The vertex's full label `part:feature`, of the other part.
-        vertex: String,
-    },
-    /// Two edges crossing (`edge x edge`), the moving part's edge first.
-    EE {
-        /// The full labels `part:feature`: the moving part's edge, then the fixed piece's.
-        edges: [String; 2],
-    },
+pub struct ContactLabel {
+    /// `FF`, `FE`, `FV`, `EF`, `VF` or `EE`, the fixed part's element first.
+    pub kind: String,
+    /// The fixed piece's feature, `part:feature` (e.g. `block:+z`).
+    pub fixed: String,
+    /// The moving part's feature, `part:feature`.
+    pub moving: String,
 }
 
 impl ContactLabel {
     /// The labels of contact `id` in `scene`. Panics if `id` names a piece or feature that
     /// `scene` does not have.
     pub fn of(scene: &Scene, id: ContactId) -> Self {
-        let fixed = scene.label(id.fixed_side(), id.fixed_feature());
-        let moving = scene.label(Side::Moving, id.moving_feature());
-        match id.kind() {
-            ContactKind::FixedFaceMovingVertex => ContactLabel::SV {
-                face: fixed,
-                vertex: moving,
-            },
-            ContactKind::MovingFaceFixedVertex => ContactLabel::SV {
-                face: moving,
-                vertex: fixed,
-            },
-            ContactKind::EdgeEdge => ContactLabel::EE {
-                edges: [moving, fixed],
-            },
+        ContactLabel {
+            kind: id.principal_kind().name().to_string(),
+            fixed: scene.label(id.fixed_side(), id.fixed_feature()),
+            moving: scene.label(Side::Moving, id.moving_feature()),
         }
     }
 }
 
+/// The contact's text: the face first (the fixed part's when both are faces), then the other
+/// feature, ` / ` between; two edges the moving part's first, ` x ` between.
 impl std::fmt::Display for ContactLabel {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ContactLabel::SV { face, vertex } => write!(f, "{face} / {vertex}"),
-            ContactLabel::EE { edges: [a, b] } => write!(f, "{a} x {b}"),
+        let (fixed, moving) = (&self.fixed, &self.moving);
+        match self.kind.as_str() {
+            "EE" => write!(f, "{moving} x {fixed}"),
+            "VF" | "EF" => write!(f, "{moving} / {fixed}"),
+            _ => write!(f, "{fixed} / {moving}"),
         }
     }
 }
@@ -89,9 +77,10 @@ fn kind_name(k: FeatureKind) -> &'static str {
     }
 }
 
-/// Parses `face / vertex` (either part may own the face) or `edge x edge` (either order).
+/// Parses `face / other` (either part may own the face; the other feature is a vertex, an edge
+/// or a face of the other part) or `edge x edge` (either order).
 pub fn parse_contact_label(scene: &Scene, text: &str) -> Result<ContactId, LabelledContactError> {
-    let (a, b, is_sv) = if let Some((a, b)) = text.split_once(" / ") {
+    let (a, b, on_face) = if let Some((a, b)) = text.split_once(" / ") {
         (a, b, true)
     } else if let Some((a, b)) = text.split_once(" x ") {
         (a, b, false)
@@ -111,22 +100,21 @@ pub fn parse_contact_label(scene: &Scene, text: &str) -> Result<ContactId, Label
             })
         }
     };
-    if is_sv {
+    if on_face {
         want(a, fa, FeatureKind::Face, "a face before ` / `")?;
-        want(b, fb, FeatureKind::Vertex, "a vertex after ` / `")?;
     } else {
         want(a, fa, FeatureKind::Edge, "an edge on each side of ` x `")?;
         want(b, fb, FeatureKind::Edge, "an edge on each side of ` x `")?;
     }
-    let (moving, fixed, moving_first) = match (fa.side, fb.side) {
-        (Side::Moving, Side::Fixed(p)) => (fa.feature, (p, fb.feature), true),
-        (Side::Fixed(p), Side::Moving) => (fb.feature, (p, fa.feature), false),
+    let (moving, (piece, fixed)) = match (fa.side, fb.side) {
+        (Side::Moving, Side::Fixed(p)) => (fa.feature, (p, fb.feature)),
+        (Side::Fixed(p), Side::Moving) => (fb.feature, (p, fa.feature)),
         _ => return Err(LabelledContactError::SameSide(text.to_string())),
     };
-    let kind = match (is_sv, moving_first) {
-        (false, _) => ContactKind::EdgeEdge,
-        (true, true) => ContactKind::MovingFaceFixedVertex,
-        (true, false) => ContactKind::FixedFaceMovingVertex,
-    };
-    Ok(ContactId::new(kind, fixed.0, fixed.1.index, moving.index))
+    #[allow(
+        clippy::expect_used,
+        reason = "one side is a face, or both are edges, so the pair is a principal kind"
+    )]
+    let kind = PrincipalKind::of(fixed.kind, moving.kind).expect("a face or two edges");
+    Ok(ContactId::principal(kind, piece, fixed.index, moving.index))
 }

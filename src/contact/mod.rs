@@ -1,4 +1,5 @@
-//! Elementary contacts (`SV`, `EE`) and contact states (docs/design.md §4).
+//! Elementary contacts (`SV`, `EE`), the principal contacts they group into, and contact states
+//! (docs/design.md §4).
 
 mod classify;
 mod evaluate;
@@ -6,12 +7,16 @@ mod form;
 mod id;
 mod key;
 mod label;
+mod principal;
 mod state;
 
 pub use classify::{Classifier, Contact, PARALLEL_EDGES};
 pub use evaluate::evaluate;
 pub use form::form;
-pub use id::{ContactId, ContactKind};
+pub use id::{ContactId, ContactKind, ELEMENT_BITS, PrincipalKind};
 pub use key::state_key;
 pub use label::{ContactLabel, LabelledContactError, parse_contact_label};
+pub use principal::{
+    MAX_POINTS, MEMBER_FRACTION, elementary, elementary_of, part_of, reduce, reduce_contacts,
+};
 pub use state::{ContactState, MAX_CONTACTS, StateId};

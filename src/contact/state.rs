@@ -1,10 +1,10 @@
-//! Contact states: canonical sets of elementary contacts, and the ids a run numbers them by.
+//! Contact states: canonical sets of principal contacts, and the ids a run numbers them by.
 
 use super::id::ContactId;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// The most elementary contacts a state holds; a pose with more is an overflow (docs/design.md §4).
+/// The most principal contacts a state holds; a pose with more is an overflow (docs/design.md §4).
 pub const MAX_CONTACTS: usize = 16;
 
 /// A contact state: a sorted, deduplicated set of at most [`MAX_CONTACTS`] contact ids.
@@ -50,7 +50,7 @@ impl ContactState {
         true
     }
 
-    /// The number of elementary contacts, at most [`MAX_CONTACTS`].
+    /// The number of principal contacts, at most [`MAX_CONTACTS`].
     pub fn len(&self) -> usize {
         self.len as usize
     }

@@ -181,8 +181,9 @@ pub struct Polyhedron {
 }
 
 impl Polyhedron {
-    /// Features of one kind are numbered in 12 bits in a contact id (`contact::ContactId`).
-    pub const MAX_FEATURES: usize = 1 << 12;
+    /// Features of one kind are numbered in 10 bits in a contact id (`contact::ContactId`,
+    /// whose 12-bit feature fields keep two bits for a principal contact's dimension).
+    pub const MAX_FEATURES: usize = 1 << crate::contact::ELEMENT_BITS;
 
     /// Builds a polyhedron from vertices and counter-clockwise (seen from outside) face loops,
     /// deriving edges, normals and planes, and checking that it is a closed convex solid.

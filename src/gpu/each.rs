@@ -9,7 +9,7 @@ pub const OUTCOME_STATE: u32 = 0;
 pub const OUTCOME_MISSED: u32 = 1;
 /// The moving part overlaps a piece at the start pose.
 pub const OUTCOME_START_OVERLAP: u32 = 2;
-/// More than `MAX_CONTACTS` elementary contacts.
+/// More than `MAX_CONTACTS` principal contacts.
 pub const OUTCOME_OVERFLOW: u32 = 3;
 
 /// Per sample of shaders/each.wgsl, in u32 words: the outcome, the contact count, the sweep
@@ -17,7 +17,7 @@ pub const OUTCOME_OVERFLOW: u32 = 3;
 ///
 /// The outcome code's word (`OUTCOME_*`).
 pub const EACH_OUTCOME: usize = 0;
-/// The word of the number of elementary contacts found (more than `MAX_CONTACTS` on overflow).
+/// The word of the number of principal contacts found (more than `MAX_CONTACTS` on overflow).
 pub const EACH_COUNT: usize = 1;
 /// The word of the sweep distance to the touch (m, f32 bits).
 pub const EACH_S: usize = 2;
@@ -29,7 +29,7 @@ pub const EACH_WORDS: usize = EACH_IDS + MAX_CONTACTS;
 /// One sample's outcome on the GPU (the per-sample check pipeline).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GpuOutcome {
-    /// The sweep touched, in a state of at most `MAX_CONTACTS` elementary contacts.
+    /// The sweep touched, in a state of at most `MAX_CONTACTS` principal contacts.
     State {
         /// The touch's contact state.
         state: ContactState,
@@ -40,9 +40,9 @@ pub enum GpuOutcome {
     Missed,
     /// The moving part overlaps a piece at the start pose.
     StartOverlap,
-    /// The sweep touched, with more than `MAX_CONTACTS` elementary contacts.
+    /// The sweep touched, with more than `MAX_CONTACTS` principal contacts.
     Overflow {
-        /// The elementary contacts found.
+        /// The principal contacts found.
         contacts: u32,
         /// The sweep distance to the touch along the drawn direction (m, f32).
         s: f32,

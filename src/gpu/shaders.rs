@@ -6,7 +6,9 @@ use super::each;
 use super::layout::BOX_EDGES;
 use super::sampler::{RNG_CHECK_WORDS, WORKGROUP};
 use super::table;
-use crate::contact::{ContactId, ContactKind, MAX_CONTACTS, PARALLEL_EDGES};
+use crate::contact::{
+    ContactId, ContactKind, ELEMENT_BITS, MAX_CONTACTS, MEMBER_FRACTION, PARALLEL_EDGES,
+};
 use crate::random;
 use std::fmt::Write;
 
@@ -20,7 +22,7 @@ pub const DRAW: &str = include_str!("../../shaders/draw.wgsl");
 pub const SCENE: &str = include_str!("../../shaders/scene.wgsl");
 /// shaders/sweep.wgsl: the sweep to the first touch by separating axes.
 pub const SWEEP: &str = include_str!("../../shaders/sweep.wgsl");
-/// shaders/classify.wgsl: the touch pose's elementary contacts and `sample_outcome`, twin of
+/// shaders/classify.wgsl: the touch pose's principal contacts and `sample_outcome`, twin of
 /// src/contact/classify.rs.
 pub const CLASSIFY: &str = include_str!("../../shaders/classify.wgsl");
 /// shaders/aggregate.wgsl: the entry point that counts states in the hash table.
@@ -135,6 +137,9 @@ pub fn constants() -> Vec<(&'static str, Value)> {
         // Classification (src/contact) and the contact id's fields (src/contact/id.rs).
         ("MAX_CONTACTS", n(MAX_CONTACTS)),
         ("PARALLEL_EDGES", F32(PARALLEL_EDGES)),
+        ("MEMBER_FRACTION", F32(MEMBER_FRACTION)),
+        ("ELEMENT_EDGE", U32(1 << ELEMENT_BITS)),
+        ("ELEMENT_FACE", U32(2 << ELEMENT_BITS)),
         (
             "KIND_FIXED_FACE_MOVING_VERTEX",
             kind(ContactKind::FixedFaceMovingVertex),

@@ -17,7 +17,7 @@ pub const HEADER_WORDS: usize = 8;
 pub const HEADER_MISSED: usize = 0;
 /// Samples that overlap a piece at the start pose.
 pub const HEADER_START_OVERLAP: usize = 1;
-/// Samples with more than `MAX_CONTACTS` elementary contacts.
+/// Samples with more than `MAX_CONTACTS` principal contacts.
 pub const HEADER_OVERFLOW: usize = 2;
 /// Samples whose state found no free slot.
 pub const HEADER_TABLE_FULL: usize = 3;

@@ -3,7 +3,7 @@
 
 use super::build::StateCloud;
 use super::table::MapMeta;
-use crate::contact::{ContactLabel, StateId, evaluate, form};
+use crate::contact::{ContactLabel, StateId, elementary, evaluate, form};
 use crate::math::Pt3;
 use crate::sim::Discovered;
 use crate::solve::{StateSolution, Synthesis};
@@ -28,15 +28,19 @@ pub fn cone_points(
     let d0 = task.motion.direction;
     let f_a = task.contact.applied_force;
     let reference = Pt3::from(state.pose.translation.vector);
-    let vertices: Vec<Vector6<f64>> = state
-        .state
-        .ids()
-        .filter_map(|id| {
-            let h = evaluate(&task.scene, id, &state.pose).h(&reference);
-            let push = -d0.dot(&h.fixed_rows::<3>(0));
-            (push > 1e-9).then(|| scale.wrench(&(h * (f_a / push))))
-        })
-        .collect();
+    let vertices: Vec<Vector6<f64>> = elementary(
+        &task.scene,
+        &state.state,
+        &state.pose,
+        task.contact.tolerance,
+    )
+    .into_iter()
+    .filter_map(|id| {
+        let h = evaluate(&task.scene, id, &state.pose).h(&reference);
+        let push = -d0.dot(&h.fixed_rows::<3>(0));
+        (push > 1e-9).then(|| scale.wrench(&(h * (f_a / push))))
+    })
+    .collect();
     let mut out = vertices.clone();
     'pairs: for i in 0..vertices.len() {
         for j in i + 1..vertices.len() {

@@ -9,7 +9,7 @@ use crate::solve::StateInput;
 use std::path::Path;
 
 impl Report {
-    /// The report at `path`, refused unless it is `comply-report/1` JSON.
+    /// The report at `path`, refused unless it is `comply-report/2` JSON.
     pub fn read(path: &Path) -> crate::Result<Report> {
         let name = path.display();
         let bytes = crate::input::read_bounded(path, crate::input::MAX_REPORT_BYTES, "a report")
@@ -26,6 +26,11 @@ impl Report {
         })?;
         match value.get("format").and_then(|f| f.as_str()) {
             Some(FORMAT) => {}
+            Some("comply-report/1") => {
+                return Err(Error::bad_input(format!(
+                    "`{name}` is a comply-report/1 report, whose states are sets of elementary contacts; this comply reads {FORMAT} (states of principal contacts): sample the task again"
+                )));
+            }
             Some(other) => {
                 return Err(Error::bad_input(format!(
                     "`{name}` is a `{other}` file, not a {FORMAT} report (as sampling or building writes it)"

@@ -6,7 +6,7 @@ use super::draw::{SampleDraw, draw_sample};
 use super::histogram::StateHistogram;
 use super::sat::SatSweeper;
 use super::sweep::SweepOutcome;
-use crate::contact::{Classifier, ContactState};
+use crate::contact::{Classifier, reduce_contacts};
 use crate::math::Pose;
 use crate::task::Task;
 use nalgebra::Translation3;
@@ -50,7 +50,7 @@ impl<'t> CpuSampler<'t> {
                 let contacts = classifier.classify(&pose);
                 SampleOutcome::Touch {
                     pose,
-                    state: ContactState::from_ids(contacts.iter().map(|c| c.id)),
+                    state: reduce_contacts(&self.task.scene, self.task.contact.tolerance, contacts),
                 }
             }
             Err(SweepOutcome::StartOverlap) => SampleOutcome::StartOverlap,

@@ -25,7 +25,7 @@ pub struct StateHistogram {
     pub missed: u64,
     /// Samples that overlapped a fixed part at their start pose.
     pub start_overlap: u64,
-    /// Samples whose touch had more than `MAX_CONTACTS` elementary contacts.
+    /// Samples whose touch had more than `MAX_CONTACTS` principal contacts.
     pub overflow: u64,
     /// Every distinct state reached, with its tally (unordered: [`StateHistogram::sorted`] gives
     /// report order).
@@ -77,7 +77,7 @@ impl StateHistogram {
         self.start_overlap += 1;
     }
 
-    /// A sample touched with more elementary contacts than a state holds.
+    /// A sample touched with more principal contacts than a state holds.
     pub fn record_overflow(&mut self) {
         self.samples += 1;
         self.overflow += 1;

@@ -4,8 +4,10 @@
 //! along the nominal approach; the commanded pose advances by the twist and the part settles.
 
 use super::physics::{Settled, SimError, StepLimit, Stiffness, settle};
-use crate::contact::{Classifier, Contact, ContactKind, ContactState, StateId};
-use crate::geometry::Side;
+use crate::contact::{
+    Classifier, Contact, ContactKind, ContactState, StateId, elementary, part_of, reduce_contacts,
+};
+use crate::geometry::{Scene, Side};
 use crate::math::{Pose, Twist, Vec3, Wrench};
 use crate::random::{ball6, words};
 use crate::sample::draw_sample;
@@ -262,6 +264,7 @@ const LOADED: f64 = 1e-2;
 /// piece is not excused: another vertex loaded on it is another state, a flat peg where the goal
 /// is its edge.)
 fn holds(
+    scene: &Scene,
     goal: &ContactState,
     touching: &[Contact],
     settled: &Settled,
@@ -276,11 +279,12 @@ fn holds(
                 && (n.dot(&c.point.coords) - offset).abs() <= delta
         })
     };
-    goal.ids().all(|g| touching.iter().any(|c| c.id == g))
-        && settled
-            .contacts
-            .iter()
-            .all(|(c, f)| *f <= loaded || goal.ids().any(|g| g == c.id) || on_goal_plane(c))
+    elementary(scene, goal, &settled.pose, delta)
+        .iter()
+        .all(|g| touching.iter().any(|c| c.id == *g))
+        && settled.contacts.iter().all(|(c, f)| {
+            *f <= loaded || goal.ids().any(|g| part_of(scene, c.id, g)) || on_goal_plane(c)
+        })
 }
 
 /// The pieces and planes `(piece, n, offset)` (`n·x = offset`, world) of the fixed faces in the
@@ -515,12 +519,19 @@ impl<'t> Stepper<'t> {
         let force = sensed.fixed_rows::<3>(0).norm();
         run.result.peak_force = run.result.peak_force.max(force);
         let touching = self.classifier.classify(&run.settled.pose);
-        let state =
-            ContactState::from_ids(touching.iter().map(|c| c.id)).unwrap_or(ContactState::EMPTY);
+        let state = reduce_contacts(&task.scene, delta, touching).unwrap_or(ContactState::EMPTY);
         run.contact = state;
-        let in_goal = self
-            .goal_state
-            .is_some_and(|g| holds(&g, touching, &run.settled, self.loaded, &self.planes, delta));
+        let in_goal = self.goal_state.is_some_and(|g| {
+            holds(
+                &task.scene,
+                &g,
+                touching,
+                &run.settled,
+                self.loaded,
+                &self.planes,
+                delta,
+            )
+        });
         if in_goal && run.result.time_to_goal.is_none() {
             run.result.time_to_goal = Some(t);
         }
@@ -744,8 +755,9 @@ fn advance(pose: &Pose, v: &Twist, dt: f64) -> Pose {
     )
 }
 
-/// How many of the goal's face–vertex contacts have their moving vertex over the goal face's
-/// polygon grown by `grow` (m; negative shrinks it), and how many such contacts the goal has.
+/// How many of the moving vertices that the goal's fixed-face contacts name (a vertex, an
+/// edge's ends, a face's corners) lie over the goal face's polygon grown by `grow` (m; negative
+/// shrinks it), and how many there are.
 fn goal_vertices_over(task: &Task, pose: &Pose, grow: f64) -> (usize, usize) {
     let Some(goal) = &task.goal else {
         return (0, 0);
@@ -757,11 +769,12 @@ fn goal_vertices_over(task: &Task, pose: &Pose, grow: f64) -> (usize, usize) {
         if id.kind() != ContactKind::FixedFaceMovingVertex {
             continue;
         }
-        total += 1;
         let face = &scene.polyhedron(Side::Fixed(id.piece())).faces[id.fixed_feature().index];
-        let v = pose * scene.moving.shape.vertices[id.moving_feature().index];
-        if face.covers(&v, grow) {
-            over += 1;
+        for v in scene.moving.shape.feature_vertices(id.moving_feature()) {
+            total += 1;
+            if face.covers(&(pose * scene.moving.shape.vertices[v]), grow) {
+                over += 1;
+            }
         }
     }
     (over, total)

@@ -114,7 +114,12 @@ pub(super) fn goal_command(
         ),
         _ => (
             Command::Hold,
-            Some(MotionConstraints::holding(&task.scene, pose, &goal.state)),
+            Some(MotionConstraints::holding(
+                &task.scene,
+                task.contact.tolerance,
+                pose,
+                &goal.state,
+            )),
         ),
     }
 }

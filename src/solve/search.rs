@@ -43,6 +43,7 @@ fn solve_from(
                 .map(|&j| {
                     let c = MotionConstraints::transition(
                         &task.scene,
+                        task.contact.tolerance,
                         &poses[i].0,
                         &states[i].state,
                         &states[j].state,
@@ -126,7 +127,8 @@ pub(super) fn solve_tracking(
     margin: f64,
 ) -> Option<(MotionSolution, MotionConstraints)> {
     goal.track.map(|u| {
-        let c = MotionConstraints::tracking(&task.scene, pose, &goal.state, &u);
+        let c =
+            MotionConstraints::tracking(&task.scene, task.contact.tolerance, pose, &goal.state, &u);
         (solve_motion(&c, scale, margin), c)
     })
 }

@@ -5,7 +5,7 @@
 use super::force::{ForceMethod, ForceSolution, ForceSolver, ForceStatus, solve_force};
 use super::scale::Scale;
 use super::synthesis::{SolveCounts, StateInput};
-use crate::contact::{Classifier, ContactState, evaluate};
+use crate::contact::{Classifier, ContactState, elementary, evaluate, reduce_contacts};
 use crate::math::{Pose, Pt3, Vec3};
 use crate::sample::{CpuSampler, SampleDraw, SweepOutcome, draw_sample, sensor_error};
 use crate::task::Task;
@@ -53,9 +53,9 @@ pub fn applied_wrench(task: &Task, direction: &Vec3) -> Vector6<f64> {
     Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
 }
 
-/// The scaled wrench `ĥ_i` of each of `state`'s elementary contacts with the moving part at
-/// `pose`, about the reference point (the pose's origin): the force QP's columns, the generators
-/// of the state's wrench cone there.
+/// The scaled wrench `ĥ_i` of each elementary contact that stands for `state`'s principal
+/// contacts with the moving part at `pose` ([`elementary`]), about the reference point (the
+/// pose's origin): the force QP's columns, the generators of the state's wrench cone there.
 pub fn contact_columns(
     task: &Task,
     state: &ContactState,
@@ -63,8 +63,8 @@ pub fn contact_columns(
     scale: Scale,
 ) -> Vec<Vector6<f64>> {
     let reference = Pt3::from(pose.translation.vector);
-    state
-        .ids()
+    elementary(&task.scene, state, pose, task.contact.tolerance)
+        .into_iter()
         .map(|id| scale.wrench(&evaluate(&task.scene, id, pose).h(&reference)))
         .collect()
 }
@@ -82,8 +82,12 @@ fn signature(
 ) -> Option<(Pose, bool, Signature)> {
     let draw = draw_sample(task, task.sampling.seed, index);
     let pose = sampler.touch_pose(&draw).ok()?;
-    let matches = ContactState::from_ids(classifier.classify(&pose).iter().map(|c| c.id))
-        .is_some_and(|s| s == *state);
+    let matches = reduce_contacts(
+        &task.scene,
+        task.contact.tolerance,
+        classifier.classify(&pose),
+    )
+    .is_some_and(|s| s == *state);
     let columns = contact_columns(task, state, &pose, scale);
     let force = solve_force(&columns, &applied_wrench(task, &draw.direction), method);
     Some((

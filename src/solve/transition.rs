@@ -23,7 +23,7 @@
 
 use super::conic::{Cone, ConicProblem, Sparse, Tolerances, solve_conic};
 use super::scale::Scale;
-use crate::contact::{ContactId, ContactState, evaluate};
+use crate::contact::{ContactId, ContactState, elementary, evaluate};
 use crate::geometry::Scene;
 use crate::math::{Pose, Pt3, Twist, Vec3};
 use nalgebra::{DMatrix, Vector6};
@@ -95,27 +95,47 @@ fn row(scene: &Scene, role: Role, id: ContactId, pose: &Pose) -> Row {
 }
 
 impl MotionConstraints {
-    /// The transition `from → to` with the moving part at `pose` (`from`'s representative pose).
-    pub fn transition(scene: &Scene, pose: &Pose, from: &ContactState, to: &ContactState) -> Self {
+    /// The transition `from → to` with the moving part at `pose` (`from`'s representative pose),
+    /// contact tolerance `delta` (m): each state's principal contacts stand as their elementary
+    /// contacts at `pose` ([`elementary`]), so that a face going flat from one of its edges
+    /// keeps the edge's two points and acquires the others.
+    pub fn transition(
+        scene: &Scene,
+        delta: f64,
+        pose: &Pose,
+        from: &ContactState,
+        to: &ContactState,
+    ) -> Self {
+        let (from, to) = (
+            elementary(scene, from, pose, delta),
+            elementary(scene, to, pose, delta),
+        );
+        let has = |set: &[ContactId], id: &ContactId| set.binary_search(id).is_ok();
         let mut rows = Vec::with_capacity(from.len() + to.len());
-        for id in from.ids() {
-            let role = if to.contains(id) {
+        for id in &from {
+            let role = if has(&to, id) {
                 Role::Maintain
             } else {
                 Role::Lose
             };
-            rows.push(row(scene, role, id, pose));
+            rows.push(row(scene, role, *id, pose));
         }
-        for id in to.ids().filter(|id| !from.contains(*id)) {
-            rows.push(row(scene, Role::Acquire, id, pose));
+        for id in to.iter().filter(|id| !has(&from, id)) {
+            rows.push(row(scene, Role::Acquire, *id, pose));
         }
         MotionConstraints { rows }
     }
 
     /// Tracking the unit direction `track` (world) while maintaining every contact of `state`.
-    pub fn tracking(scene: &Scene, pose: &Pose, state: &ContactState, track: &Vec3) -> Self {
-        let mut rows: Vec<Row> = state
-            .ids()
+    pub fn tracking(
+        scene: &Scene,
+        delta: f64,
+        pose: &Pose,
+        state: &ContactState,
+        track: &Vec3,
+    ) -> Self {
+        let mut rows: Vec<Row> = elementary(scene, state, pose, delta)
+            .into_iter()
             .map(|id| row(scene, Role::Maintain, id, pose))
             .collect();
         rows.push(Row {
@@ -127,10 +147,10 @@ impl MotionConstraints {
     }
 
     /// Maintaining every contact of `state`, nothing pushed.
-    pub fn holding(scene: &Scene, pose: &Pose, state: &ContactState) -> Self {
+    pub fn holding(scene: &Scene, delta: f64, pose: &Pose, state: &ContactState) -> Self {
         MotionConstraints {
-            rows: state
-                .ids()
+            rows: elementary(scene, state, pose, delta)
+                .into_iter()
                 .map(|id| row(scene, Role::Maintain, id, pose))
                 .collect(),
         }

@@ -1,11 +1,23 @@
-//! `[goal]`: the goal contact state, by its elementary contacts' labels or by the moving part's
+//! `[goal]`: the goal contact state, by its contacts' labels (elementary ones are grouped into
+//! principal contacts as a pose's are) or by the moving part's
 //! assembled pose, and the direction to track there.
 
 use super::Goal;
 use super::file::{GoalFile, PoseFile, S};
 use super::validate::{Checker, R};
-use crate::contact::{Classifier, ContactLabel, ContactState, MAX_CONTACTS, parse_contact_label};
+use crate::contact::{
+    Classifier, ContactLabel, ContactState, MAX_CONTACTS, parse_contact_label, reduce,
+    reduce_contacts,
+};
 use crate::geometry::Scene;
+
+/// The labels of a state's principal contacts, in the state's order.
+fn principal_labels(scene: &Scene, state: &ContactState) -> Vec<String> {
+    state
+        .ids()
+        .map(|id| ContactLabel::of(scene, id).to_string())
+        .collect()
+}
 
 impl Checker<'_> {
     /// `[goal]`: the goal state, by one to [`MAX_CONTACTS`] contact labels of `scene`
@@ -13,7 +25,7 @@ impl Checker<'_> {
     /// assembled `pose`, and an optional unit `track` direction.
     pub(super) fn goal(&self, g: &GoalFile, scene: &Scene, tolerance: f64) -> R<Goal> {
         let (labels, state) = match (&g.contacts, &g.pose) {
-            (Some(list), None) => self.goal_by_labels(list, scene)?,
+            (Some(list), None) => self.goal_by_labels(list, scene, tolerance)?,
             (None, Some(pose)) => self.goal_by_pose(pose, scene, tolerance)?,
             (Some(list), Some(_)) => {
                 return self.err(
@@ -48,6 +60,7 @@ impl Checker<'_> {
         &self,
         list: &S<Vec<S<String>>>,
         scene: &Scene,
+        tolerance: f64,
     ) -> R<(Vec<String>, ContactState)> {
         let too_many = || {
             self.err(
@@ -75,11 +88,10 @@ impl Checker<'_> {
                 }
             }
         }
-        let Some(state) = ContactState::from_ids(ids) else {
+        let Some(state) = reduce(scene, tolerance, ids) else {
             return too_many();
         };
-        let labels = list.get_ref().iter().map(|l| l.get_ref().clone()).collect();
-        Ok((labels, state))
+        Ok((principal_labels(scene, &state), state))
     }
 
     /// The state the moving part is in at `pose`, classified as every sample's first touch is.
@@ -103,20 +115,15 @@ impl Checker<'_> {
                 ),
             );
         }
-        let Some(state) = ContactState::from_ids(contacts.iter().map(|c| c.id)) else {
+        let Some(state) = reduce_contacts(scene, tolerance, contacts) else {
             return self.err(
                 pose.span(),
                 "goal.pose",
                 format!(
-                    "at this pose the moving part touches through {} elementary contacts, more than the {MAX_CONTACTS} a state holds",
-                    contacts.len()
+                    "at this pose the moving part touches through more than the {MAX_CONTACTS} principal contacts a state holds"
                 ),
             );
         };
-        let labels = state
-            .ids()
-            .map(|id| ContactLabel::of(scene, id).to_string())
-            .collect();
-        Ok((labels, state))
+        Ok((principal_labels(scene, &state), state))
     }
 }

@@ -193,8 +193,8 @@ pub struct ContactSettings {
 /// The goal contact state and what to do there.
 #[derive(Clone, Debug)]
 pub struct Goal {
-    /// The goal's elementary contacts, as written in the task (`goal.contacts`), or as the
-    /// contacts at `goal.pose` are labelled.
+    /// The labels of the goal state's principal contacts: those written in the task
+    /// (`goal.contacts`), elementary ones grouped, or the contacts at `goal.pose`.
     pub labels: Vec<String>,
     /// The set of those contacts as ids: the state a sample must classify into to be the goal.
     pub state: ContactState,

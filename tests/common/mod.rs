@@ -3,8 +3,8 @@
 //! tests' feature maps, GPU access and borderline checks.
 #![allow(dead_code)]
 
-use comply::contact::{ContactId, ContactKind, ContactLabel, ContactState};
-use comply::geometry::{Polyhedron, Scene, Side};
+use comply::contact::{ContactId, ContactLabel, ContactState};
+use comply::geometry::{Feature, FeatureKind, Polyhedron, Scene, Side};
 use comply::gpu::{AdapterChoice, Gpu, acquire};
 use comply::map::{ComplianceMap, Overlap};
 use comply::math::{Pose, Pt3};
@@ -200,13 +200,17 @@ pub fn feature_map(from: &Polyhedron, to: &Polyhedron, tol: f64) -> FeatureMap {
 pub fn map_state(s: &ContactState, moving: &FeatureMap, pieces: &[FeatureMap]) -> ContactState {
     ContactState::from_ids(s.ids().map(|id| {
         let p = &pieces[id.piece()];
-        let (f, m) = (id.fixed_feature().index, id.moving_feature().index);
-        let (f, m) = match id.kind() {
-            ContactKind::FixedFaceMovingVertex => (p.faces[f], moving.vertices[m]),
-            ContactKind::MovingFaceFixedVertex => (p.vertices[f], moving.faces[m]),
-            ContactKind::EdgeEdge => (p.edges[f], moving.edges[m]),
+        let map = |m: &FeatureMap, f: Feature| match f.kind {
+            FeatureKind::Vertex => m.vertices[f.index],
+            FeatureKind::Edge => m.edges[f.index],
+            FeatureKind::Face => m.faces[f.index],
         };
-        ContactId::new(id.kind(), id.piece(), f, m)
+        ContactId::principal(
+            id.principal_kind(),
+            id.piece(),
+            map(p, id.fixed_feature()),
+            map(moving, id.moving_feature()),
+        )
     }))
     .expect("as many contacts as before")
 }
