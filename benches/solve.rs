@@ -109,6 +109,7 @@ fn problems(name: &'static str) -> Problems {
             &states[i].pose,
             &states[i].state,
             &states[j].state,
+            Some(&states[j].pose),
         )
     };
     let n = states.len();

@@ -349,8 +349,8 @@ fn a_non_convex_mesh_as_a_piece() {
 fn a_mesh_label_naming_no_feature() {
     bad(
         "no such face",
-        "\"block:f3 / peg:v0\"",
-        "\"block:f9 / peg:v0\"",
+        "\"block:f3 / peg:e1\"",
+        "\"block:f9 / peg:e1\"",
         &[],
         "block:f9",
         &[
@@ -615,7 +615,7 @@ fn a_tolerance_of_1e_300_is_refused_at_load() {
 /// touching samples (1 m, around a 3 cm peg) is refused, naming the tolerance.
 #[test]
 fn a_tolerance_of_1e308_that_overflows_every_sample_is_refused() {
-    for (tolerance, why) in [("1e308", "≤ 1000000"), ("1.0", "elementary contacts")] {
+    for (tolerance, why) in [("1e308", "≤ 1000000"), ("1.0", "principal contacts")] {
         let text = edit(
             &base(),
             "tolerance = 0.0005",

@@ -553,8 +553,13 @@ fn a_flat_peg_with_a_wound_up_moment_is_identified_by_its_wrench_cone() {
         .max_by_key(|s| s.count)
         .expect("the peg lands flat");
     let cones = &map.state(flat.id).cones;
-    assert!(cones.len() > 1 && cones.iter().all(|c| c.len() == 4));
-    let cone: Vec<Vector6<f64>> = cones[0].iter().map(|g| Vector6::from(*g)).collect();
+    // A cone per spread representative, by the corners within δ there: three or four.
+    assert!(cones.len() > 1 && cones.iter().all(|c| c.len() == 3 || c.len() == 4));
+    let four = cones
+        .iter()
+        .find(|c| c.len() == 4)
+        .expect("a representative lies flat on all four corners");
+    let cone: Vec<Vector6<f64>> = four.iter().map(|g| Vector6::from(*g)).collect();
     // Each contact alone carrying the applied force's push-back along −d₀: the cut cone's
     // corners; the no-moment wrench is near their mean.
     let d0 = task.motion.direction;

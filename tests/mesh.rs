@@ -169,7 +169,7 @@ fn sample_over_the_slot(extra: &str, goal: &str, tolerance: f64) -> std::process
             "shape = { mesh = \"parts/block.stl\", units = \"mm\" }\npose = { position = [0.0, 0.0, -0.025] }",
             &format!("shape = {{ mesh = \"parts/slot.obj\", units = \"mm\"{extra} }}\npose = {{ position = [0.0, 0.0, -0.015] }}"),
         )
-        .replace("[goal]\ncontacts = [\"block:f3 / peg:v0\", \"block:f3 / peg:v2\"]", &format!("[goal]\ncontacts = [\"{goal}\"]"));
+        .replace("[goal]\ncontacts = [\"block:f3 / peg:e1\"]", &format!("[goal]\ncontacts = [\"{goal}\"]"));
     let path = dir.path().join("slot.toml");
     std::fs::write(&path, &text).unwrap();
     Command::new(common::BIN)

@@ -456,18 +456,18 @@ fn sampling_seed_out_of_range() {
 
 #[test]
 fn goal_label_names_no_feature() {
-    let t = edit("peg:-x+y-z\"", "peg:-x+y-q\"");
+    let t = edit("peg:-x-z\"", "peg:-x-q\"");
     assert_bad_at(
         "no_feature",
         &t,
-        "peg:-x+y-q",
-        &["`goal.contacts[1]`", "`peg:-x+y-q`", "no feature"],
+        "peg:-x-q",
+        &["`goal.contacts[0]`", "`peg:-x-q`", "no feature"],
     );
 }
 
 #[test]
 fn goal_label_names_no_part() {
-    let t = edit("\"block:+z / peg:-x-y-z\"", "\"blok:+z / peg:-x-y-z\"");
+    let t = edit("\"block:+z / peg:-x-z\"", "\"blok:+z / peg:-x-z\"");
     assert_bad_at(
         "no_part",
         &t,
@@ -478,15 +478,18 @@ fn goal_label_names_no_part() {
 
 #[test]
 fn goal_label_malformed() {
-    let t = edit("\"block:+z / peg:-x-y-z\"", "\"block:+z peg:-x-y-z\"");
+    let t = edit("\"block:+z / peg:-x-z\"", "\"block:+z peg:-x-z\"");
     assert_bad_at(
         "malformed_label",
         &t,
-        "block:+z peg:-x-y-z",
-        &["`goal.contacts[0]`", "`block:+z peg:-x-y-z`"],
+        "block:+z peg:-x-z",
+        &["`goal.contacts[0]`", "`block:+z peg:-x-z`"],
     );
-    // `/` without the spaces around it.
-    let t = edit("\"block:+z / peg:-x+y-z\"", "\"block:+z/peg:-x+y-z\"");
+    // `/` without the spaces around it, in a second contact.
+    let t = edit(
+        "\"block:+z / peg:-x-z\"",
+        "\"block:+z / peg:-x-z\", \"block:+z/peg:-x+y-z\"",
+    );
     assert_bad_at(
         "malformed_slash",
         &t,
@@ -497,33 +500,33 @@ fn goal_label_malformed() {
 
 #[test]
 fn goal_label_wrong_kinds() {
-    // Vertex / face swapped.
-    let t = edit("\"block:+z / peg:-x-y-z\"", "\"peg:-x-y-z / block:+z\"");
+    // Edge / face swapped: the face comes first.
+    let t = edit("\"block:+z / peg:-x-z\"", "\"peg:-x-z / block:+z\"");
     let message = assert_bad_at(
-        "swapped_sv",
+        "swapped",
         &t,
-        "peg:-x-y-z / block:+z",
-        &["`goal.contacts[0]`", "a face before", "`peg:-x-y-z` is a"],
+        "peg:-x-z / block:+z",
+        &["`goal.contacts[0]`", "a face before", "`peg:-x-z` is a"],
     );
-    // The kind is spelled `Vertex` today; either case is fine.
+    // The kind is spelled `Edge` today; either case is fine.
     assert!(
-        message.to_lowercase().contains("is a vertex"),
-        "swapped_sv: the message should say the feature is a vertex, got:\n{message}"
+        message.to_lowercase().contains("is an edge"),
+        "swapped: the message should say the feature is an edge, got:\n{message}"
     );
     // A face in an edge x edge contact.
-    let t = edit("\"block:+z / peg:-x+y-z\"", "\"block:+z x peg:-x-z\"");
+    let t = edit("\"block:+z / peg:-x-z\"", "\"block:+z x peg:-x-z\"");
     assert_bad_at(
         "face_in_ee",
         &t,
         "block:+z x peg:-x-z",
-        &["`goal.contacts[1]`", "edge"],
+        &["`goal.contacts[0]`", "edge"],
     );
     // Both features on the moving part.
-    let t = edit("\"block:+z / peg:-x-y-z\"", "\"peg:+z / peg:-x-y-z\"");
+    let t = edit("\"block:+z / peg:-x-z\"", "\"peg:+z / peg:-x-z\"");
     assert_bad_at(
         "same_side",
         &t,
-        "peg:+z / peg:-x-y-z",
+        "peg:+z / peg:-x-z",
         &["`goal.contacts[0]`", "moving"],
     );
 }

@@ -67,7 +67,8 @@ fn classified(task: &Task, pose: &Pose) -> ContactState {
 }
 
 fn solve(task: &Task, pose: &Pose, from: &ContactState, to: &ContactState) -> MotionSolution {
-    let c = MotionConstraints::transition(&task.scene, task.contact.tolerance, pose, from, to);
+    let c =
+        MotionConstraints::transition(&task.scene, task.contact.tolerance, pose, from, to, None);
     solve_motion(&c, Scale::new(L), DEFAULT_MARGIN)
 }
 
@@ -124,7 +125,14 @@ fn vertex_to_edge_to_face_maintains_what_it_keeps_and_approaches_what_it_acquire
         assert!(s.margin > 1e-3 && acquired >= s.margin - 1e-12);
     }
     // The acquired vertices were evaluated where they are, above the plane.
-    let c = MotionConstraints::transition(&task.scene, task.contact.tolerance, &pose, &edge, &face);
+    let c = MotionConstraints::transition(
+        &task.scene,
+        task.contact.tolerance,
+        &pose,
+        &edge,
+        &face,
+        None,
+    );
     assert_eq!(c.rows.iter().filter(|r| r.role == Role::Acquire).count(), 2);
 
     // Face: flat, all four bottom vertices; nothing to acquire, tracking along the plane works.
@@ -264,6 +272,7 @@ fn the_infeasibility_screen_never_contradicts_clarabel() {
                 &poses[i],
                 &from.state,
                 &to.state,
+                None,
             );
             let fast = solve_motion(&c, scale, DEFAULT_MARGIN);
             let reference = comply::solve::solve_motion_clarabel(&c, scale, DEFAULT_MARGIN);

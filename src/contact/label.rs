@@ -56,7 +56,7 @@ pub enum LabelledContactError {
     SameSide(String),
     /// A label names a feature of the wrong kind for its place: no face before ` / `, no vertex
     /// after it, or no edge beside ` x `.
-    #[error("`{text}`: expected {expected}, but `{label}` is a {}", kind_name(*found))]
+    #[error("`{text}`: expected {expected}, but `{label}` is {}", kind_name(*found))]
     WrongKind {
         /// The whole contact text.
         text: String,
@@ -71,9 +71,9 @@ pub enum LabelledContactError {
 
 fn kind_name(k: FeatureKind) -> &'static str {
     match k {
-        FeatureKind::Vertex => "vertex",
-        FeatureKind::Edge => "edge",
-        FeatureKind::Face => "face",
+        FeatureKind::Vertex => "a vertex",
+        FeatureKind::Edge => "an edge",
+        FeatureKind::Face => "a face",
     }
 }
 

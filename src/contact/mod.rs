@@ -17,6 +17,7 @@ pub use id::{ContactId, ContactKind, ELEMENT_BITS, PrincipalKind};
 pub use key::state_key;
 pub use label::{ContactLabel, LabelledContactError, parse_contact_label};
 pub use principal::{
-    MAX_POINTS, MEMBER_FRACTION, elementary, elementary_of, part_of, reduce, reduce_contacts,
+    Expansion, MAX_POINTS, MEMBER_FRACTION, elementary, elementary_of, elementary_toward, part_of,
+    points_of, reduce, reduce_contacts,
 };
 pub use state::{ContactState, MAX_CONTACTS, StateId};

@@ -267,13 +267,32 @@ pub fn part_of(scene: &Scene, e: ContactId, p: ContactId) -> bool {
     }
 }
 
+/// Which corners of a face contact stand for it at a pose ([`elementary_of`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Expansion {
+    /// The pose is one of the state's own (a representative's): where the faces touch, the
+    /// corners within δ, the pose's own elementary contacts.
+    Own,
+    /// The pose is another state's, or one tested against this state: every corner over the
+    /// other face.
+    Toward,
+}
+
 /// The elementary contacts that stand for principal contact `id` with the moving part at
 /// `pose`, for mechanics (force, motion, wrench cones): itself when elementary; a moving edge's
 /// two ends on the fixed face (`FE`), a fixed edge's two ends on the moving face (`EF`); for
 /// `FF`, the moving face's corners over the fixed face and the fixed face's corners over the
-/// moving face (each grown by `delta`, m), or every moving corner when none is over — at most
+/// moving face (each grown by `delta`, m) — at one of the state's own poses ([`Expansion::Own`])
+/// only those within `delta` of the other face's plane — or every moving corner when none is
+/// over; at most
 /// [`MAX_POINTS`], the extreme ones of the patch kept.
-pub fn elementary_of(scene: &Scene, id: ContactId, pose: &Pose, delta: f64) -> Vec<ContactId> {
+pub fn elementary_of(
+    scene: &Scene,
+    id: ContactId,
+    pose: &Pose,
+    delta: f64,
+    at: Expansion,
+) -> Vec<ContactId> {
     let piece = id.piece();
     let (fixed, moving) = (id.fixed_feature(), id.moving_feature());
     let fv = |v| ContactId::new(ContactKind::FixedFaceMovingVertex, piece, fixed.index, v);
@@ -286,21 +305,27 @@ pub fn elementary_of(scene: &Scene, id: ContactId, pose: &Pose, delta: f64) -> V
         PrincipalKind::EF => world.edges[fixed.index].vertices.map(vf).to_vec(),
         PrincipalKind::FF => {
             let (f, g) = (&world.faces[fixed.index], &shape.faces[moving.index]);
-            let mut points: Vec<(ContactId, Pt3)> = g
+            // The corners over the other face, with their gaps.
+            let mut over: Vec<(ContactId, Pt3, f64)> = g
                 .vertices
                 .iter()
                 .map(|&v| (v, pose * shape.vertices[v]))
                 .filter(|(_, x)| f.covers(x, delta))
-                .map(|(v, x)| (fv(v), x))
+                .map(|(v, x)| (fv(v), x, f.plane_distance(&x)))
                 .collect();
-            points.extend(
-                f.vertices
-                    .iter()
-                    .filter(|&&u| {
-                        g.covers(&pose.inverse_transform_point(&world.vertices[u]), delta)
-                    })
-                    .map(|&u| (vf(u), world.vertices[u])),
-            );
+            over.extend(f.vertices.iter().filter_map(|&u| {
+                let local = pose.inverse_transform_point(&world.vertices[u]);
+                g.covers(&local, delta)
+                    .then(|| (vf(u), world.vertices[u], g.plane_distance(&local)))
+            }));
+            // Where the faces touch, the corners within δ: the pose's own elementary contacts
+            // (a representative's, whose force and cone they are); elsewhere every corner over.
+            let touching = at == Expansion::Own && over.iter().any(|c| c.2.abs() <= delta);
+            let mut points: Vec<(ContactId, Pt3)> = over
+                .into_iter()
+                .filter(|c| !touching || c.2.abs() <= delta)
+                .map(|(id, x, _)| (id, x))
+                .collect();
             if points.is_empty() {
                 points = g
                     .vertices
@@ -367,12 +392,35 @@ fn extreme_points(mut points: Vec<(ContactId, Pt3)>, normal: &Vec3) -> Vec<(Cont
         .collect()
 }
 
-/// The elementary contacts that stand for every principal contact of `state` at `pose`
-/// ([`elementary_of`]), sorted and deduplicated.
+/// The elementary contacts that stand for every principal contact of `state` at `pose`, one of
+/// the state's own poses (a representative's; [`elementary_of`] with [`Expansion::Own`]),
+/// sorted and deduplicated.
 pub fn elementary(scene: &Scene, state: &ContactState, pose: &Pose, delta: f64) -> Vec<ContactId> {
+    expand(scene, state, pose, delta, Expansion::Own)
+}
+
+/// The elementary contacts that `state` would have at `pose`, a pose of another state (a
+/// transition's target seen from its source) or a pose to be tested against it (the goal):
+/// every corner of a face contact over the other face, whatever its gap.
+pub fn elementary_toward(
+    scene: &Scene,
+    state: &ContactState,
+    pose: &Pose,
+    delta: f64,
+) -> Vec<ContactId> {
+    expand(scene, state, pose, delta, Expansion::Toward)
+}
+
+fn expand(
+    scene: &Scene,
+    state: &ContactState,
+    pose: &Pose,
+    delta: f64,
+    at: Expansion,
+) -> Vec<ContactId> {
     let mut ids: Vec<ContactId> = state
         .ids()
-        .flat_map(|id| elementary_of(scene, id, pose, delta))
+        .flat_map(|id| elementary_of(scene, id, pose, delta, at))
         .collect();
     ids.sort_unstable();
     ids.dedup();

@@ -79,12 +79,9 @@ impl ContactState {
         let mut s = Self::EMPTY;
         for id in self.ids() {
             // Never full: it holds at most as many ids as `self`.
-            s.insert(ContactId::new(
-                id.kind(),
-                id.piece(),
-                id.fixed_feature().index,
-                0,
-            ));
+            // The kind, piece and fixed field (with its dimension: a fixed edge under a moving
+            // face is not the fixed vertex of the same number).
+            s.insert(ContactId(id.0 & !0xfff));
         }
         s
     }

@@ -5,7 +5,7 @@
 
 use super::physics::{Settled, SimError, StepLimit, Stiffness, settle};
 use crate::contact::{
-    Classifier, Contact, ContactKind, ContactState, StateId, elementary, part_of, reduce_contacts,
+    Classifier, Contact, ContactId, ContactKind, ContactState, StateId, part_of, reduce_contacts,
 };
 use crate::geometry::{Scene, Side};
 use crate::math::{Pose, Twist, Vec3, Wrench};
@@ -251,8 +251,10 @@ const PRESS_SETTLE: f64 = 8.0;
 /// sensor can resolve, far above the QP's inactive multipliers.
 const LOADED: f64 = 1e-2;
 
-/// Whether the settled part holds `goal`: every goal contact touches (within δ) and no other
-/// contact carries load. In a frictionless quasi-static contact a feature within δ that carries
+/// Whether the settled part holds `goal`: the touching state has every goal contact, or a
+/// larger one on the same fixed feature (the peg's face flat where the goal is one of its edges:
+/// `implies`), and no other contact carries load. A face contact is the face within δ at three
+/// or more corners, as in the states the samples give. In a frictionless quasi-static contact a feature within δ that carries
 /// no force is not in contact as far as forces (and the sensor) go: the peg of the block-tracking
 /// task resting on its edge `-x-z`, its far vertices 0.1 mm above the block, is in the line
 /// contact the goal names, although those vertices are within δ of the block.
@@ -279,12 +281,46 @@ fn holds(
                 && (n.dot(&c.point.coords) - offset).abs() <= delta
         })
     };
-    elementary(scene, goal, &settled.pose, delta)
-        .iter()
-        .all(|g| touching.iter().any(|c| c.id == *g))
+    let Some(state) = reduce_contacts(scene, delta, touching) else {
+        return false;
+    };
+    goal.ids()
+        .all(|g| state.ids().any(|t| implies(scene, t, g)))
         && settled.contacts.iter().all(|(c, f)| {
             *f <= loaded || goal.ids().any(|g| part_of(scene, c.id, g)) || on_goal_plane(c)
         })
+}
+
+/// Whether principal contact `t` holds principal contact `g`: the same, or on the same fixed
+/// feature of the same piece with `t`'s moving feature containing `g`'s (a face its edges and
+/// corners, an edge its ends), or likewise with the fixed and moving sides swapped.
+fn implies(scene: &Scene, t: ContactId, g: ContactId) -> bool {
+    if t == g {
+        return true;
+    }
+    if t.kind() != g.kind() || t.piece() != g.piece() {
+        return false;
+    }
+    let within = |small: Vec<usize>, large: Vec<usize>| small.iter().all(|v| large.contains(v));
+    match t.kind() {
+        ContactKind::FixedFaceMovingVertex => {
+            let shape = &scene.moving.shape;
+            t.fixed_feature() == g.fixed_feature()
+                && within(
+                    shape.feature_vertices(g.moving_feature()),
+                    shape.feature_vertices(t.moving_feature()),
+                )
+        }
+        ContactKind::MovingFaceFixedVertex => {
+            let world = &scene.pieces[t.piece()].world;
+            t.moving_feature() == g.moving_feature()
+                && within(
+                    world.feature_vertices(g.fixed_feature()),
+                    world.feature_vertices(t.fixed_feature()),
+                )
+        }
+        ContactKind::EdgeEdge => false,
+    }
 }
 
 /// The pieces and planes `(piece, n, offset)` (`n·x = offset`, world) of the fixed faces in the
@@ -796,4 +832,33 @@ fn wholly_over_goal_faces(task: &Task, pose: &Pose) -> bool {
                 .iter()
                 .all(|v| face.covers(&(pose * v), 0.0))
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::{PrincipalKind, parse_contact_label};
+
+    #[test]
+    fn a_face_contact_holds_its_edges_and_corners_and_not_the_other_way() {
+        let task = crate::task::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tasks/block_tracking.toml"
+        )))
+        .unwrap();
+        let scene = &task.scene;
+        let id = |l: &str| parse_contact_label(scene, l).unwrap();
+        let (face, edge, corner) = (
+            id("block:+z / peg:-z"),
+            id("block:+z / peg:-x-z"),
+            id("block:+z / peg:-x-y-z"),
+        );
+        assert_eq!(face.principal_kind(), PrincipalKind::FF);
+        assert!(implies(scene, face, edge) && implies(scene, face, corner));
+        assert!(implies(scene, edge, corner) && implies(scene, edge, edge));
+        assert!(!implies(scene, edge, face) && !implies(scene, corner, edge));
+        // Another edge of the same face, or the same edge on another face, is not implied.
+        assert!(!implies(scene, edge, id("block:+z / peg:+x-z")));
+        assert!(!implies(scene, face, id("block:+x / peg:-x-z")));
+    }
 }

@@ -47,6 +47,7 @@ fn solve_from(
                         &poses[i].0,
                         &states[i].state,
                         &states[j].state,
+                        Some(&poses[j].0),
                     );
                     (i, j, solve_motion(&c, scale, settings.margin), c)
                 })

@@ -23,7 +23,7 @@
 
 use super::conic::{Cone, ConicProblem, Sparse, Tolerances, solve_conic};
 use super::scale::Scale;
-use crate::contact::{ContactId, ContactState, elementary, evaluate};
+use crate::contact::{ContactId, ContactState, elementary, elementary_toward, evaluate};
 use crate::geometry::Scene;
 use crate::math::{Pose, Pt3, Twist, Vec3};
 use nalgebra::{DMatrix, Vector6};
@@ -96,20 +96,25 @@ fn row(scene: &Scene, role: Role, id: ContactId, pose: &Pose) -> Row {
 
 impl MotionConstraints {
     /// The transition `from → to` with the moving part at `pose` (`from`'s representative pose),
-    /// contact tolerance `delta` (m): each state's principal contacts stand as their elementary
-    /// contacts at `pose` ([`elementary`]), so that a face going flat from one of its edges
-    /// keeps the edge's two points and acquires the others.
+    /// contact tolerance `delta` (m). Each state's principal contacts stand as elementary
+    /// contacts, all evaluated at `pose`: `from`'s its own there ([`elementary`]); `to`'s those
+    /// it makes at its own representative pose `to_pose` when given — the contacts a sample of
+    /// it had, as the elementary states of version 1 were — else every corner its face contacts
+    /// would have from `pose` ([`elementary_toward`]). Either way a face going flat from one of
+    /// its edges keeps the edge's two points and acquires the others.
     pub fn transition(
         scene: &Scene,
         delta: f64,
         pose: &Pose,
         from: &ContactState,
         to: &ContactState,
+        to_pose: Option<&Pose>,
     ) -> Self {
-        let (from, to) = (
-            elementary(scene, from, pose, delta),
-            elementary(scene, to, pose, delta),
-        );
+        let from = elementary(scene, from, pose, delta);
+        let to = match to_pose {
+            Some(at) => elementary(scene, to, at, delta),
+            None => elementary_toward(scene, to, pose, delta),
+        };
         let has = |set: &[ContactId], id: &ContactId| set.binary_search(id).is_ok();
         let mut rows = Vec::with_capacity(from.len() + to.len());
         for id in &from {
