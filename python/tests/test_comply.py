@@ -96,9 +96,11 @@ def test_query_batch_takes_any_float64_layout_and_refuses_what_is_no_wrench(bloc
 def test_the_readme_wrench_is_the_line_contact(block_map):
     _, cmap = block_map
     hit = cmap.query([0.0, 0.0, 9.32, 0.0, 0.126, 0.0])
-    assert hit is not None and hit.state == 2 and hit.inside and hit.command == "track"
+    # By key: ids are ranks by count (the goal, the peg's edge -x-z on the block, is 3 since
+    # states are principal contacts).
+    assert hit is not None and hit.key == "s274209626b" and hit.inside and hit.command == "track"
     assert hit.twist is not None and abs(hit.twist[0] - 1.0) < 1e-9
-    assert "Hit(state=2" in repr(hit)
+    assert f"Hit(state={hit.state}" in repr(hit)
 
 
 def test_sample_equals_the_cli_report_for_the_same_seed(block_task, cli, tmp_path, root):
