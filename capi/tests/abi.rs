@@ -176,8 +176,8 @@ fn null_arguments_and_non_finite_wrenches_are_refused() {
     let (status, hit) = query(cmap, &w);
     assert_eq!(
         (status, hit.state),
-        (ComplyStatus::ComplyOk, 2),
-        "the README's line contact"
+        (ComplyStatus::ComplyOk, 3),
+        "the README's line contact (state 3 since states are principal contacts)"
     );
     assert_eq!(unsafe { comply_map_points(std::ptr::null()) }, 0);
     unsafe { comply_map_close(cmap) };
