@@ -41,6 +41,7 @@ pub mod map;
 pub mod math;
 pub mod merge;
 pub mod output;
+pub mod picture;
 mod pipeline;
 pub mod random;
 pub mod report;

@@ -58,6 +58,21 @@ class Task:
     ) -> Dict[str, Any]:
         """Closed-loop campaign under `map`, or without one the `baseline`, on the same seeds
         (GIL released); the report `comply simulate --report` writes."""
+    def draw_states(
+        self, report: Dict[str, Any], top: int = 12, format: Literal["png", "svg"] = "png"
+    ) -> bytes:
+        """The `top` most frequent states of `report` (a run of this task) drawn on the parts,
+        contacts highlighted (GIL released); the bytes `comply plot --states` writes."""
+    def animate(
+        self,
+        map: Optional["Map"] = None,
+        trial: int = 0,
+        seed: Optional[int] = None,
+        baseline: Literal["push", "spiral", "tilt"] = "push",
+        format: Literal["gif", "svg"] = "gif",
+    ) -> bytes:
+        """Trial `trial` of the campaign `simulate` runs with these arguments, animated (GIL
+        released); the bytes `comply simulate --animate` writes."""
     def features(self) -> List[Dict[str, Any]]:
         """Every vertex, edge and face of the parts by their contact labels (`comply features --json`)."""
 

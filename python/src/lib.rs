@@ -13,7 +13,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict, PyList};
 use std::path::PathBuf;
 
 create_exception!(
@@ -207,6 +207,73 @@ impl Task {
             .detach(|| comply::simulate(&self.task, map, &options))
             .map_err(to_py)?;
         to_python(py, &report)
+    }
+
+    /// The `top` most frequent states of `report` (a dict from `sample`, `Map.report`, or
+    /// `json.load` of a report file of this task) drawn on the parts, each at its first
+    /// representative touch with its principal contacts highlighted: the image's bytes
+    /// (`format` `"png"` or `"svg"`), as `comply plot --states` writes them.
+    #[pyo3(signature = (report, top = 12, format = "png"))]
+    fn draw_states<'py>(
+        &self,
+        py: Python<'py>,
+        report: &Bound<'py, PyAny>,
+        top: usize,
+        format: &str,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let format = comply::picture::Format::from_name(format).ok_or_else(|| {
+            to_py(comply::Error::bad_input(format!(
+                "format `{format}`: a picture is `png` or `svg`"
+            )))
+        })?;
+        let text: String = py
+            .import("json")?
+            .call_method1("dumps", (report,))?
+            .extract()?;
+        let report = comply::Report::from_json(text.as_bytes(), "the report").map_err(to_py)?;
+        let bytes = py
+            .detach(|| comply::picture::state_grid(&self.task, &report, top, format))
+            .map_err(to_py)?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// Trial `trial` of the campaign `simulate` would run with these arguments, animated: the
+    /// parts every few control periods with the contacts highlighted and the sensed force as an
+    /// arrow; the file's bytes (`format` `"gif"` or `"svg"`), as `comply simulate --animate`
+    /// writes them.
+    #[pyo3(signature = (map = None, trial = 0, seed = None, baseline = "push", format = "gif"))]
+    fn animate<'py>(
+        &self,
+        py: Python<'py>,
+        map: Option<PyRef<'py, Map>>,
+        trial: u64,
+        seed: Option<u32>,
+        baseline: &str,
+        format: &str,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let format = comply::picture::AnimationFormat::from_name(format).ok_or_else(|| {
+            to_py(comply::Error::bad_input(format!(
+                "format `{format}`: an animation is `gif` or `svg`"
+            )))
+        })?;
+        let baseline = comply::sim::Baseline::parse(baseline).ok_or_else(|| {
+            to_py(comply::Error::bad_input(format!(
+                "baseline `{baseline}`: must be `push`, `spiral` or `tilt`"
+            )))
+        })?;
+        let options = SimOptions {
+            trials: trial.saturating_add(1),
+            seed,
+            baseline,
+        };
+        let map = map.as_deref().map(|m| &m.map);
+        let bytes = py
+            .detach(|| {
+                let run = comply::simulate_trial(&self.task, map, &options, trial)?;
+                comply::picture::trial_animation(&self.task, &run, trial, format)
+            })
+            .map_err(to_py)?;
+        Ok(PyBytes::new(py, &bytes))
     }
 
     /// What loading did that the user may want to know, one sentence each (a mesh's repair:

@@ -266,3 +266,23 @@ length_scale = 0.05
     assert [f["label"] for f in task.features() if f["label"] == "tray:f5"] == ["tray:f5"]
     assert task.notes == [f"`{parts / 'rect_tray.obj'}`: split 18 triangles at T-junctions"]
     assert comply.Task.load(root / "tasks" / "block_tracking.toml").notes == []
+
+
+def test_pictures_are_the_bytes_the_cli_writes(block_task, cli, tmp_path, root):
+    report = block_task.sample(samples=3000, backend="cpu")
+    png = block_task.draw_states(report, top=4)
+    assert png[:4] == b"\x89PNG"
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps(report))
+    out = tmp_path / "s.svg"
+    cli("plot", path, "--states", out, "--task", root / "tasks" / "block_tracking.toml", "--top", "4")
+    assert block_task.draw_states(report, top=4, format="svg") == out.read_bytes()
+    gif = block_task.animate(trial=1)
+    assert gif[:6] == b"GIF89a"
+    anim = tmp_path / "a.gif"
+    cli("simulate", root / "tasks" / "block_tracking.toml", "--baseline", "push", "--trials", "2", "--trial", "1", "--animate", anim)
+    assert gif == anim.read_bytes()
+    with pytest.raises(comply.BadInput, match="png"):
+        block_task.draw_states(report, format="jpg")
+    with pytest.raises(comply.BadInput, match="not a run of"):
+        comply.Task.load(root / "tasks" / "cube_on_plane.toml").draw_states(report)

@@ -1,104 +1,17 @@
-//! Pictures with plotters, as SVG or PNG by the file's extension: the shared set-up (fonts,
-//! backends, atomic writes) and a trial's sensed wrench against time (the paper's Figure 5).
-//! Text uses the embedded DejaVu Sans, so no system fonts are needed.
+//! A trial's sensed wrench against time (the paper's Figure 5), drawn with the library's
+//! picture set-up ([`comply::picture`]): SVG or PNG by the file's extension.
 
 use comply::contact::ContactKind;
 use comply::math::{Pt3, Vec3};
+pub use comply::picture::{DrawResult, Figure, Format, check_extension, render};
 use comply::sim::{TraceRow, TrialResult};
 use comply::task::Task;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::Once;
-
-/// What drawing returns: plotters' errors, boxed.
-pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
-
-/// A picture that can be drawn on any plotters backend.
-pub trait Figure {
-    /// Width and height (px).
-    fn size(&self) -> (u32, u32);
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
-    where
-        DB::ErrorType: 'static;
-}
-
-/// The picture formats, by extension.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Format {
-    Svg,
-    Png,
-}
-
-impl Format {
-    pub fn extension(self) -> &'static str {
-        match self {
-            Format::Svg => "svg",
-            Format::Png => "png",
-        }
-    }
-}
-
-/// Pictures are SVG or PNG.
-pub fn check_extension(path: &Path) -> Result<Format, comply::Error> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("svg") => Ok(Format::Svg),
-        Some("png") => Ok(Format::Png),
-        _ => Err(comply::Error::bad_input(format!(
-            "`{}`: a plot is written as .svg or .png",
-            path.display()
-        ))),
-    }
-}
-
-fn fonts() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
-            .map_err(|_| ())
-            .expect("DejaVu Sans is a valid font");
-    });
-}
-
-/// The file's bytes: `figure` drawn in memory, as SVG text or a PNG image.
-pub fn render(format: Format, figure: &impl Figure) -> anyhow::Result<Vec<u8>> {
-    fonts();
-    let (w, h) = figure.size();
-    let fail = |e: Box<dyn std::error::Error>| anyhow::anyhow!("drawing the plot: {e}");
-    match format {
-        Format::Svg => {
-            let mut text = String::new();
-            {
-                let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
-                figure.draw(&root).map_err(fail)?;
-                root.present().map_err(|e| fail(e.into()))?;
-            }
-            Ok(text.into_bytes())
-        }
-        Format::Png => {
-            use image::ImageEncoder as _;
-            let mut pixels = vec![0u8; w as usize * h as usize * 3];
-            {
-                let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
-                figure.draw(&root).map_err(fail)?;
-                root.present().map_err(|e| fail(e.into()))?;
-            }
-            let mut png = Vec::new();
-            image::codecs::png::PngEncoder::new(&mut png).write_image(
-                &pixels,
-                w,
-                h,
-                image::ColorType::Rgb8,
-            )?;
-            Ok(png)
-        }
-    }
-}
 
 /// fx, fy, fz (N) and mx, my, mz (N·m) of the trial against time, one panel each: the picture's
-/// bytes for `path`'s format (SVG or PNG).
-/// Draws trial `index`'s sensed wrench against time, for a goal of face–vertex contacts along
+/// bytes for `path`'s format (SVG or PNG). Draws trial `index`'s sensed wrench against time, for a goal of face–vertex contacts along
 /// one line the moment about that line, and the contact state (numbered as first met).
 pub fn wrench_plot(
     path: &Path,
@@ -120,6 +33,7 @@ pub fn wrench_plot(
             states: numbered(trial),
         },
     )
+    .map_err(Into::into)
 }
 
 /// The sensed moment about the line through the goal's first two face–vertex contacts' moving

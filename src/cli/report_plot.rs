@@ -1,7 +1,9 @@
 //! `comply plot R.json --out F.svg|png [--dot G.dot]`: a report in one figure — each state's
 //! force signature (a build report's representative contact wrenches, with the sensor ball
 //! around each), the samples per state, and the distinct states found against the samples
-//! drawn — and the transition graph drawn by Graphviz beside it when `dot` is on PATH.
+//! drawn — and the transition graph drawn by Graphviz beside it when `dot` is on PATH; and
+//! `--states S.svg|png --task T [--top N]`: the most frequent states drawn on the parts
+//! ([`comply::picture::state_grid`]). Every picture asked for is written, or none.
 
 use super::plot::{DrawResult, Figure, Format, check_extension, render};
 
@@ -13,71 +15,115 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("figure").required(true).multiple(true).args(["out", "states"])))]
 pub struct PlotArgs {
     /// A report written by `comply build --report` (or `comply sample --report`, which lacks
     /// the force signatures).
     report: PathBuf,
     /// Write the figure here (.svg or .png).
     #[arg(long)]
-    out: PathBuf,
+    out: Option<PathBuf>,
     /// A transition graph written by `comply build --dot`, drawn with Graphviz into the figure's
     /// name with `-graph` [default: the report's name with `.dot`, when that file exists].
-    #[arg(long)]
+    #[arg(long, requires = "out")]
     dot: Option<PathBuf>,
+    /// Draw the most frequent states on the parts here (.svg or .png): each at its first
+    /// representative touch, its principal contacts highlighted (needs `--task`).
+    #[arg(long, requires = "task")]
+    states: Option<PathBuf>,
+    /// How many states `--states` draws, the most frequent first.
+    #[arg(long, default_value_t = 12, value_parser = clap::value_parser!(u64).range(1..=100))]
+    top: u64,
+    /// The task file the report is a run of: `--states` draws its parts.
+    #[arg(long)]
+    task: Option<PathBuf>,
 }
 
 pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
-    let format = check_extension(&args.out)?;
-    let dot = args.dot.clone().or_else(|| {
+    let format = args.out.as_deref().map(check_extension).transpose()?;
+    let states_format = args.states.as_deref().map(check_extension).transpose()?;
+    let dot = args.out.as_ref().and(args.dot.clone().or_else(|| {
         let beside = args.report.with_extension("dot");
         beside.is_file().then_some(beside)
-    });
-    let graph_out = dot.as_ref().map(|_| graph_path(&args.out, format));
+    }));
+    let graph_out = match (&dot, &args.out, format) {
+        (Some(_), Some(out), Some(f)) => Some(graph_path(out, f)),
+        _ => None,
+    };
     let inputs: Vec<(&str, &Path)> = std::iter::once(("the report", args.report.as_path()))
         .chain(dot.as_deref().map(|d| ("the graph", d)))
+        .chain(args.task.as_deref().map(|t| ("--task", t)))
         .collect();
-    let outputs: Vec<(&str, &Path)> = std::iter::once(("--out", args.out.as_path()))
-        .chain(graph_out.as_deref().map(|g| ("the drawn graph", g)))
-        .collect();
+    let outputs: Vec<(&str, &Path)> = [
+        ("--out", args.out.as_deref()),
+        ("the drawn graph", graph_out.as_deref()),
+        ("--states", args.states.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(what, p)| Some((what, p?)))
+    .collect();
     super::check_distinct(&inputs, &outputs)?;
-    for path in std::iter::once(&args.out).chain(graph_out.as_ref()) {
+    for (_, path) in &outputs {
         super::check_writable(path)?;
     }
     let report = comply::Report::read(&args.report)?;
-    // Read here, bounded, and handed to Graphviz on its stdin: `dot` given `/dev/zero` or a
-    // FIFO would read or wait without end.
-    let graph_text = match &dot {
-        Some(d) => Some(
-            comply::input::read_bounded(d, comply::input::MAX_REPORT_BYTES, "a graph").map_err(
-                |e| {
-                    comply::Error::bad_input(format!(
-                        "cannot read the graph `{}`: {e}",
-                        d.display()
-                    ))
-                },
-            )?,
-        ),
-        None => None,
-    };
+    let mut files: Vec<(&Path, Vec<u8>, &str)> = Vec::new();
+    if let (Some(out), Some(format)) = (&args.out, format) {
+        // Read here, bounded, and handed to Graphviz on its stdin: `dot` given `/dev/zero` or a
+        // FIFO would read or wait without end.
+        let graph_text = match &dot {
+            Some(d) => Some(
+                comply::input::read_bounded(d, comply::input::MAX_REPORT_BYTES, "a graph")
+                    .map_err(|e| {
+                        comply::Error::bad_input(format!(
+                            "cannot read the graph `{}`: {e}",
+                            d.display()
+                        ))
+                    })?,
+            ),
+            None => None,
+        };
+        files.push((out, report_figure(&args.report, &report, format)?, "plot"));
+        if let (Some(d), Some(g)) = (&dot, &graph_out)
+            && let Some(bytes) = graphviz(d, graph_text.as_deref().unwrap_or_default(), g, format)?
+        {
+            files.push((g, bytes, "graph"));
+        }
+    }
+    if let (Some(path), Some(format), Some(task)) = (&args.states, states_format, &args.task) {
+        let task = super::load_task(task)?;
+        let picture = comply::picture::state_grid(&task, &report, args.top as usize, format)
+            .map_err(|e| anyhow::Error::new(e).context(format!("`{}`", args.report.display())))?;
+        files.push((path, picture, "states"));
+    }
+    let borrowed: Vec<(&Path, &[u8])> = files.iter().map(|(p, b, _)| (*p, b.as_slice())).collect();
+    comply::output::write_all_atomic(&borrowed).map_err(comply::Error::from)?;
+    for (path, _, what) in &files {
+        say!("{what}: {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
 
-    let figure = ReportFigure::new(&report).map_err(|why| {
+/// The report's figure: force signatures, samples per state and distinct states found.
+fn report_figure(path: &Path, report: &Report, format: Format) -> anyhow::Result<Vec<u8>> {
+    let figure = ReportFigure::new(report).map_err(|why| {
         comply::Error::bad_input(format!(
             "`{}` is a damaged {} report: {why}",
-            args.report.display(),
+            path.display(),
             comply::report::FORMAT
         ))
     })?;
     if report.states.iter().all(|s| s.count == 0) {
         return Err(comply::Error::bad_input(format!(
             "`{}` holds no sampled state (no sample touched anything), so there is nothing to draw",
-            args.report.display()
+            path.display()
         ))
         .into());
     }
     if figure.scatter.is_none() {
         eprintln!(
             "note: `{}` holds no representative wrenches, so the figure has no force-signature panels: they need a report of `comply build --report`{}",
-            args.report.display(),
+            path.display(),
             if report.map.is_some() {
                 " from this version of comply (rebuild the map)"
             } else {
@@ -85,18 +131,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
             }
         );
     }
-    let picture = render(format, &figure)?;
-    let graph = match (&dot, &graph_out) {
-        (Some(d), Some(g)) => graphviz(d, graph_text.as_deref().unwrap_or_default(), g, format)?,
-        _ => None,
-    };
-    super::write_file(&args.out, &picture)?;
-    say!("plot: {}", args.out.display());
-    if let (Some(bytes), Some(g)) = (graph, &graph_out) {
-        super::write_file(g, &bytes)?;
-        say!("graph: {}", g.display());
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(render(format, &figure)?)
 }
 
 /// `F.svg` → `F-graph.svg` (and likewise for PNG), in the figure's folder.

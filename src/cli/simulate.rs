@@ -1,5 +1,5 @@
 //! `comply simulate TASK (--map M.cmap | --no-map | --baseline push|spiral|tilt) [--trials N]
-//! [--seed S] [--trial K] [--trace T.csv] [--plot P.svg] [--report R.json]`
+//! [--seed S] [--trial K] [--trace T.csv] [--plot P.svg] [--animate A.gif] [--report R.json]`
 
 use super::bad_flag;
 use comply::sim::{Baseline, SimReport, TrialResult};
@@ -26,7 +26,7 @@ pub struct SimulateArgs {
     /// Seed of the trials' starts and sensor noise [default: the task's `sampling.seed` + 1].
     #[arg(long)]
     seed: Option<u32>,
-    /// The trial `--trace` and `--plot` show (the report's `failed_trials` lists failed ones).
+    /// The trial `--trace`, `--plot` and `--animate` show (the report's `failed_trials` lists failed ones).
     #[arg(long, default_value_t = 0)]
     trial: u64,
     /// Write the chosen trial's time series (CSV).
@@ -35,6 +35,10 @@ pub struct SimulateArgs {
     /// Draw the chosen trial's wrench against time (`.svg` or `.png`).
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Animate the chosen trial's motion (`.gif` or `.svg`): the parts every few control
+    /// periods, the contacts highlighted, the sensed force as an arrow.
+    #[arg(long)]
+    animate: Option<PathBuf>,
     /// Write the campaign's JSON report (`comply-sim/1`).
     #[arg(long)]
     report: Option<PathBuf>,
@@ -76,13 +80,14 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let outputs: Vec<(&str, &std::path::Path)> = [
         ("--trace", args.trace.as_deref()),
         ("--plot", args.plot.as_deref()),
+        ("--animate", args.animate.as_deref()),
         ("--report", args.report.as_deref()),
     ]
     .into_iter()
     .filter_map(|(what, p)| Some((what, p?)))
     .collect();
     super::check_distinct(&inputs, &outputs)?;
-    for out in [&args.trace, &args.plot, &args.report]
+    for out in [&args.trace, &args.plot, &args.animate, &args.report]
         .into_iter()
         .flatten()
     {
@@ -91,6 +96,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     if let Some(p) = &args.plot {
         super::plot::check_extension(p)?;
     }
+    let animation = args
+        .animate
+        .as_deref()
+        .map(comply::picture::check_animation_extension)
+        .transpose()?;
     let map = args.map.as_ref().map(Map::read).transpose()?;
     let options = SimOptions {
         trials: args.trials,
@@ -116,7 +126,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     print_summary(&report, wall);
     // The trace, the plot and the report are written all or none.
     let mut files: Vec<(&std::path::Path, Vec<u8>)> = Vec::new();
-    if args.trace.is_some() || args.plot.is_some() {
+    if args.trace.is_some() || args.plot.is_some() || args.animate.is_some() {
         let trial = comply::simulate_trial(&task, map.as_ref(), &options, args.trial)?;
         if let Some(path) = &args.trace {
             files.push((path, trace_csv(&task, &trial).into_bytes()));
@@ -125,6 +135,12 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             files.push((
                 path,
                 super::plot::wrench_plot(path, &trial, args.trial, &task)?,
+            ));
+        }
+        if let (Some(path), Some(format)) = (&args.animate, animation) {
+            files.push((
+                path,
+                comply::picture::trial_animation(&task, &trial, args.trial, format)?,
             ));
         }
     }
@@ -139,6 +155,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     for (what, path) in [
         ("trace", &args.trace),
         ("plot", &args.plot),
+        ("animation", &args.animate),
         ("report", &args.report),
     ] {
         if let Some(path) = path {

@@ -11,6 +11,7 @@ mod principal;
 mod state;
 
 pub use classify::{Classifier, Contact, PARALLEL_EDGES};
+pub(crate) use evaluate::closest_points;
 pub use evaluate::evaluate;
 pub use form::form;
 pub use id::{ContactId, ContactKind, ELEMENT_BITS, PrincipalKind};
