@@ -195,3 +195,72 @@ fn a_baseline_is_chosen_by_name_and_named_in_the_report() {
     let clash = comply(&["simulate", peg, "--baseline", "spiral", "--map", "m.cmap"]);
     assert_eq!(clash.status.code(), Some(2));
 }
+
+/// Each trial's time to success is in the report, and `comply plot` draws campaigns of one task
+/// and seed as trials succeeded within a time budget; campaigns of other seeds, a report
+/// without the times, and `--states` with campaigns are bad input that writes nothing.
+#[test]
+fn campaigns_are_drawn_as_success_within_a_time_budget() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let (push, spiral, other) = (path("push.json"), path("spiral.json"), path("other.json"));
+    let mut reports = Vec::new();
+    for (report, extra) in [
+        (&push, vec!["--baseline", "push", "--seed", "7"]),
+        (&spiral, vec!["--baseline", "spiral", "--seed", "7"]),
+        (&other, vec!["--baseline", "push", "--seed", "8"]),
+    ] {
+        reports.push(simulate(report, "12", &extra));
+    }
+    for r in &reports {
+        let times = r["success_times_s"].as_array().unwrap();
+        assert_eq!(times.len(), 12);
+        let succeeded = times.iter().filter(|t| t.is_number()).count() as u64;
+        assert_eq!(succeeded, r["successes"].as_u64().unwrap());
+        assert!(times.iter().flat_map(|t| t.as_f64()).all(|t| t > 0.0));
+    }
+    let svg = path("success.svg");
+    let out = comply(&["plot", &push, &spiral, "--out", &svg]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("push: ") && text.contains("spiral: "),
+        "one legend entry each"
+    );
+
+    let refused = |args: &[&str], says: &str| {
+        let out = comply(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    };
+    let bad = path("bad.svg");
+    refused(&["plot", &push, &other, "--out", &bad], "same seeds");
+    let mut old: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&push).unwrap()).unwrap();
+    old.as_object_mut().unwrap().remove("success_times_s");
+    let old_path = path("old.json");
+    std::fs::write(&old_path, serde_json::to_vec(&old).unwrap()).unwrap();
+    refused(
+        &["plot", &old_path, &spiral, "--out", &bad],
+        "no time to success",
+    );
+    refused(
+        &[
+            "plot",
+            &push,
+            "--out",
+            &bad,
+            "--states",
+            &path("s.svg"),
+            "--task",
+            TASK,
+        ],
+        "--out alone",
+    );
+    assert!(!std::path::Path::new(&bad).exists());
+}

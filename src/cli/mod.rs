@@ -35,6 +35,7 @@ mod query;
 mod report_plot;
 mod sample;
 mod simulate;
+mod success_plot;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;

@@ -18,8 +18,10 @@ use std::process::ExitCode;
 #[command(group(clap::ArgGroup::new("figure").required(true).multiple(true).args(["out", "states"])))]
 pub struct PlotArgs {
     /// A report written by `comply build --report` (or `comply sample --report`, which lacks
-    /// the force signatures).
-    report: PathBuf,
+    /// the force signatures); or campaign reports of `comply simulate --report` of one task and
+    /// seed, drawn as the trials succeeded within a time budget, one curve each.
+    #[arg(required = true, num_args = 1..)]
+    report: Vec<PathBuf>,
     /// Write the figure here (.svg or .png).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -40,17 +42,30 @@ pub struct PlotArgs {
 }
 
 pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
+    let first = &args.report[0];
+    let bytes = comply::input::read_bounded(first, comply::input::MAX_REPORT_BYTES, "a report")
+        .map_err(|e| {
+            comply::Error::bad_input(format!("cannot read the report `{}`: {e}", first.display()))
+        })?;
+    let is_campaign = serde_json::from_slice::<serde_json::Value>(&bytes)
+        .ok()
+        .and_then(|v| v.get("format")?.as_str().map(|f| f == comply::sim::FORMAT))
+        .unwrap_or(false);
+    if is_campaign || args.report.len() > 1 {
+        return campaigns(&args);
+    }
     let format = args.out.as_deref().map(check_extension).transpose()?;
     let states_format = args.states.as_deref().map(check_extension).transpose()?;
+    let report_path = first.as_path();
     let dot = args.out.as_ref().and(args.dot.clone().or_else(|| {
-        let beside = args.report.with_extension("dot");
+        let beside = report_path.with_extension("dot");
         beside.is_file().then_some(beside)
     }));
     let graph_out = match (&dot, &args.out, format) {
         (Some(_), Some(out), Some(f)) => Some(graph_path(out, f)),
         _ => None,
     };
-    let inputs: Vec<(&str, &Path)> = std::iter::once(("the report", args.report.as_path()))
+    let inputs: Vec<(&str, &Path)> = std::iter::once(("the report", report_path))
         .chain(dot.as_deref().map(|d| ("the graph", d)))
         .chain(args.task.as_deref().map(|t| ("--task", t)))
         .collect();
@@ -66,7 +81,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     for (_, path) in &outputs {
         super::check_writable(path)?;
     }
-    let report = comply::Report::read(&args.report)?;
+    let report = comply::Report::from_json(&bytes, &report_path.display().to_string())?;
     let mut files: Vec<(&Path, Vec<u8>, &str)> = Vec::new();
     if let (Some(out), Some(format)) = (&args.out, format) {
         // Read here, bounded, and handed to Graphviz on its stdin: `dot` given `/dev/zero` or a
@@ -83,7 +98,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
             ),
             None => None,
         };
-        files.push((out, report_figure(&args.report, &report, format)?, "plot"));
+        files.push((out, report_figure(report_path, &report, format)?, "plot"));
         if let (Some(d), Some(g)) = (&dot, &graph_out)
             && let Some(bytes) = graphviz(d, graph_text.as_deref().unwrap_or_default(), g, format)?
         {
@@ -93,7 +108,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     if let (Some(path), Some(format), Some(task)) = (&args.states, states_format, &args.task) {
         let task = super::load_task(task)?;
         let picture = comply::picture::state_grid(&task, &report, args.top as usize, format)
-            .map_err(|e| anyhow::Error::new(e).context(format!("`{}`", args.report.display())))?;
+            .map_err(|e| anyhow::Error::new(e).context(format!("`{}`", report_path.display())))?;
         files.push((path, picture, "states"));
     }
     let borrowed: Vec<(&Path, &[u8])> = files.iter().map(|(p, b, _)| (*p, b.as_slice())).collect();
@@ -101,6 +116,49 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     for (path, _, what) in &files {
         say!("{what}: {}", path.display());
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `plot S1.json S2.json … --out F`: campaign reports as trials succeeded within a time budget.
+fn campaigns(args: &PlotArgs) -> anyhow::Result<ExitCode> {
+    if args.states.is_some() || args.dot.is_some() {
+        return Err(super::bad_flag(
+            "--states and --dot draw one sampling or build report; campaign reports (comply-sim/1) are drawn with --out alone",
+        ));
+    }
+    let Some(out) = &args.out else {
+        return Err(super::bad_flag(
+            "campaign reports are drawn into --out F.svg|png",
+        ));
+    };
+    let format = check_extension(out)?;
+    let inputs: Vec<(&str, &Path)> = args
+        .report
+        .iter()
+        .map(|p| ("a report", p.as_path()))
+        .collect();
+    super::check_distinct(&inputs, &[("--out", out.as_path())])?;
+    super::check_writable(out)?;
+    let reports = args
+        .report
+        .iter()
+        .map(|p| {
+            let name = p.display().to_string();
+            let bytes = comply::input::read_bounded(p, comply::input::MAX_REPORT_BYTES, "a report")
+                .map_err(|e| {
+                    comply::Error::bad_input(format!("cannot read the report `{name}`: {e}"))
+                })?;
+            Ok((
+                name.clone(),
+                comply::sim::SimReport::from_json(&bytes, &name)?,
+            ))
+        })
+        .collect::<Result<Vec<_>, comply::Error>>()?;
+    let figure = super::success_plot::success_figure(&reports)?;
+    let picture = render(format, &figure)?;
+    comply::output::write_all_atomic(&[(out.as_path(), picture.as_slice())])
+        .map_err(comply::Error::from)?;
+    say!("plot: {}", out.display());
     Ok(ExitCode::SUCCESS)
 }
 

@@ -59,6 +59,46 @@ pub struct SimReport {
     /// Of all control periods spent tracking with the whole part over the goal face, the
     /// fraction that held the goal state (null when no trial tracked).
     pub goal_held_fraction: Option<f64>,
+    /// Each trial's time to success in trial order (s): when it first held the goal, for a
+    /// trial that succeeded; null for one that failed. The fraction of trials succeeded within
+    /// a time budget `t` is the share of entries at most `t` (`comply plot S1.json S2.json …`).
+    #[serde(default)]
+    pub success_times_s: Vec<Option<f64>>,
+}
+
+impl SimReport {
+    /// Reads a campaign report from its JSON `bytes` (`name` says where it came from, for the
+    /// error); another `format`, or keys missing or of the wrong type, are bad input.
+    pub fn from_json(bytes: &[u8], name: &str) -> crate::Result<SimReport> {
+        let value: serde_json::Value = serde_json::from_slice(bytes)
+            .map_err(|e| crate::Error::bad_input(format!("`{name}` is not JSON: {e}")))?;
+        let format = value.get("format").and_then(|f| f.as_str()).unwrap_or("");
+        if format != FORMAT {
+            return Err(crate::Error::bad_input(format!(
+                "`{name}` is not a campaign report: its format is `{format}`, not `{FORMAT}`"
+            )));
+        }
+        let report: SimReport = serde_json::from_value(value).map_err(|e| {
+            crate::Error::bad_input(format!("`{name}` is a damaged {FORMAT} report: {e}"))
+        })?;
+        if report.success_times_s.len() as u64 != report.trials
+            || report
+                .success_times_s
+                .iter()
+                .flatten()
+                .filter(|t| t.is_finite() && **t >= 0.0)
+                .count() as u64
+                != report.successes
+        {
+            return Err(crate::Error::bad_input(format!(
+                "`{name}` holds no time to success for each of its {} trials ({} listed, {} successes): write it again with this version of `comply simulate --report`",
+                report.trials,
+                report.success_times_s.len(),
+                report.successes
+            )));
+        }
+        Ok(report)
+    }
 }
 
 fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
@@ -128,5 +168,12 @@ pub fn run_campaign(
             let held: u64 = results.iter().map(|r| r.goal_periods).sum();
             (tracking > 0).then(|| held as f64 / tracking as f64)
         },
+        success_times_s: results
+            .iter()
+            .map(|r| match r.outcome {
+                Ok(()) => r.time_to_goal,
+                Err(_) => None,
+            })
+            .collect(),
     }
 }
