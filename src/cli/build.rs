@@ -156,8 +156,10 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
         },
         rollouts: args.rollouts,
     };
+    let started = std::time::Instant::now();
     let built =
         comply::build(&task, &options).map_err(|e| name_backend(e, args.sampling.backend))?;
+    let wall = started.elapsed().as_secs_f64();
     drop(bars);
     super::note(&built.notes);
     super::warn(&built.warnings);
@@ -180,6 +182,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
     );
     comply::output::write_all_atomic(&files).map_err(comply::Error::from)?;
     print_summary(&task, &built.report);
+    say!("{}", stage_times(&built.report.timing, wall));
     say!("map: {} ({} bytes)", out.display(), map_bytes.len());
     if let Some(path) = &args.report {
         say!("report: {}", path.display());
@@ -188,6 +191,36 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
         say!("graph: {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The build's wall time by stage, each with its share of the whole build's `wall` (s).
+fn stage_times(t: &comply::report::Timing, wall: f64) -> String {
+    let share = |s: f64| {
+        if wall > 0.0 {
+            format!("{s:.3} s ({:.0} %)", 100.0 * s / wall)
+        } else {
+            format!("{s:.3} s")
+        }
+    };
+    let mut parts = vec![format!("sampling {}", share(t.sample_s))];
+    for (name, s) in [
+        ("force QPs", t.force_s),
+        ("transitions", t.transition_s),
+        ("rollouts", t.rollout_s),
+        ("map", t.map_s),
+    ] {
+        if let Some(s) = s {
+            parts.push(format!("{name} {}", share(s)));
+        }
+    }
+    let staged = t.sample_s
+        + [t.force_s, t.transition_s, t.rollout_s, t.map_s]
+            .into_iter()
+            .flatten()
+            .sum::<f64>();
+    // Regenerating representatives, the reachability check, the report: what no stage times.
+    parts.push(format!("the rest {}", share((wall - staged).max(0.0))));
+    format!("build in {wall:.3} s: {}", parts.join(", "))
 }
 
 /// `build --shard k/K --report R.json`: the shard's sampling report, as `sample --shard` writes
