@@ -221,6 +221,15 @@ fn comply(args: &[&str]) -> Output {
         .expect("the comply binary runs")
 }
 
+fn succeeded(o: &Output) {
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 fn one_sentence_exit_2(o: &Output, what: &str, says: &str) {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{what}: {err}");
@@ -252,12 +261,7 @@ fn the_command_line_draws_states_and_animations_and_refuses_bad_input() {
         "--report",
         rs,
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    succeeded(&o);
     let png = dir.path().join("s.png");
     let o = comply(&[
         "plot",
@@ -269,12 +273,7 @@ fn the_command_line_draws_states_and_animations_and_refuses_bad_input() {
         "--top",
         "3",
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    succeeded(&o);
     assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
 
     let jpg = dir.path().join("s.jpg");
@@ -321,12 +320,7 @@ fn the_command_line_draws_states_and_animations_and_refuses_bad_input() {
         "--animate",
         gif.to_str().unwrap(),
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    succeeded(&o);
     assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
     let mp4 = dir.path().join("a.mp4");
     one_sentence_exit_2(

@@ -251,7 +251,7 @@ fn graphviz(
 
 /// Tableau's ten colours, then ten darker ones of d3's `category20b`; states cycle through them
 /// in report order.
-const PALETTE: [RGBColor; 20] = [
+pub(super) const PALETTE: [RGBColor; 20] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),

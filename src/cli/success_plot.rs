@@ -3,19 +3,10 @@
 //! `t` against `t`, on one figure.
 
 use super::plot::{DrawResult, Figure};
+use super::report_plot::PALETTE;
 use comply::sim::SimReport;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-
-/// Colours of the curves, in turn.
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(200, 30, 30),
-    RGBColor(30, 90, 200),
-    RGBColor(20, 150, 60),
-    RGBColor(220, 140, 0),
-    RGBColor(120, 60, 170),
-    RGBColor(90, 90, 90),
-];
 
 pub struct SuccessFigure {
     title: String,
@@ -111,7 +102,7 @@ impl Figure for SuccessFigure {
             .label_style(("sans-serif", 14))
             .draw()?;
         for (k, (name, points)) in self.curves.iter().enumerate() {
-            let colour = COLOURS[k % COLOURS.len()];
+            let colour = PALETTE[k % PALETTE.len()];
             chart
                 .draw_series(LineSeries::new(
                     points.iter().map(|&(t, f)| (t, 100.0 * f)),
