@@ -62,6 +62,57 @@ struct Triangle {
     bounds: Aabb,
 }
 
+/// A rectangular box as the sweep projects it in closed form: its centre, three orthonormal face
+/// normals and the half extents along them (m). Its extent along a unit axis `a` is
+/// `c·a ± Σ hᵢ |a·nᵢ|`, three products where projecting the corners takes eight.
+#[derive(Clone, Copy, Debug)]
+struct BoxForm {
+    centre: Vec3,
+    normals: [Vec3; 3],
+    half: [f64; 3],
+}
+
+impl BoxForm {
+    /// The box form of a convex shape whose slabs are three mutually orthogonal pairs of faces
+    /// and whose corners are the box's eight; `None` for any other shape.
+    fn of(vertices: &[Vec3], slabs: &[Slab]) -> Option<BoxForm> {
+        let [a, b, c] = slabs else { return None };
+        let orthogonal = |x: &Slab, y: &Slab| x.normal.dot(&y.normal).abs() < 1e-12;
+        if vertices.len() != 8 || !orthogonal(a, b) || !orthogonal(b, c) || !orthogonal(a, c) {
+            return None;
+        }
+        let normals = [a.normal, b.normal, c.normal];
+        let half = [a, b, c].map(|s| (s.offset - s.support) / 2.0);
+        let centre = normals
+            .iter()
+            .zip([a, b, c])
+            .map(|(n, s)| n * ((s.offset + s.support) / 2.0))
+            .sum::<Vec3>();
+        Some(BoxForm {
+            centre,
+            normals,
+            half,
+        })
+    }
+
+    /// The box's extent along the unit `axis`.
+    fn project(&self, axis: &Vec3) -> (f64, f64) {
+        let mid = self.centre.dot(axis);
+        let r: f64 = (0..3)
+            .map(|i| self.half[i] * self.normals[i].dot(axis).abs())
+            .sum();
+        (mid - r, mid + r)
+    }
+}
+
+/// The extent along `axis` of a convex shape of `vertices`, in closed form when it is a box.
+fn project_shape(vertices: &[Vec3], boxed: &Option<BoxForm>, axis: &Vec3) -> (f64, f64) {
+    match boxed {
+        Some(b) => b.project(axis),
+        None => project_points(vertices, axis),
+    }
+}
+
 /// The fixed pieces as the sweep takes them, in world coordinates.
 #[derive(Clone, Debug)]
 enum Shape {
@@ -69,6 +120,7 @@ enum Shape {
         vertices: Vec<Vec3>,
         slabs: Vec<Slab>,
         directions: Vec<Vec3>,
+        boxed: Option<BoxForm>,
     },
     Surface(Bvh),
 }
@@ -143,6 +195,8 @@ struct Moving {
     /// The local bounding box's centre and half extents (m).
     centre: Vec3,
     half: Vec3,
+    /// Its closed form when the part is a box (local frame).
+    boxed: Option<BoxForm>,
 }
 
 /// The moving part's edge directions in world axes that a sweep keeps on the stack; a part with
@@ -198,14 +252,7 @@ impl Placed<'_> {
     fn project(&self, axis: &Vec3) -> (f64, f64) {
         let local = self.rotation.tr_mul(axis);
         let shift = axis.dot(&self.position);
-        let (lo, hi) = self
-            .moving
-            .vertices
-            .iter()
-            .map(|v| local.dot(v))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                (lo.min(x), hi.max(x))
-            });
+        let (lo, hi) = project_shape(&self.moving.vertices, &self.moving.boxed, &local);
         (lo + shift, hi + shift)
     }
 
@@ -237,7 +284,9 @@ fn clip(a: (f64, f64), b: (f64, f64), ad: f64, iv: &mut (f64, f64)) -> bool {
     if ad.abs() < STILL {
         return a.0 <= b.1 && a.1 >= b.0;
     }
-    let (mut t0, mut t1) = ((b.0 - a.1) / ad, (b.1 - a.0) / ad);
+    // One division: the sweep runs fifteen of these per piece and sample.
+    let inv = 1.0 / ad;
+    let (mut t0, mut t1) = ((b.0 - a.1) * inv, (b.1 - a.0) * inv);
     if t0 > t1 {
         std::mem::swap(&mut t0, &mut t1);
     }
@@ -271,9 +320,12 @@ impl SatSweeper {
     pub fn new(scene: &Scene, travel: f64) -> Self {
         let m = &scene.moving.shape;
         let bounds = Aabb::from_points(&m.vertices);
+        let vertices: Vec<Vec3> = m.vertices.iter().map(|v| v.coords).collect();
+        let own = slabs(m);
         let moving = Moving {
-            vertices: m.vertices.iter().map(|v| v.coords).collect(),
-            slabs: slabs(m),
+            boxed: BoxForm::of(&vertices, &own),
+            vertices,
+            slabs: own,
             directions: m.edge_directions(),
             centre: (bounds.min.coords + bounds.max.coords) / 2.0,
             half: (bounds.max - bounds.min) / 2.0,
@@ -307,9 +359,12 @@ impl SatSweeper {
                         .collect();
                     Shape::Surface(Bvh::new(triangles))
                 } else {
+                    let vertices: Vec<Vec3> = w.vertices.iter().map(|v| v.coords).collect();
+                    let slabs = slabs(w);
                     Shape::Convex {
-                        vertices: w.vertices.iter().map(|v| v.coords).collect(),
-                        slabs: slabs(w),
+                        boxed: BoxForm::of(&vertices, &slabs),
+                        vertices,
+                        slabs,
                         directions: w.edge_directions(),
                     }
                 };
@@ -344,7 +399,15 @@ impl SatSweeper {
                     vertices,
                     slabs,
                     directions,
-                } => convex(&placed, direction, vertices, slabs, directions, limit),
+                    boxed,
+                } => convex(
+                    &placed,
+                    direction,
+                    (vertices, boxed),
+                    slabs,
+                    directions,
+                    limit,
+                ),
                 Shape::Surface(bvh) => surface(&placed, direction, bvh, &at_start, limit),
             };
             match hit {
@@ -365,7 +428,7 @@ impl SatSweeper {
 fn convex(
     m: &Placed,
     d: &Vec3,
-    vertices: &[Vec3],
+    (vertices, boxed): (&[Vec3], &Option<BoxForm>),
     slabs: &[Slab],
     directions: &[Vec3],
     limit: f64,
@@ -377,7 +440,7 @@ fn convex(
         let a = (slab.support + shift, slab.offset + shift);
         if !clip_before(
             a,
-            project_points(vertices, &axis),
+            project_shape(vertices, boxed, &axis),
             axis.dot(d),
             &mut iv,
             limit,
@@ -402,8 +465,8 @@ fn convex(
             let c = e1.cross(e2);
             let len = c.norm();
             if len > PARALLEL {
-                let axis = c / len;
-                let b = project_points(vertices, &axis);
+                let axis = c * (1.0 / len);
+                let b = project_shape(vertices, boxed, &axis);
                 if !clip_before(m.project(&axis), b, axis.dot(d), &mut iv, limit) {
                     return None;
                 }
@@ -485,7 +548,7 @@ fn surface(m: &Placed, d: &Vec3, bvh: &Bvh, start: &Aabb, limit: f64) -> Option<
 /// Against one triangle, up to `limit` (m): a convex shape whose one slab is its plane and whose
 /// edge directions are its sides.
 fn triangle(m: &Placed, d: &Vec3, t: &Triangle, limit: f64) -> Option<f64> {
-    convex(m, d, &t.corners, &[t.plane], &t.sides, limit)
+    convex(m, d, (&t.corners, &None), &[t.plane], &t.sides, limit)
 }
 
 #[cfg(test)]
@@ -524,5 +587,40 @@ mod tests {
             .collect();
         seen.sort_unstable();
         assert_eq!(seen, (0..37).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn a_box_projects_in_closed_form_as_its_corners_do() {
+        let pose = crate::math::pose_from(Vec3::new(0.1, -0.2, 0.3), Vec3::new(0.3, -0.7, 0.2));
+        let b = crate::geometry::box_polyhedron([0.03, 0.05, 0.11])
+            .unwrap()
+            .transformed(&pose);
+        let vertices: Vec<Vec3> = b.vertices.iter().map(|v| v.coords).collect();
+        let form = BoxForm::of(&vertices, &slabs(&b)).expect("a box has a box form");
+        for k in 0..50 {
+            let t = k as f64 * 0.37;
+            let axis = Vec3::new(t.sin(), (1.3 * t).cos(), (0.7 * t).sin() + 0.1).normalize();
+            let (a, c) = (form.project(&axis), project_points(&vertices, &axis));
+            assert!(
+                (a.0 - c.0).abs() < 1e-15 && (a.1 - c.1).abs() < 1e-15,
+                "{a:?} {c:?}"
+            );
+        }
+        // A wedge is no box.
+        let wedge = crate::geometry::Polyhedron::from_faces(
+            vec![
+                Pt3::new(0.0, 0.0, 0.0),
+                Pt3::new(1.0, 0.0, 0.0),
+                Pt3::new(0.0, 1.0, 0.0),
+                Pt3::new(0.0, 0.0, 1.0),
+            ],
+            vec![vec![0, 2, 1], vec![0, 1, 3], vec![0, 3, 2], vec![1, 2, 3]],
+            (0..4).map(|i| format!("v{i}")).collect(),
+            (0..4).map(|i| format!("f{i}")).collect(),
+            |e| format!("e{}{}", e[0], e[1]),
+        )
+        .unwrap();
+        let v: Vec<Vec3> = wedge.vertices.iter().map(|v| v.coords).collect();
+        assert!(BoxForm::of(&v, &slabs(&wedge)).is_none());
     }
 }
