@@ -200,6 +200,23 @@ fn a_trial_animates_within_its_frame_and_size_bounds_the_same_every_time() {
             "{name}: {} frames of {rows} periods",
             frames.len()
         );
+        // The trial is in contact for many periods: its frames show the highlight, which a
+        // palette sampled from the picture's own colours would drop for a grey.
+        assert!(trial.trace.iter().filter(|r| !r.state.is_empty()).count() > 30);
+        let reds = frames
+            .iter()
+            .map(|f| {
+                f.buffer()
+                    .pixels()
+                    .filter(|p| red(&image::Rgb([p[0], p[1], p[2]])))
+                    .count()
+            })
+            .max()
+            .unwrap();
+        assert!(
+            reds >= 20,
+            "{name}: at most {reds} highlight pixels in a frame"
+        );
         assert!(gif == trial_animation(&task, &trial, 0, AnimationFormat::Gif).unwrap());
         let svg =
             String::from_utf8(trial_animation(&task, &trial, 0, AnimationFormat::Svg).unwrap())

@@ -4,7 +4,8 @@
 
 use super::render::{AnimationFormat, DrawResult, Figure, render_frames};
 use super::sketch::{
-    Mark, Polygon, draw_panel, fixed_polygons, marks, moving_polygons, painter_order,
+    HIGHLIGHT, Mark, Polygon, clip_segment, draw_panel, fixed_polygons, mark_points, marks,
+    moving_polygons, painter_order,
 };
 use super::view::{Camera, Viewport};
 use crate::contact::ContactLabel;
@@ -23,8 +24,9 @@ pub const MAX_BYTES: usize = 5 << 20;
 const MIN_STRIDE: usize = 3;
 /// How long each frame is shown (ms).
 const DELAY_MS: u32 = 60;
-/// A frame's width and height (px), the text above its picture, and the picture's margin.
-const FRAME: (u32, u32) = (640, 480);
+/// A frame's width and height (px), the text above its two panels (the whole motion's scene and
+/// a close-up that follows the contacts), and the panels' margin.
+const FRAME: (u32, u32) = (960, 480);
 const TEXT: u32 = 70;
 const MARGIN: f64 = 16.0;
 /// The force arrow's colour.
@@ -32,7 +34,8 @@ const ARROW: RGBColor = RGBColor(20, 140, 60);
 
 struct Frame {
     lines: [String; 3],
-    view: Viewport,
+    /// The scene, the same in every frame, and the close-up around this frame's contacts.
+    views: [Viewport; 2],
     polygons: Vec<Polygon>,
     marks: Vec<Mark>,
     arrow: Option<(Pt3, Pt3)>,
@@ -56,13 +59,18 @@ impl Figure for Frame {
             ))?;
         }
         let (_, picture) = root.split_vertically(TEXT);
-        draw_panel(&picture, &self.view, &self.polygons, &self.marks)?;
-        if let Some((a, b)) = self.arrow {
-            let (p, q) = (self.view.pixel(&a), self.view.pixel(&b));
+        let (scene, close) = picture.split_horizontally(self.views[0].size.0);
+        draw_panel(&scene, &self.views[0], &self.polygons, &self.marks)?;
+        draw_panel(&close, &self.views[1], &self.polygons, &self.marks)?;
+        let view = &self.views[0];
+        let room = (view.size.0 as f64, view.size.1 as f64);
+        if let Some((a, b)) = self.arrow
+            && let Some((p, q)) = clip_segment(view.pixel(&a), view.pixel(&b), room)
+        {
             let (dx, dy) = (q.0 - p.0, q.1 - p.1);
             let len = (dx * dx + dy * dy).sqrt();
             let px = |x: (f64, f64)| (x.0.round() as i32, x.1.round() as i32);
-            picture.draw(&PathElement::new(vec![px(p), px(q)], ARROW.stroke_width(3)))?;
+            scene.draw(&PathElement::new(vec![px(p), px(q)], ARROW.stroke_width(3)))?;
             if len > 4.0 {
                 let (ux, uy) = (dx / len, dy / len);
                 let head = 10.0f64.min(len / 2.0);
@@ -71,7 +79,7 @@ impl Figure for Frame {
                         q.0 - head * (ux - 0.5 * s * uy),
                         q.1 - head * (uy + 0.5 * s * ux),
                     );
-                    picture.draw(&PathElement::new(
+                    scene.draw(&PathElement::new(
                         vec![px(q), px(side)],
                         ARROW.stroke_width(3),
                     ))?;
@@ -151,7 +159,21 @@ fn frames(task: &Task, trial: &TrialResult, index: u64, stride: usize) -> Vec<Fr
         })
         .collect();
     shown.extend(extra);
-    let view = Viewport::fit(camera, shown, (FRAME.0, FRAME.1 - TEXT), MARGIN);
+    let panel = (FRAME.0 / 2, FRAME.1 - TEXT);
+    let view = Viewport::fit(camera, shown, panel, MARGIN);
+    // The close-up: a cube a third of the part's size across, at one scale in every frame.
+    let span = 0.35 * reach;
+    let close_scale = Viewport::fit(
+        camera,
+        [
+            Pt3::origin(),
+            Pt3::new(span, span, span),
+            Pt3::new(-span, -span, -span),
+        ],
+        panel,
+        MARGIN,
+    )
+    .scale;
     let outcome = match (&trial.outcome, trial.time_to_goal) {
         (Ok(()), Some(t)) => format!("goal at {t:.2} s"),
         (Ok(()), None) => "succeeded".to_string(),
@@ -171,6 +193,30 @@ fn frames(task: &Task, trial: &TrialResult, index: u64, stride: usize) -> Vec<Fr
             let arrow = (f.norm() > 1e-9)
                 .then(|| (from, from + f * (1.2 * reach / task.sim.f_ref.max(1e-9))));
             let last = i + 1 == rows.len();
+            let marks = marks(&task.scene, &row.state, &pose);
+            // Centred on the contacts, or in free space on the part's corner that leads along
+            // the approach.
+            let touched = mark_points(&marks);
+            let focus = if touched.is_empty() {
+                shape
+                    .vertices
+                    .iter()
+                    .map(|v| pose * v)
+                    .max_by(|a, b| {
+                        a.coords
+                            .dot(&task.motion.direction)
+                            .total_cmp(&b.coords.dot(&task.motion.direction))
+                    })
+                    .unwrap_or_else(|| Pt3::from(row.position))
+            } else {
+                Pt3::from(touched.iter().map(|p| p.coords).sum::<Vec3>() / touched.len() as f64)
+            };
+            let close = Viewport {
+                camera,
+                scale: close_scale,
+                centre: camera.screen(&focus),
+                size: panel,
+            };
             Frame {
                 lines: [
                     format!(
@@ -189,9 +235,9 @@ fn frames(task: &Task, trial: &TrialResult, index: u64, stride: usize) -> Vec<Fr
                         f.x, f.y, f.z, m.x, m.y, m.z
                     ),
                 ],
-                view,
+                views: [view, close],
                 polygons,
-                marks: marks(&task.scene, &row.state, &pose),
+                marks,
                 arrow,
             }
         })
@@ -215,7 +261,8 @@ pub fn trial_animation(
     let mut stride = MIN_STRIDE.max(trial.trace.len().div_ceil(MAX_FRAMES));
     loop {
         let f = frames(task, trial, index, stride);
-        let bytes = render_frames(format, &f, DELAY_MS)?;
+        let keep = [HIGHLIGHT, ARROW, WHITE, BLACK].map(|c| [c.0, c.1, c.2]);
+        let bytes = render_frames(format, &f, DELAY_MS, &keep)?;
         if bytes.len() <= MAX_BYTES {
             return Ok(bytes);
         }

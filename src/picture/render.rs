@@ -154,12 +154,61 @@ pub fn render(format: Format, figure: &impl Figure) -> Result<Vec<u8>> {
     }
 }
 
+/// A GIF frame's palette (at most 256 RGB triples) and each pixel's index into it: every colour
+/// when there are at most 256, else the colours of `keep` and then the most frequent ones, each
+/// other colour drawn as the nearest of those. Ties go to the smaller colour, so the same picture
+/// gives the same bytes.
+fn palette_of(rgb: &[u8], keep: &[[u8; 3]]) -> (Vec<u8>, Vec<u8>) {
+    let mut counts: std::collections::HashMap<[u8; 3], u32> = std::collections::HashMap::new();
+    for p in rgb.chunks_exact(3) {
+        *counts.entry([p[0], p[1], p[2]]).or_default() += 1;
+    }
+    let mut by_count: Vec<([u8; 3], u32)> = counts.into_iter().collect();
+    by_count.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let mut chosen: Vec<[u8; 3]> = Vec::with_capacity(256);
+    if by_count.len() > 256 {
+        chosen.extend(keep.iter().take(256));
+    }
+    for (c, _) in &by_count {
+        if chosen.len() == 256 {
+            break;
+        }
+        if !chosen.contains(c) {
+            chosen.push(*c);
+        }
+    }
+    let nearest = |c: &[u8; 3]| -> u8 {
+        let d = |p: &[u8; 3]| {
+            (0..3)
+                .map(|k| (c[k] as i32 - p[k] as i32).pow(2))
+                .sum::<i32>()
+        };
+        let mut best = (i32::MAX, 0usize);
+        for (i, p) in chosen.iter().enumerate() {
+            let x = d(p);
+            if x < best.0 {
+                best = (x, i);
+            }
+        }
+        best.1 as u8
+    };
+    let index: std::collections::HashMap<[u8; 3], u8> =
+        by_count.iter().map(|(c, _)| (*c, nearest(c))).collect();
+    let indices = rgb
+        .chunks_exact(3)
+        .map(|p| index[&[p[0], p[1], p[2]]])
+        .collect();
+    (chosen.concat(), indices)
+}
+
 /// The file's bytes: `frames` (all of one size) shown `delay_ms` each, looping, as a GIF or an
-/// animated SVG. No frames is an internal error.
+/// animated SVG; a GIF's palettes always hold the colours of `keep` (highlights that cover few
+/// pixels). No frames is an internal error.
 pub fn render_frames<F: Figure>(
     format: AnimationFormat,
     frames: &[F],
     delay_ms: u32,
+    keep: &[[u8; 3]],
 ) -> Result<Vec<u8>> {
     let Some(first) = frames.first() else {
         return Err(Error::Internal("an animation of no frames".into()));
@@ -167,30 +216,21 @@ pub fn render_frames<F: Figure>(
     let (w, h) = first.size();
     match format {
         AnimationFormat::Gif => {
+            let fail = |e: gif::EncodingError| Error::Internal(format!("encoding the GIF: {e}"));
+            let size = |x: u32| {
+                u16::try_from(x)
+                    .map_err(|_| Error::Internal(format!("a GIF frame {x} pixels across")))
+            };
+            let (gw, gh) = (size(w)?, size(h)?);
             let mut out = Vec::new();
             {
-                let fail = |e: image::ImageError| Error::Internal(format!("encoding the GIF: {e}"));
-                // Speed 20 of NeuQuant's 1–30: these pictures have few colours.
-                let mut encoder = image::codecs::gif::GifEncoder::new_with_speed(&mut out, 20);
-                encoder
-                    .set_repeat(image::codecs::gif::Repeat::Infinite)
-                    .map_err(fail)?;
+                let mut encoder = gif::Encoder::new(&mut out, gw, gh, &[]).map_err(fail)?;
+                encoder.set_repeat(gif::Repeat::Infinite).map_err(fail)?;
                 for f in frames {
-                    let rgb = rgb_pixels(f)?;
-                    let rgba: Vec<u8> = rgb
-                        .chunks_exact(3)
-                        .flat_map(|p| [p[0], p[1], p[2], 255])
-                        .collect();
-                    let buffer = image::RgbaImage::from_raw(w, h, rgba)
-                        .ok_or_else(|| Error::Internal("a GIF frame of the wrong size".into()))?;
-                    encoder
-                        .encode_frame(image::Frame::from_parts(
-                            buffer,
-                            0,
-                            0,
-                            image::Delay::from_numer_denom_ms(delay_ms, 1),
-                        ))
-                        .map_err(fail)?;
+                    let (palette, indices) = palette_of(&rgb_pixels(f)?, keep);
+                    let mut frame = gif::Frame::from_palette_pixels(gw, gh, indices, palette, None);
+                    frame.delay = (delay_ms / 10).max(1) as u16;
+                    encoder.write_frame(&frame).map_err(fail)?;
                 }
             }
             Ok(out)

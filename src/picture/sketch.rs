@@ -221,7 +221,7 @@ fn clip(points: Vec<(f64, f64)>, (w, h): (f64, f64)) -> Vec<(f64, f64)> {
 }
 
 /// The segment `a b` (px) clipped to `[0, w] × [0, h]` (Liang–Barsky), if any of it is inside.
-fn clip_segment(
+pub fn clip_segment(
     a: (f64, f64),
     b: (f64, f64),
     (w, h): (f64, f64),
