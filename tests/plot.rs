@@ -333,7 +333,7 @@ fn bad_input_is_one_sentence_exit_2_and_nothing_written() {
         (
             [p("sim.json"), "--out".into(), out.clone()],
             vec![],
-            "is a `comply-sim/1` file",
+            "damaged comply-sim/1 report",
             p("sim.json"),
         ),
         (
