@@ -539,6 +539,17 @@ impl ComplianceMap {
     /// points reach it as candidates; `None` when no point reaches it. One hash lookup and a scan
     /// of the cell's list; allocates nothing.
     pub fn point_hit_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
+        self.point_hit_scaled_among(q, &|_| true)
+    }
+
+    /// [`ComplianceMap::point_hit_scaled`] among the states `admit` accepts: the points of the
+    /// others are passed over, as if the map had none of them (the controller's other
+    /// observations rule those states out, [`crate::sim::MapPolicy::identify_at`]).
+    pub fn point_hit_scaled_among(
+        &self,
+        q: &Vector6<f64>,
+        admit: &dyn Fn(StateId) -> bool,
+    ) -> Option<Hit> {
         let key = self.grid.key(q);
         if let Some(&ci) = self.index.get(&key) {
             // The cell lists every point whose reach touches it: all that can explain q.
@@ -556,7 +567,7 @@ impl ComplianceMap {
                     continue;
                 }
                 let d = d2.sqrt();
-                if d > pt.reach {
+                if d > pt.reach || !admit(pt.state) {
                     continue;
                 }
                 found.add(pt.state, || self.body.states[pt.state.index()].count);
@@ -621,6 +632,15 @@ impl ComplianceMap {
     /// make the hit ambiguous, resolved by the chosen state's command
     /// ([`ResolutionMethod::Simplest`]).
     pub fn cone_hit_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
+        self.cone_hit_scaled_among(q, &|_| true)
+    }
+
+    /// [`ComplianceMap::cone_hit_scaled`] among the states `admit` accepts.
+    pub fn cone_hit_scaled_among(
+        &self,
+        q: &Vector6<f64>,
+        admit: &dyn Fn(StateId) -> bool,
+    ) -> Option<Hit> {
         let mut found = Found::default();
         // (rank, count, distance, state, nearest cone point)
         let mut best: Option<(usize, u64, f64, StateId, Vector6<f64>)> = None;
@@ -628,7 +648,10 @@ impl ComplianceMap {
         let mut mixed = false;
         for cone in &self.cones {
             let state = &self.body.states[cone.state.index()];
-            if cone.generators.is_empty() || cone.distance_bound(q) > state.reach {
+            if cone.generators.is_empty()
+                || cone.distance_bound(q) > state.reach
+                || !admit(cone.state)
+            {
                 continue;
             }
             let Some((p, d)) = cone.nearest(q) else {
@@ -674,6 +697,15 @@ impl ComplianceMap {
     /// (the points those cells list), found through the coarse cells, marked as outside: an
     /// extrapolation; `None` when no point reaches the neighbourhood.
     pub fn nearest_hit_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
+        self.nearest_hit_scaled_among(q, &|_| true)
+    }
+
+    /// [`ComplianceMap::nearest_hit_scaled`] among the states `admit` accepts.
+    pub fn nearest_hit_scaled_among(
+        &self,
+        q: &Vector6<f64>,
+        admit: &dyn Fn(StateId) -> bool,
+    ) -> Option<Hit> {
         let key = self.grid.key(q);
         // Saturating: a wrench far beyond every cell (1e300 N from a faulty sensor) has a key
         // at the end of the i32 range, where `key ± radius` would overflow.
@@ -704,7 +736,7 @@ impl ComplianceMap {
                         g * g
                     })
                     .sum();
-                if to_block > pt.reach * pt.reach {
+                if to_block > pt.reach * pt.reach || !admit(pt.state) {
                     continue;
                 }
                 let d = (pt.w - q).norm();
