@@ -1,8 +1,10 @@
 //! The compliance map as the simulator's policy.
 
 use super::trial::{Answer, MotionCommand, Observation, Policy};
+use crate::contact::parse_contact_label;
+use crate::geometry::Scene;
 use crate::map::{ComplianceMap, Hit};
-use crate::math::{Vec3, Wrench};
+use crate::math::{Pose, Vec3, Wrench};
 use crate::solve::Command;
 use crate::task::Task;
 use nalgebra::Vector6;
@@ -25,12 +27,77 @@ pub struct MapPolicy {
     rollouts: bool,
     approach: Vec3,
     applied: f64,
+    /// Each map state's depths: the interval of `d₀·p` (the reference point along the approach)
+    /// its level contacts allow ([`level_depths`]), widened by [`MapPolicy::depth_margin`]; none
+    /// for a state whose contacts do not fix the depth (a peg's side on a wall).
+    depths: Vec<Option<(f64, f64)>>,
+}
+
+/// The largest tilt from the nominal orientation for which [`level_depths`] is trusted (rad):
+/// a feature level at the nominal orientation stays within `ρ sin TILT` of its nominal depth
+/// relative to the reference point, `ρ` its distance from it.
+const TILT: f64 = 0.1;
+
+/// The depths along the approach `d₀` of the moving part's reference point that the state's
+/// contacts (labels as the map writes them) allow at the nominal orientation: each contact
+/// between a fixed feature *level* across `d₀` (all its vertices at one depth: a hole's floor,
+/// a wall's top, its rim edge or corner) and a moving feature level at the nominal orientation
+/// (a peg's bottom face, edge or corner) puts the reference point at the fixed feature's depth
+/// less the moving feature's offset from it. `None` when no contact is of that kind (a peg's side
+/// against a wall fixes no depth) or a label does not parse.
+fn level_depths(
+    scene: &Scene,
+    d0: &Vec3,
+    nominal: &Pose,
+    contacts: &[String],
+) -> Option<(f64, f64)> {
+    const LEVEL: f64 = 1e-9;
+    let spread = |xs: &[f64]| -> Option<f64> {
+        let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (hi - lo <= LEVEL).then_some((lo + hi) / 2.0)
+    };
+    let mut out: Option<(f64, f64)> = None;
+    for label in contacts {
+        let id = parse_contact_label(scene, label).ok()?;
+        let world = &scene.pieces.get(id.piece())?.world;
+        let fixed: Vec<f64> = world
+            .feature_vertices(id.fixed_feature())
+            .iter()
+            .map(|&v| d0.dot(&world.vertices[v].coords))
+            .collect();
+        let shape = &scene.moving.shape;
+        let moving: Vec<f64> = shape
+            .feature_vertices(id.moving_feature())
+            .iter()
+            .map(|&v| d0.dot(&(nominal.rotation * shape.vertices[v].coords)))
+            .collect();
+        let (Some(h), Some(o)) = (spread(&fixed), spread(&moving)) else {
+            continue;
+        };
+        let depth = h - o;
+        out = Some(out.map_or((depth, depth), |(a, b)| (a.min(depth), b.max(depth))));
+    }
+    out
 }
 
 impl MapPolicy {
     /// The map as `task`'s controller: its approach `d₀` and applied force `f_a` set the ray.
     pub fn new(map: ComplianceMap, task: &Task) -> Self {
+        let scene = &task.scene;
+        let d0 = task.motion.direction;
+        let margin = Self::depth_margin(task);
+        let depths = map
+            .body()
+            .states
+            .iter()
+            .map(|s| {
+                level_depths(scene, &d0, &scene.moving.pose, &s.contacts)
+                    .map(|(lo, hi)| (lo - margin, hi + margin))
+            })
+            .collect();
         MapPolicy {
+            depths,
             rollouts: map
                 .body()
                 .states
@@ -65,23 +132,66 @@ impl MapPolicy {
     /// The map's hit for `sensed` (N, N·m, world axes, about the reference point) along its
     /// ray, as [`Policy::answer`] looks it up; `None` for a wrench the map does not know.
     pub fn identify(&self, sensed: &Wrench) -> Option<Hit> {
+        self.identify_among(sensed, &|_| true)
+    }
+
+    /// How far from its level contacts' depths a state's part may be measured (m): the contact
+    /// tolerance, the position uncertainty (where the fixed parts are, relative to the robot),
+    /// and what a tilt of [`TILT`] moves the moving part's farthest vertex by.
+    pub fn depth_margin(task: &Task) -> f64 {
+        let shape = &task.scene.moving.shape;
+        let rho = shape
+            .vertices
+            .iter()
+            .map(|v| v.coords.norm())
+            .fold(0.0, f64::max);
+        task.contact.tolerance + task.uncertainty.position + rho * TILT.sin()
+    }
+
+    /// [`MapPolicy::identify`] with the part's measured pose: only states whose level contacts
+    /// allow the measured depth along the approach explain the wrench (a peg on a hole's floor
+    /// and one on the rim 20 mm above it push back alike, and the wrench alone took one for the
+    /// other). Where no such state explains it, the wrench alone decides.
+    pub fn identify_at(&self, sensed: &Wrench, pose: &Pose) -> Option<Hit> {
+        let depth = self.approach.dot(&pose.translation.vector);
+        let admit = |s: crate::contact::StateId| {
+            self.depths
+                .get(s.index())
+                .copied()
+                .flatten()
+                .is_none_or(|(lo, hi)| lo <= depth && depth <= hi)
+        };
+        self.identify_among(sensed, &admit)
+            .or_else(|| self.identify(sensed))
+    }
+
+    fn identify_among(
+        &self,
+        sensed: &Wrench,
+        admit: &dyn Fn(crate::contact::StateId) -> bool,
+    ) -> Option<Hit> {
         let f_n = -self.approach.dot(&sensed.fixed_rows::<3>(0));
-        if f_n <= 0.0 {
-            return self.map.query(sensed);
-        }
         let scale = self.map.scale();
+        if f_n <= 0.0 {
+            let q = scale.wrench(sensed);
+            return self
+                .map
+                .point_hit_scaled_among(&q, admit)
+                .or_else(|| self.map.cone_hit_scaled_among(&q, admit))
+                .or_else(|| self.map.nearest_hit_scaled_among(&q, admit));
+        }
         let ray = |k: usize| {
             let push = self.applied * (RAY_LOW + (1.0 - RAY_LOW) * k as f64 / RAY_STEPS as f64);
             scale.wrench(&(sensed * (push / f_n)))
         };
         let nearest = |a: &Hit, b: &Hit| a.distance.total_cmp(&b.distance);
         (0..=RAY_STEPS)
-            .filter_map(|k| self.map.point_hit_scaled(&ray(k)))
+            .filter_map(|k| self.map.point_hit_scaled_among(&ray(k), admit))
             .min_by(nearest)
-            .or_else(|| self.map.cone_hit_scaled(&ray(RAY_STEPS)))
+            .or_else(|| self.map.cone_hit_scaled_among(&ray(RAY_STEPS), admit))
             .or_else(|| {
                 (0..=RAY_STEPS)
-                    .filter_map(|k| self.map.nearest_hit_scaled(&ray(k)))
+                    .filter_map(|k| self.map.nearest_hit_scaled_among(&ray(k), admit))
                     .min_by(nearest)
             })
     }
@@ -99,8 +209,8 @@ impl Policy for MapPolicy {
         !self.rollouts
     }
 
-    fn answer(&self, sensed: &Wrench, _: &Observation) -> Option<Answer> {
-        let Some(hit) = self.identify(sensed) else {
+    fn answer(&self, sensed: &Wrench, seen: &Observation) -> Option<Answer> {
+        let Some(hit) = self.identify_at(sensed, &seen.pose) else {
             return self.rollouts.then_some(Answer::Move(Self::COMPLY));
         };
         // A state given an action by the rollouts (docs/design.md §7) is known by the state most
@@ -124,5 +234,63 @@ impl Policy for MapPolicy {
             }),
             None => Answer::Unrecoverable,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn depths(task: &Task, labels: &[&str]) -> Option<(f64, f64)> {
+        let labels: Vec<String> = labels.iter().map(|s| s.to_string()).collect();
+        level_depths(
+            &task.scene,
+            &task.motion.direction,
+            &task.scene.moving.pose,
+            &labels,
+        )
+    }
+
+    #[test]
+    fn level_contacts_fix_the_depth_and_side_contacts_do_not() {
+        #[allow(clippy::unwrap_used, reason = "a shipped task")]
+        let task = Task::load("tasks/peg_in_hole.toml").unwrap();
+        // d0 = −z, the peg's reference point 30 mm above its bottom face: on the floor
+        // (z = −20 mm) it is at z = 10 mm, depth −10 mm; on a wall's top (z = 0), depth −30 mm.
+        let close = |got: Option<(f64, f64)>, want: f64| {
+            got.is_some_and(|(lo, hi)| (lo - want).abs() < 1e-9 && (hi - want).abs() < 1e-9)
+        };
+        assert!(close(depths(&task, &["hole.floor:+z / peg:-z"]), -0.010));
+        assert!(close(depths(&task, &["hole.floor:+z / peg:+y-z"]), -0.010));
+        assert!(close(
+            depths(&task, &["hole.floor:+z / peg:-x-y-z"]),
+            -0.010
+        ));
+        assert!(close(
+            depths(&task, &["hole.wall_front:+z / peg:-y-z"]),
+            -0.030
+        ));
+        // The rim's edge across the peg's bottom edge.
+        assert!(close(
+            depths(&task, &["peg:+x-z x hole.wall_front:+y+z"]),
+            -0.030
+        ));
+        // A side against a wall's inner face, a bottom corner on it: no depth.
+        assert_eq!(depths(&task, &["hole.wall_left:+x / peg:-x-z"]), None);
+        assert_eq!(depths(&task, &["hole.wall_left:+x / peg:-x-y-z"]), None);
+        // Both: the floor's depth.
+        assert!(close(
+            depths(
+                &task,
+                &["hole.floor:+z / peg:+y-z", "hole.wall_left:+x / peg:-x-z"]
+            ),
+            -0.010
+        ));
+        // The margin: contact tolerance, position uncertainty and a tilt of TILT at the
+        // peg's corner (√(10² + 10² + 30²) mm), well under the 20 mm between rim and floor.
+        let m = MapPolicy::depth_margin(&task);
+        let rho = (0.01f64.powi(2) * 2.0 + 0.03f64.powi(2)).sqrt();
+        assert!((m - (0.0002 + 0.001 + rho * TILT.sin())).abs() < 1e-12);
+        assert!(2.0 * m < 0.020);
     }
 }

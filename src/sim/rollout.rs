@@ -178,7 +178,7 @@ impl Policy for Observing<'_> {
     }
 
     fn answer(&self, sensed: &Wrench, seen: &Observation) -> Option<Answer> {
-        let Some(hit) = self.map.identify(sensed) else {
+        let Some(hit) = self.map.identify_at(sensed, &seen.pose) else {
             return Some(Answer::Move(MapPolicy::COMPLY));
         };
         if let Ok(mut s) = self.seen.lock() {
