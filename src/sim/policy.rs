@@ -4,7 +4,7 @@ use super::trial::{Answer, MotionCommand, Observation, Policy};
 use crate::contact::parse_contact_label;
 use crate::geometry::Scene;
 use crate::map::{ComplianceMap, Hit};
-use crate::math::{Pose, Vec3, Wrench};
+use crate::math::{Pose, Twist, Vec3, Wrench};
 use crate::solve::Command;
 use crate::task::Task;
 use nalgebra::Vector6;
@@ -31,6 +31,31 @@ pub struct MapPolicy {
     /// its level contacts allow ([`level_depths`]), widened by [`MapPolicy::depth_margin`]; none
     /// for a state whose contacts do not fix the depth (a peg's side on a wall).
     depths: Vec<Option<(f64, f64)>>,
+    /// A sensed force across the approach above this (N) blocks a rollout slide into it
+    /// ([`yielding`]).
+    yield_above: f64,
+}
+
+/// A rollout's slide `twist` less its part into a contact that already pushes back across the
+/// approach: where the sensed force across `d₀` exceeds `threshold` (twice the sensor radius),
+/// the slide's component against it is dropped, and the force regulation alone acts along it.
+/// A slide into a wall is then not a force command of `speed / k_f` (20 N on peg_in_hole)
+/// against it: a peg flat on a hole's floor slid into its wall stayed wound up against it, the
+/// wall loaded and the goal never held.
+pub fn yielding(twist: &Twist, sensed: &Wrench, d0: &Vec3, threshold: f64) -> Twist {
+    let f = sensed.fixed_rows::<3>(0).into_owned();
+    let across = f - d0 * d0.dot(&f);
+    let size = across.norm();
+    let mut out = *twist;
+    if size > threshold {
+        let n = across / size;
+        let v = twist.fixed_rows::<3>(0).into_owned();
+        let into = v.dot(&n);
+        if into < 0.0 {
+            out.fixed_rows_mut::<3>(0).copy_from(&(v - n * into));
+        }
+    }
+    out
 }
 
 /// The largest tilt from the nominal orientation for which [`level_depths`] is trusted (rad):
@@ -98,6 +123,7 @@ impl MapPolicy {
             .collect();
         MapPolicy {
             depths,
+            yield_above: 2.0 * task.uncertainty.force,
             rollouts: map
                 .body()
                 .states
@@ -219,7 +245,12 @@ impl Policy for MapPolicy {
         // to f_ref, every other force and moment toward zero), with no signature to servo to.
         if let Command::Rollout { velocity, .. } = &self.map.state(hit.nearest).command {
             return Some(Answer::Move(MotionCommand {
-                twist: (*velocity).into(),
+                twist: yielding(
+                    &(*velocity).into(),
+                    sensed,
+                    &self.approach,
+                    self.yield_above,
+                ),
                 expect: None,
                 state: Some(hit.nearest),
                 next: None,
@@ -292,5 +323,25 @@ mod tests {
         let rho = (0.01f64.powi(2) * 2.0 + 0.03f64.powi(2)).sqrt();
         assert!((m - (0.0002 + 0.001 + rho * TILT.sin())).abs() < 1e-12);
         assert!(2.0 * m < 0.020);
+    }
+}
+
+#[cfg(test)]
+mod yielding_tests {
+    use super::*;
+
+    #[test]
+    fn a_slide_into_a_wall_that_pushes_back_is_dropped_and_along_it_kept() {
+        let d0 = Vec3::new(0.0, 0.0, -1.0);
+        let slide = Twist::new(-0.6, 0.8, 0.0, 0.0, 0.0, 0.0);
+        // The wall at −x pushes the part along +x with 9 N, the floor along +z with 10 N.
+        let wall = Wrench::new(9.0, 0.0, 10.0, 0.0, 0.0, 0.0);
+        let got = yielding(&slide, &wall, &d0, 1.0);
+        assert!((got - Twist::new(0.0, 0.8, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12);
+        // Away from the wall, or under the threshold (sensor noise), the slide stands.
+        let away = Twist::new(0.6, 0.8, 0.0, 0.0, 0.0, 0.0);
+        assert_eq!(yielding(&away, &wall, &d0, 1.0), away);
+        let noise = Wrench::new(0.9, 0.0, 10.0, 0.0, 0.0, 0.0);
+        assert_eq!(yielding(&slide, &noise, &d0, 1.0), slide);
     }
 }

@@ -140,11 +140,16 @@ fn record(
 }
 
 /// A policy of one command in every contact.
-struct Fixed(MotionCommand);
+/// The command, with the approach and the force across it that blocks a slide
+/// ([`super::policy::yielding`]), as a map of rollout commands answers.
+struct Fixed(MotionCommand, crate::math::Vec3, f64);
 
 impl Policy for Fixed {
-    fn answer(&self, _: &Wrench, _: &Observation) -> Option<Answer> {
-        Some(Answer::Move(self.0))
+    fn answer(&self, sensed: &Wrench, _: &Observation) -> Option<Answer> {
+        Some(Answer::Move(MotionCommand {
+            twist: super::policy::yielding(&self.0.twist, sensed, &self.1, self.2),
+            ..self.0
+        }))
     }
 }
 
@@ -442,7 +447,7 @@ pub fn explore(
                     let fixed;
                     let inner: &dyn Policy = match ex.actions[s][a].command {
                         Some(c) => {
-                            fixed = Fixed(c);
+                            fixed = Fixed(c, task.motion.direction, 2.0 * task.uncertainty.force);
                             &fixed
                         }
                         None => first_order,
