@@ -47,7 +47,7 @@ fn a_build_with_rollouts_reports_and_answers_their_actions() {
             r.goal + r.failed + (r.rollouts - r.goal - r.failed)
         );
         assert!(r.goal + r.failed <= r.rollouts);
-        assert!(["press", "plan", "slide", "turn"].contains(&r.action.as_str()));
+        assert!(["press", "plan", "slide", "turn", "level"].contains(&r.action.as_str()));
     }
     // Every rollout command is answered as such, with no signature to servo toward.
     let policy = MapPolicy::new(built.map.clone(), &task);

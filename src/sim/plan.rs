@@ -127,6 +127,9 @@ fn candidates(task: &Task) -> Vec<Action> {
         let w = axis / l;
         out.push(with("turn", Vector6::new(0.0, 0.0, 0.0, w.x, w.y, w.z)));
     }
+    // Turn along the sensed moment across the approach (its twist is the sensor's, each period:
+    // `super::policy::leveling`); the twist written is zero.
+    out.push(with(super::policy::LEVEL, Twist::zeros()));
     out
 }
 

@@ -34,6 +34,28 @@ pub struct MapPolicy {
     /// A sensed force across the approach above this (N) blocks a rollout slide into it
     /// ([`yielding`]).
     yield_above: f64,
+    /// `L` (m).
+    length: f64,
+}
+
+/// The rollout action that turns along the sensed moment ([`leveling`]).
+pub const LEVEL: &str = "level";
+
+/// A turn about the sensed moment across the approach `d₀`, `‖S v‖ = 1` (`|ω| L = 1`), where it
+/// exceeds `threshold` (scaled, `|m|/L`), else none: the way the contact forces turn the part.
+/// A frictionless peg on one edge of its bottom face is turned flat by its edge's moment, which
+/// the moment regulation follows at `k_f k̄_t / k_r` (0.005 rad/s at 0.1 N·m on peg_in_hole: 4 s
+/// for 0.02 rad); a fixed turn is 100 times faster but the model state does not tell which edge
+/// is down.
+pub fn leveling(sensed: &Wrench, d0: &Vec3, length: f64, threshold: f64) -> Twist {
+    let m = sensed.fixed_rows::<3>(3).into_owned();
+    let across = m - d0 * d0.dot(&m);
+    let size = across.norm();
+    if size / length <= threshold {
+        return Twist::zeros();
+    }
+    let w = across / (size * length);
+    Twist::new(0.0, 0.0, 0.0, w.x, w.y, w.z)
 }
 
 /// A rollout's slide `twist` less its part into a contact that already pushes back across the
@@ -124,6 +146,7 @@ impl MapPolicy {
         MapPolicy {
             depths,
             yield_above: 2.0 * task.uncertainty.force,
+            length: task.contact.length_scale,
             rollouts: map
                 .body()
                 .states
@@ -243,14 +266,17 @@ impl Policy for MapPolicy {
         // like the wrench, whatever resolved an ambiguity: the rollouts chose its action for
         // what the controller identifies, and measured it with the regulation alone (push-back
         // to f_ref, every other force and moment toward zero), with no signature to servo to.
-        if let Command::Rollout { velocity, .. } = &self.map.state(hit.nearest).command {
+        if let Command::Rollout {
+            velocity, action, ..
+        } = &self.map.state(hit.nearest).command
+        {
+            let twist = if action == LEVEL {
+                leveling(sensed, &self.approach, self.length, self.yield_above)
+            } else {
+                (*velocity).into()
+            };
             return Some(Answer::Move(MotionCommand {
-                twist: yielding(
-                    &(*velocity).into(),
-                    sensed,
-                    &self.approach,
-                    self.yield_above,
-                ),
+                twist: yielding(&twist, sensed, &self.approach, self.yield_above),
                 expect: None,
                 state: Some(hit.nearest),
                 next: None,

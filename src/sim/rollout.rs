@@ -142,12 +142,16 @@ fn record(
 /// A policy of one command in every contact.
 /// The command, with the approach and the force across it that blocks a slide
 /// ([`super::policy::yielding`]), as a map of rollout commands answers.
-struct Fixed(MotionCommand, crate::math::Vec3, f64);
+struct Fixed(MotionCommand, crate::math::Vec3, f64, Option<f64>);
 
 impl Policy for Fixed {
     fn answer(&self, sensed: &Wrench, _: &Observation) -> Option<Answer> {
+        let twist = match self.3 {
+            Some(length) => super::policy::leveling(sensed, &self.1, length, self.2),
+            None => self.0.twist,
+        };
         Some(Answer::Move(MotionCommand {
-            twist: super::policy::yielding(&self.0.twist, sensed, &self.1, self.2),
+            twist: super::policy::yielding(&twist, sensed, &self.1, self.2),
             ..self.0
         }))
     }
@@ -447,7 +451,13 @@ pub fn explore(
                     let fixed;
                     let inner: &dyn Policy = match ex.actions[s][a].command {
                         Some(c) => {
-                            fixed = Fixed(c, task.motion.direction, 2.0 * task.uncertainty.force);
+                            fixed = Fixed(
+                                c,
+                                task.motion.direction,
+                                2.0 * task.uncertainty.force,
+                                (ex.actions[s][a].name == super::policy::LEVEL)
+                                    .then_some(task.contact.length_scale),
+                            );
                             &fixed
                         }
                         None => first_order,
