@@ -58,7 +58,10 @@ fn a_build_with_rollouts_reports_and_answers_their_actions() {
     };
     let mut answered = 0;
     for s in &built.synthesis.states {
-        let Command::Rollout { velocity, .. } = &s.command else {
+        let Command::Rollout {
+            velocity, action, ..
+        } = &s.command
+        else {
             continue;
         };
         let Some(g) = s.signatures.first() else {
@@ -68,7 +71,7 @@ fn a_build_with_rollouts_reports_and_answers_their_actions() {
         // Along the ray the signature may be nearer another state's point, or (its push-back
         // outside the ray's range) beyond every reach: only a state identified by its own
         // signature is checked.
-        let Some(hit) = policy.identify(&w) else {
+        let Some(hit) = policy.identify_at(&w, &seen.pose) else {
             continue;
         };
         if hit.nearest != s.id {
@@ -76,7 +79,17 @@ fn a_build_with_rollouts_reports_and_answers_their_actions() {
         }
         match policy.answer(&w, &seen) {
             Some(comply::sim::Answer::Move(m)) => {
-                assert_eq!(<[f64; 6]>::from(m.twist), *velocity);
+                // The twist of its action: `level` turns along the sensed moment, and a slide
+                // yields to a force across the approach above twice the sensor radius.
+                let d0 = task.motion.direction;
+                let eps2 = 2.0 * task.uncertainty.force;
+                let twist = if action == comply::sim::LEVEL {
+                    comply::sim::leveling(&w, &d0, task.contact.length_scale, eps2)
+                } else {
+                    (*velocity).into()
+                };
+                let want = comply::sim::yielding(&twist, &w, &d0, eps2);
+                assert_eq!(m.twist, want);
                 assert_eq!(m.expect, None);
                 answered += 1;
             }

@@ -16,7 +16,7 @@ pub use plan::{
     DISCOUNT, Discovered, MIN_SUCCESS, Planned, ROUNDS, RolloutSummary, StateRollouts,
     plan_by_rollouts,
 };
-pub use policy::MapPolicy;
+pub use policy::{LEVEL, MapPolicy, leveling, yielding};
 pub use rollout::{Action, Exploration, OBSERVED_PER_STATE, PERSIST, RolloutSettings, explore};
 pub use trial::{
     Answer, Failure, MotionCommand, Nominal, Observation, Policy, Stepper, TraceRow, Trial,
