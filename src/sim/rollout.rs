@@ -140,11 +140,20 @@ fn record(
 }
 
 /// A policy of one command in every contact.
-struct Fixed(MotionCommand);
+/// The command, with the approach and the force across it that blocks a slide
+/// ([`super::policy::yielding`]), as a map of rollout commands answers.
+struct Fixed(MotionCommand, crate::math::Vec3, f64, Option<f64>);
 
 impl Policy for Fixed {
-    fn answer(&self, _: &Wrench, _: &Observation) -> Option<Answer> {
-        Some(Answer::Move(self.0))
+    fn answer(&self, sensed: &Wrench, _: &Observation) -> Option<Answer> {
+        let twist = match self.3 {
+            Some(length) => super::policy::leveling(sensed, &self.1, length, self.2),
+            None => self.0.twist,
+        };
+        Some(Answer::Move(MotionCommand {
+            twist: super::policy::yielding(&twist, sensed, &self.1, self.2),
+            ..self.0
+        }))
     }
 }
 
@@ -178,7 +187,7 @@ impl Policy for Observing<'_> {
     }
 
     fn answer(&self, sensed: &Wrench, seen: &Observation) -> Option<Answer> {
-        let Some(hit) = self.map.identify(sensed) else {
+        let Some(hit) = self.map.identify_at(sensed, &seen.pose) else {
             return Some(Answer::Move(MapPolicy::COMPLY));
         };
         if let Ok(mut s) = self.seen.lock() {
@@ -442,7 +451,13 @@ pub fn explore(
                     let fixed;
                     let inner: &dyn Policy = match ex.actions[s][a].command {
                         Some(c) => {
-                            fixed = Fixed(c);
+                            fixed = Fixed(
+                                c,
+                                task.motion.direction,
+                                2.0 * task.uncertainty.force,
+                                (ex.actions[s][a].name == super::policy::LEVEL)
+                                    .then_some(task.contact.length_scale),
+                            );
                             &fixed
                         }
                         None => first_order,
