@@ -16,7 +16,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 pub const MAX_PERIODS: f64 = 1e6;
 
 /// The most rollouts per state and action `build.rollouts` may ask for: 1 024 per action over
-/// 64 states and 14 actions is about a million closed-loop rollouts.
+/// 64 states and 15 actions is about a million closed-loop rollouts.
 pub const MAX_ROLLOUTS: usize = 1024;
 
 /// The smallest contact tolerance δ (m): below it the sweep's stopping distance, not δ, decides
