@@ -43,7 +43,10 @@ pub fn success_figure(reports: &[(String, SimReport)]) -> Result<SuccessFigure, 
                 points.push((*t, (i + 1) as f64 / n));
             }
             let who = if r.controller == "map" {
-                format!("map {}", r.map)
+                let file = std::path::Path::new(&r.map)
+                    .file_name()
+                    .map_or(r.map.clone(), |f| f.to_string_lossy().into_owned());
+                format!("map {file}")
             } else {
                 r.controller.clone()
             };
