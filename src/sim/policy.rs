@@ -186,7 +186,7 @@ impl MapPolicy {
 
     /// How far from its level contacts' depths a state's part may be measured (m): the contact
     /// tolerance, the position uncertainty (where the fixed parts are, relative to the robot),
-    /// and what a tilt of [`TILT`] moves the moving part's farthest vertex by.
+    /// and what a tilt of 0.1 rad moves the moving part's farthest vertex by.
     pub fn depth_margin(task: &Task) -> f64 {
         let shape = &task.scene.moving.shape;
         let rho = shape
