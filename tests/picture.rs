@@ -326,50 +326,26 @@ fn the_command_line_draws_states_and_animations_and_refuses_bad_input() {
     assert!(!out.exists());
 
     // Animations: written, then an unknown extension and a trial out of range refused.
+    let animate = |trials: &str, trial: &str, path: &std::path::Path| {
+        comply(&[
+            "simulate",
+            t,
+            "--baseline",
+            "push",
+            "--trials",
+            trials,
+            "--trial",
+            trial,
+            "--animate",
+            path.to_str().unwrap(),
+        ])
+    };
     let gif = dir.path().join("a.gif");
-    let o = comply(&[
-        "simulate",
-        t,
-        "--baseline",
-        "push",
-        "--trials",
-        "1",
-        "--animate",
-        gif.to_str().unwrap(),
-    ]);
-    succeeded(&o);
+    succeeded(&animate("1", "0", &gif));
     assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
     let mp4 = dir.path().join("a.mp4");
-    one_sentence_exit_2(
-        &comply(&[
-            "simulate",
-            t,
-            "--baseline",
-            "push",
-            "--trials",
-            "1",
-            "--animate",
-            mp4.to_str().unwrap(),
-        ]),
-        "an .mp4",
-        ".gif or .svg",
-    );
+    one_sentence_exit_2(&animate("1", "0", &mp4), "an .mp4", ".gif or .svg");
     let svg = dir.path().join("a.svg");
-    one_sentence_exit_2(
-        &comply(&[
-            "simulate",
-            t,
-            "--baseline",
-            "push",
-            "--trials",
-            "2",
-            "--trial",
-            "2",
-            "--animate",
-            svg.to_str().unwrap(),
-        ]),
-        "trial 2 of 2",
-        "--trial 2",
-    );
+    one_sentence_exit_2(&animate("2", "2", &svg), "trial 2 of 2", "--trial 2");
     assert!(!mp4.exists() && !svg.exists());
 }
