@@ -7,6 +7,7 @@ use super::sketch::{
     HIGHLIGHT, Mark, Polygon, clip_segment, draw_panel, fixed_polygons, mark_points, marks,
     moving_polygons, painter_order,
 };
+use super::states::cut;
 use super::view::{Camera, Viewport};
 use crate::contact::ContactLabel;
 use crate::math::{Pt3, Vec3, pose_from};
@@ -100,15 +101,6 @@ fn state_text(task: &Task, row: &TraceRow) -> String {
         .map(|id| ContactLabel::of(&task.scene, id).to_string())
         .collect();
     labels.join(", ")
-}
-
-fn cut(text: String, chars: usize) -> String {
-    if text.chars().count() <= chars {
-        return text;
-    }
-    let mut s: String = text.chars().take(chars.saturating_sub(1)).collect();
-    s.push('…');
-    s
 }
 
 /// The rows drawn, one every `stride` periods and the last.
@@ -229,7 +221,7 @@ fn frames(task: &Task, trial: &TrialResult, index: u64, stride: usize) -> Vec<Fr
                             String::new()
                         }
                     ),
-                    cut(format!("state: {}", state_text(task, row)), width),
+                    cut(&format!("state: {}", state_text(task, row)), width),
                     format!(
                         "sensed f = ({:.2}, {:.2}, {:.2}) N, m = ({:.3}, {:.3}, {:.3}) N·m",
                         f.x, f.y, f.z, m.x, m.y, m.z

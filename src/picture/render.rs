@@ -70,30 +70,26 @@ impl AnimationFormat {
     }
 }
 
-/// The picture format of `path`, by extension: `.svg` or `.png`, else bad input.
-pub fn check_extension(path: &Path) -> Result<Format> {
+/// The format `parse` reads from `path`'s extension, else bad input saying `what` it must be.
+fn by_extension<T>(path: &Path, parse: fn(&str) -> Option<T>, what: &str) -> Result<T> {
     path.extension()
         .and_then(|e| e.to_str())
-        .and_then(Format::from_name)
-        .ok_or_else(|| {
-            Error::bad_input(format!(
-                "`{}`: a plot is written as .svg or .png",
-                path.display()
-            ))
-        })
+        .and_then(parse)
+        .ok_or_else(|| Error::bad_input(format!("`{}`: {what}", path.display())))
+}
+
+/// The picture format of `path`, by extension: `.svg` or `.png`, else bad input.
+pub fn check_extension(path: &Path) -> Result<Format> {
+    by_extension(path, Format::from_name, "a plot is written as .svg or .png")
 }
 
 /// The animation format of `path`, by extension: `.gif` or `.svg`, else bad input.
 pub fn check_animation_extension(path: &Path) -> Result<AnimationFormat> {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .and_then(AnimationFormat::from_name)
-        .ok_or_else(|| {
-            Error::bad_input(format!(
-                "`{}`: an animation is written as .gif or .svg",
-                path.display()
-            ))
-        })
+    by_extension(
+        path,
+        AnimationFormat::from_name,
+        "an animation is written as .gif or .svg",
+    )
 }
 
 fn fonts() {

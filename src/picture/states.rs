@@ -136,16 +136,33 @@ fn grown(points: &[Pt3], by: f64) -> Vec<Pt3> {
 /// The touch pose of sample `index` of the sampling run `seed` of `task`, and the state it
 /// classifies into; an error when that sample does not touch.
 pub fn touch_of_sample(task: &Task, seed: u32, index: u64) -> Result<(Pose, Option<ContactState>)> {
+    let mut touches = touches_of_samples(task, seed, &[index])?;
+    touches
+        .pop()
+        .ok_or_else(|| Error::Internal("one sample gave no touch".into()))
+}
+
+/// [`touch_of_sample`] for each of `indices`, with one sampler (one copy of the task and one
+/// sweep set-up for all of them).
+fn touches_of_samples(
+    task: &Task,
+    seed: u32,
+    indices: &[u64],
+) -> Result<Vec<(Pose, Option<ContactState>)>> {
     let mut run = task.clone();
     run.sampling.seed = seed;
     let sampler = CpuSampler::new(&run);
-    match sampler.outcome(index, &mut sampler.classifier()) {
-        SampleOutcome::Touch { pose, state } => Ok((pose, state)),
-        _ => Err(Error::bad_input(format!(
-            "sample {index} of seed {seed} does not touch in task `{}`: the report is not a run of this task",
-            task.name
-        ))),
-    }
+    let mut classifier = sampler.classifier();
+    indices
+        .iter()
+        .map(|&index| match sampler.outcome(index, &mut classifier) {
+            SampleOutcome::Touch { pose, state } => Ok((pose, state)),
+            _ => Err(Error::bad_input(format!(
+                "sample {index} of seed {seed} does not touch in task `{}`: the report is not a run of this task",
+                task.name
+            ))),
+        })
+        .collect()
 }
 
 /// The contact state a report's state names, from its labels.
@@ -173,7 +190,7 @@ const CAPTION: u32 = 66;
 const COLUMNS: usize = 3;
 
 /// Cuts `text` to `chars` characters, ending it with `…` when cut.
-fn cut(text: &str, chars: usize) -> String {
+pub(super) fn cut(text: &str, chars: usize) -> String {
     if text.chars().count() <= chars {
         return text.to_string();
     }
@@ -282,17 +299,23 @@ pub fn state_grid(task: &Task, report: &Report, top: usize, format: Format) -> R
     order.sort_by(|a, b| b.count.cmp(&a.count).then(a.id.cmp(&b.id)));
     order.truncate(top);
     let panel = (TILE.0, TILE.1 - CAPTION);
-    let tiles = order
-        .into_iter()
+    let indices = order
+        .iter()
         .map(|s| {
-            let Some(&index) = s.representatives.first() else {
-                return Err(Error::bad_input(format!(
+            s.representatives.first().copied().ok_or_else(|| {
+                Error::bad_input(format!(
                     "state #{} has no representative samples to draw it at: the report kept none (`sampling.keep`)",
                     s.id.index()
-                )));
-            };
+                ))
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let touches = touches_of_samples(task, report.seed, &indices)?;
+    let tiles = order
+        .into_iter()
+        .zip(touches)
+        .map(|(s, (pose, _))| {
             let state = state_of_report(task, s)?;
-            let (pose, _) = touch_of_sample(task, report.seed, index)?;
             Ok((caption(s), StatePicture::new(task, &state, &pose, panel)))
         })
         .collect::<Result<Vec<_>>>()?;
