@@ -675,6 +675,9 @@ pub struct SimOptions {
     /// The controller a campaign without a map runs (default: [`Baseline::Push`]); ignored when
     /// a map is given.
     pub baseline: Baseline,
+    /// The Coulomb friction coefficient the trials run at, in place of the task's
+    /// `contact.friction` (default: the task's): a map built at one μ checked at another.
+    pub friction: Option<f64>,
 }
 
 impl Default for SimOptions {
@@ -683,6 +686,7 @@ impl Default for SimOptions {
             trials: 100,
             seed: None,
             baseline: Baseline::Push,
+            friction: None,
         }
     }
 }
@@ -690,6 +694,24 @@ impl Default for SimOptions {
 impl SimOptions {
     fn seed_for(&self, task: &Task) -> u32 {
         self.seed.unwrap_or(task.sampling.seed.wrapping_add(1))
+    }
+
+    /// The task the trials run: `task` itself, or a copy at [`SimOptions::friction`], which
+    /// must be finite and in `[0, MAX_FRICTION]`. The copy keeps the task's fingerprint: the
+    /// friction the trials meet is the world's, not the map's.
+    fn task_for<'t>(&self, task: &'t Task) -> Result<std::borrow::Cow<'t, Task>> {
+        let Some(mu) = self.friction else {
+            return Ok(std::borrow::Cow::Borrowed(task));
+        };
+        if !(0.0..=crate::task::MAX_FRICTION).contains(&mu) {
+            return Err(Error::bad_input(format!(
+                "the friction coefficient must be a number in [0, {}], got {mu}",
+                crate::task::MAX_FRICTION
+            )));
+        }
+        let mut t = task.clone();
+        t.contact.friction = mu;
+        Ok(std::borrow::Cow::Owned(t))
     }
 }
 
@@ -736,6 +758,7 @@ pub fn simulate(
     map: Option<&ComplianceMap>,
     options: &SimOptions,
 ) -> Result<SimReport> {
+    let task = &*options.task_for(task)?;
     let policy = policy(task, map, options.baseline)?;
     let name = if map.is_some() { "map" } else { "none" };
     let mut report = run_campaign(
@@ -760,6 +783,7 @@ pub fn simulate_trial(
     options: &SimOptions,
     trial: u64,
 ) -> Result<TrialResult> {
+    let task = &*options.task_for(task)?;
     let policy = policy(task, map, options.baseline)?;
     Ok(run_trial(
         task,

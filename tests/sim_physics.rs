@@ -4,7 +4,7 @@
 
 use comply::contact::ContactKind;
 use comply::math::{Pose, Vec3, pose_from};
-use comply::sim::{Settled, SimError, StepLimit, Stiffness, settle};
+use comply::sim::{ContactModel, Settled, SimError, StepLimit, Stiffness, settle};
 use comply::task::Task;
 use nalgebra::Vector6;
 
@@ -22,8 +22,7 @@ fn settle_at(t: &Task, commanded: &Pose, guess: &Pose) -> Result<Settled, SimErr
         commanded,
         guess,
         &stiffness(),
-        DELTA,
-        4.0 * DELTA,
+        &ContactModel::of(DELTA, 0.0),
         StepLimit::NONE,
     )
 }
@@ -191,8 +190,7 @@ fn a_step_moves_the_part_no_farther_than_its_limit() {
         &to,
         &from,
         &stiffness(),
-        DELTA,
-        4.0 * DELTA,
+        &ContactModel::of(DELTA, 0.0),
         limit,
     )
     .unwrap();
@@ -224,8 +222,7 @@ fn a_limited_press_approaches_the_plane_without_passing_it() {
             &commanded,
             &pose,
             &stiffness(),
-            DELTA,
-            4.0 * DELTA,
+            &ContactModel::of(DELTA, 0.0),
             limit,
         )
         .unwrap();

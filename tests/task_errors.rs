@@ -418,6 +418,39 @@ fn negative_uncertainty() {
 }
 
 #[test]
+fn friction_negative_non_finite_or_huge() {
+    let with = |mu: &str| {
+        edit(
+            "length_scale = 0.05",
+            &format!("length_scale = 0.05\nfriction = {mu}"),
+        )
+    };
+    let t = with("-0.3");
+    assert_bad_at(
+        "negative_friction",
+        &t,
+        "friction = -0.3",
+        &["`contact.friction`", "-0.3"],
+    );
+    let t = with("nan");
+    assert_bad_at(
+        "nan_friction",
+        &t,
+        "friction = nan",
+        &["`contact.friction`", "finite"],
+    );
+    let t = with("1e3");
+    assert_bad_at(
+        "huge_friction",
+        &t,
+        "friction = 1e3",
+        &["`contact.friction`", "≤ 10"],
+    );
+    let t = with("\"high\"");
+    assert_bad_at("text_friction", &t, "friction = \"high\"", &["friction"]);
+}
+
+#[test]
 fn zero_direction_vector() {
     let t = edit(
         "direction = [0.0, 0.0, -1.0]",

@@ -181,9 +181,9 @@ impl Task {
 
     /// Runs `trials` closed-loop trials under `map`, or without one the `baseline` (`"push"`,
     /// the nominal motion, `"spiral"`, the spiral search, or `"tilt"`, the tilt insertion) on
-    /// the same seeds; returns the
-    /// campaign report (`comply simulate --report`) as a dict.
-    #[pyo3(signature = (map = None, trials = 100, seed = None, baseline = "push"))]
+    /// the same seeds, at the task's friction or at `friction` (a map built at one μ checked
+    /// at another); returns the campaign report (`comply simulate --report`) as a dict.
+    #[pyo3(signature = (map = None, trials = 100, seed = None, baseline = "push", friction = None))]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
@@ -191,6 +191,7 @@ impl Task {
         trials: u64,
         seed: Option<u32>,
         baseline: &str,
+        friction: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let baseline = comply::sim::Baseline::parse(baseline).ok_or_else(|| {
             to_py(comply::Error::bad_input(format!(
@@ -201,6 +202,7 @@ impl Task {
             trials,
             seed,
             baseline,
+            friction,
         };
         let map = map.as_deref().map(|m| &m.map);
         let report = py
@@ -241,7 +243,7 @@ impl Task {
     /// parts every few control periods with the contacts highlighted and the sensed force as an
     /// arrow; the file's bytes (`format` `"gif"` or `"svg"`), as `comply simulate --animate`
     /// writes them.
-    #[pyo3(signature = (map = None, trial = 0, seed = None, baseline = "push", format = "gif"))]
+    #[pyo3(signature = (map = None, trial = 0, seed = None, baseline = "push", format = "gif", friction = None))]
     fn animate<'py>(
         &self,
         py: Python<'py>,
@@ -250,6 +252,7 @@ impl Task {
         seed: Option<u32>,
         baseline: &str,
         format: &str,
+        friction: Option<f64>,
     ) -> PyResult<Bound<'py, PyBytes>> {
         let format = comply::picture::AnimationFormat::from_name(format).ok_or_else(|| {
             to_py(comply::Error::bad_input(format!(
@@ -265,6 +268,7 @@ impl Task {
             trials: trial.saturating_add(1),
             seed,
             baseline,
+            friction,
         };
         let map = map.as_deref().map(|m| &m.map);
         let bytes = py

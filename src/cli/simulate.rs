@@ -1,5 +1,5 @@
 //! `comply simulate TASK (--map M.cmap | --no-map | --baseline push|spiral|tilt) [--trials N]
-//! [--seed S] [--trial K] [--trace T.csv] [--plot P.svg] [--animate A.gif] [--report R.json]`
+//! [--seed S] [--friction MU] [--trial K] [--trace T.csv] [--plot P.svg] [--animate A.gif] [--report R.json]`
 
 use super::bad_flag;
 use comply::sim::{Baseline, SimReport, TrialResult};
@@ -26,6 +26,10 @@ pub struct SimulateArgs {
     /// Seed of the trials' starts and sensor noise [default: the task's `sampling.seed` + 1].
     #[arg(long)]
     seed: Option<u32>,
+    /// Run the trials at this Coulomb friction coefficient instead of the task's
+    /// `contact.friction` (a map built at one μ checked at others) [0 … 10].
+    #[arg(long, value_parser = friction, allow_hyphen_values = true)]
+    friction: Option<f64>,
     /// The trial `--trace`, `--plot` and `--animate` show (the report's `failed_trials` lists failed ones).
     #[arg(long, default_value_t = 0)]
     trial: u64,
@@ -42,6 +46,16 @@ pub struct SimulateArgs {
     /// Write the campaign's JSON report (`comply-sim/1`).
     #[arg(long)]
     report: Option<PathBuf>,
+}
+
+/// `--friction`: a finite coefficient in `[0, MAX_FRICTION]`.
+fn friction(text: &str) -> Result<f64, String> {
+    let max = comply::task::MAX_FRICTION;
+    match text.parse::<f64>() {
+        Ok(mu) if (0.0..=max).contains(&mu) => Ok(mu),
+        Ok(mu) => Err(format!("a friction coefficient is in [0, {max}], got {mu}")),
+        Err(_) => Err(format!("`{text}` is not a number")),
+    }
 }
 
 /// `--baseline`: what an industrial cell would run instead of a map.
@@ -105,6 +119,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let options = SimOptions {
         trials: args.trials,
         seed: args.seed,
+        friction: args.friction,
         baseline: match args.baseline {
             Some(BaselineArg::Spiral) => Baseline::Spiral,
             Some(BaselineArg::Tilt) => Baseline::Tilt,
@@ -171,8 +186,13 @@ fn print_summary(r: &SimReport, wall: f64) {
     } else {
         format!("baseline {}", r.controller)
     };
+    let friction = if r.friction > 0.0 {
+        format!(", friction μ = {}", r.friction)
+    } else {
+        String::new()
+    };
     say!(
-        "{}: {} trials with {controller}, seed {}: {} succeeded ({:.1} %)",
+        "{}: {} trials with {controller}, seed {}{friction}: {} succeeded ({:.1} %)",
         r.task,
         r.trials,
         r.seed,

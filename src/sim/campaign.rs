@@ -40,6 +40,10 @@ pub struct SimReport {
     /// The simulation seed the trials' starts and sensor noise are drawn under (docs/design.md
     /// §5 draws 0–2 and 16 + 2j, 17 + 2j); `simulate` defaults it to `sampling.seed + 1`.
     pub seed: u32,
+    /// The Coulomb friction coefficient μ the trials ran at (the task's `contact.friction`, or
+    /// `simulate --friction`); 0 in reports written before friction existed.
+    #[serde(default)]
+    pub friction: f64,
     /// Trials run, indices `0 … trials − 1`.
     pub trials: u64,
     /// Trials that ended in success (docs/design.md §9 `sim.goal`).
@@ -149,6 +153,7 @@ pub fn run_campaign(
         // The caller that knows the baseline names it (`comply::simulate` does).
         controller: if map == "none" { "push" } else { "map" }.to_string(),
         seed,
+        friction: task.contact.friction,
         trials,
         successes,
         success_rate: if trials > 0 {

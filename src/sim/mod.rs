@@ -1,5 +1,5 @@
-//! Closed-loop verification (docs/design.md §9): a quasi-static, frictionless stiffness-controlled
-//! simulator of the moving part among the fixed pieces.
+//! Closed-loop verification (docs/design.md §9): a quasi-static stiffness-controlled simulator of
+//! the moving part among the fixed pieces, frictionless or with Coulomb friction (§15).
 
 mod baseline;
 mod campaign;
@@ -11,7 +11,10 @@ mod trial;
 
 pub use baseline::{Baseline, SpiralSearch, TiltInsertion};
 pub use campaign::{FORMAT, LISTED_FAILURES, Quantiles, SimReport, run_campaign};
-pub use physics::{Settled, SimError, StepLimit, Stiffness, displaced, displacement, settle};
+pub use physics::{
+    ContactModel, Settled, SimError, StepLimit, Stiffness, displaced, displacement, settle,
+    tangents,
+};
 pub use plan::{
     DISCOUNT, Discovered, MIN_SUCCESS, Planned, ROUNDS, RolloutSummary, StateRollouts,
     plan_by_rollouts,

@@ -1,9 +1,17 @@
 //! One control period's physics: the actual pose of a stiffness-controlled part whose commanded
-//! pose is given. Quasi-static and frictionless: the actual pose minimises the spring energy
-//! `½ ΔᵀKΔ` (Δ the displacement from the commanded pose) subject to the non-penetration of every
-//! elementary contact within reach, linearised and re-linearised until no contact penetrates by
-//! more than δ/10. The contact forces are the multipliers, and the contact wrench on the part
-//! is `Σ λᵢ hᵢ = KΔ` (docs/design.md §2 signs: `h` is the unit contact force on the moving part).
+//! pose is given. Quasi-static: the actual pose minimises the spring energy `½ ΔᵀKΔ` (Δ the
+//! displacement from the commanded pose) subject to the non-penetration of every elementary
+//! contact within reach, linearised and re-linearised until no contact penetrates by more than
+//! δ/10. The contact forces are the multipliers, and the contact wrench on the part is
+//! `Σ λᵢ hᵢ = KΔ` (docs/design.md §2 signs: `h` is the unit contact force on the moving part).
+//!
+//! With Coulomb friction μ (docs/design.md §15) each contact's constraint is Anitescu's
+//! relaxation, as in Pang & Tedrake's convex quasi-dynamic model: `gᵢ + hᵢᵀδΔ ≥ μ ‖Tᵢᵀ s‖`, `s`
+//! the part's motion in this period and `Tᵢ` the contact's two tangential wrench directions, a
+//! second-order cone. Its multiplier is a force in the friction cone `‖f_t‖ ≤ μ f_n`, and the
+//! QP's optimality is the Coulomb law: a contact sticks while the spring's tangential pull is
+//! within the cone and slides against it otherwise. The relaxation's price: a sliding contact
+//! separates by `μ ‖slip‖` per period.
 
 use crate::contact::{Classifier, Contact, ContactKind};
 use crate::geometry::{Face, Scene, Side};
@@ -24,8 +32,11 @@ pub struct Settled {
     pub pose: Pose,
     /// The displacement `Δ = [δp; δθ]` of the actual pose from the commanded one.
     pub displacement: Twist,
-    /// The active contacts at the actual pose with their forces `λ` (N), all ≥ 0.
+    /// The active contacts at the actual pose with their normal forces `λ` (N), all ≥ 0.
     pub contacts: Vec<(Contact, f64)>,
+    /// The friction force of each of `contacts` (N, world axes, on the moving part, orthogonal
+    /// to its normal, at most μ λ long); zero without friction.
+    pub friction: Vec<Vec3>,
     /// The contact wrench on the part about its reference point, `Σ λᵢ hᵢ`.
     pub wrench: Wrench,
     /// The deepest penetration left (m, ≥ 0).
@@ -68,6 +79,29 @@ pub fn displaced(commanded: &Pose, d: &Twist) -> Pose {
 
 const MAX_LINEARISATIONS: usize = 30;
 
+/// How the contacts of a settle behave.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactModel {
+    /// The contact tolerance δ (m): the result penetrates by less than δ/10.
+    pub delta: f64,
+    /// Contacts within this gap (m) of touching are constrained.
+    pub reach: f64,
+    /// The Coulomb friction coefficient μ ≥ 0 at every elementary contact; 0 is the
+    /// frictionless QP itself, not a cone of zero width.
+    pub friction: f64,
+}
+
+impl ContactModel {
+    /// The simulator's model for tolerance δ and friction μ: reach 4δ.
+    pub fn of(delta: f64, friction: f64) -> Self {
+        ContactModel {
+            delta,
+            reach: 4.0 * delta,
+            friction,
+        }
+    }
+}
+
 /// How far the actual pose may move from the previous one in one period (docs/design.md §9): a
 /// quasi-static step is bounded by the commanded motion plus δ, so that a contact set the
 /// linearisation gets wrong cannot throw the part across the scene in one period.
@@ -99,19 +133,24 @@ impl StepLimit {
 }
 
 /// Settles the part: the actual pose for `commanded`, starting the linearisation at `guess`
-/// (the previous period's actual pose) and moving from it at most `limit`. Contacts within
-/// `reach` (m) of touching are constrained; the result penetrates by less than `delta / 10`.
-/// Within the limit the pose minimises the spring energy; a pose the limit holds back is not in
-/// equilibrium with the spring, and its wrench is the contacts' alone.
+/// (the previous period's actual pose, from which friction measures the slip) and moving from it
+/// at most `limit`. Contacts within `model.reach` (m) of touching are constrained; the result
+/// penetrates by less than `model.delta / 10`. Within the limit the pose minimises the spring
+/// energy; a pose the limit holds back is not in equilibrium with the spring, and its wrench is
+/// the contacts' alone.
 pub fn settle(
     scene: &Scene,
     commanded: &Pose,
     guess: &Pose,
     stiffness: &Stiffness,
-    delta: f64,
-    reach: f64,
+    model: &ContactModel,
     limit: StepLimit,
 ) -> Result<Settled, SimError> {
+    let ContactModel {
+        delta,
+        reach,
+        friction,
+    } = *model;
     let mut classifier = Classifier::within(scene, reach, delta / 10.0);
     let start = displacement(commanded, guess);
     let slack = delta / 10.0;
@@ -142,10 +181,10 @@ pub fn settle(
         };
         // Stale cuts can contradict the fresh ones (a contact seen two iterates ago on the far
         // side of an edge): then only the latest contacts constrain it.
-        let solved = match solve_qp(stiffness, &cuts, &region) {
+        let solved = match solve_qp(stiffness, &cuts, &region, friction) {
             Err(_) if cuts.iter().any(|k| k.iteration < iteration) => {
                 cuts.retain(|k| k.iteration == iteration);
-                solve_qp(stiffness, &cuts, &region)
+                solve_qp(stiffness, &cuts, &region, friction)
             }
             solved => solved,
         };
@@ -180,27 +219,29 @@ pub fn settle(
         let reference = Pt3::from(pose.translation.vector);
         // Forces belong to the cuts; report them at the settled pose, where the same features
         // touch (within reach), or where the cut's contact was last seen.
-        let active: Vec<(Contact, f64)> = cuts
+        let (active, tangential): (Vec<(Contact, f64)>, Vec<Vec3>) = cuts
             .iter()
             .zip(&forces)
-            .filter(|(_, f)| **f > 1e-9)
+            .filter(|(_, f)| f.normal > 1e-9)
             .map(|(k, f)| {
                 let now = seen
                     .iter()
                     .find(|a| a.id == k.contact.id)
                     .copied()
                     .unwrap_or(k.contact);
-                (now, *f)
+                ((now, f.normal), f.tangential)
             })
-            .collect();
+            .unzip();
         let wrench = active
             .iter()
-            .map(|(c, f)| c.h(&reference) * *f)
+            .zip(&tangential)
+            .map(|((c, f), t)| c.h(&reference) * *f + force_wrench(&c.point, t, &reference))
             .sum::<Vector6<f64>>();
         let settled = Settled {
             pose,
             displacement: d,
             contacts: active,
+            friction: tangential,
             wrench,
             penetration,
             iterations: iteration,
@@ -227,7 +268,9 @@ pub fn settle(
 
 /// The part held at `pose` (displaced by `d` from the commanded pose): the contact forces
 /// `λ ≥ 0` that balance the spring best, in the energy norm: `min ‖K^{-1/2}(Σλh − KΔ)‖` (in
-/// equilibrium the contact wrench is `KΔ`).
+/// equilibrium the contact wrench is `KΔ`). Normal forces only, with or without friction: a
+/// held part is the model's failure, and its wrench a best guess (ten held periods in twenty
+/// end the trial).
 fn held_at(pose: &Pose, d: &Twist, contacts: &[Contact], stiffness: &Stiffness) -> Settled {
     let reference = Pt3::from(pose.translation.vector);
     let root = stiffness.0.map(f64::sqrt);
@@ -251,6 +294,7 @@ fn held_at(pose: &Pose, d: &Twist, contacts: &[Contact], stiffness: &Stiffness) 
     Settled {
         pose: *pose,
         displacement: *d,
+        friction: vec![Vec3::zeros(); active.len()],
         contacts: active,
         wrench,
         penetration: contacts.iter().map(|c| -c.gap).fold(0.0, f64::max),
@@ -300,6 +344,7 @@ fn add_cuts(
             contact: *c,
             h: c.h(&reference),
             lin: *lin,
+            reference,
             iteration,
         };
         match cuts.iter_mut().find(|k| k.contact.id == c.id) {
@@ -410,13 +455,52 @@ struct Cut {
     contact: Contact,
     h: Vector6<f64>,
     lin: Twist,
+    /// The reference point `h` is about: the pose displaced by `lin`'s.
+    reference: Pt3,
     /// The linearisation that last saw the contact (1 …).
     iteration: usize,
 }
 
+/// `[f; ρ × f]`, `ρ = point − reference`: force `f` at `point` as a wrench about `reference`.
+fn force_wrench(point: &Pt3, f: &Vec3, reference: &Pt3) -> Wrench {
+    let m = (point - reference).cross(f);
+    Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
+}
+
+/// Two unit tangents completing the unit normal `n` to a right-handed orthonormal frame
+/// `(t₁, t₂, n)`: `t₁` is orthogonal to `n` and to the world axis least aligned with it.
+pub fn tangents(n: &Vec3) -> (Vec3, Vec3) {
+    let a = n.abs();
+    let axis = if a.x <= a.y && a.x <= a.z {
+        Vec3::x()
+    } else if a.y <= a.z {
+        Vec3::y()
+    } else {
+        Vec3::z()
+    };
+    let t1 = axis.cross(n).normalize();
+    (t1, n.cross(&t1))
+}
+
+/// One cut's multipliers: its normal force (N, ≥ 0) and its friction force on the moving part
+/// (N, world axes; zero without friction).
+#[derive(Clone, Copy, Debug)]
+struct CutForce {
+    normal: f64,
+    tangential: Vec3,
+}
+
 /// `min ½ ΔᵀKΔ` s.t. every cut and Δ within `region`, component by component; returns Δ and the
-/// cuts' multipliers.
-fn solve_qp(k: &Stiffness, cuts: &[Cut], region: &Region) -> Result<(Twist, Vec<f64>), SimError> {
+/// cuts' forces. Without friction each cut is one nonnegative row; with μ > 0 it is the cone
+/// `(g + hᵀ(Δ − Δ_lin), μ t₁ᵀ(Δ − Δ₀), μ t₂ᵀ(Δ − Δ₀)) ∈ Q³` (Δ₀ = `region.start`, the guess:
+/// the slip is measured from the previous period's pose), whose dual `(λ, z₁, z₂)` gives the
+/// friction force `μ (z₁ t₁ + z₂ t₂)`.
+fn solve_qp(
+    k: &Stiffness,
+    cuts: &[Cut],
+    region: &Region,
+    friction: f64,
+) -> Result<(Twist, Vec<CutForce>), SimError> {
     let m = cuts.len();
     let intervals: Vec<(usize, f64, f64)> = (0..6)
         .map(|j| {
@@ -432,37 +516,72 @@ fn solve_qp(k: &Stiffness, cuts: &[Cut], region: &Region) -> Result<(Twist, Vec<
     for (j, kj) in k.0.iter().enumerate() {
         p.put(j, j, *kj);
     }
-    let rows = m + 2 * intervals.len();
+    let per_cut = if friction > 0.0 { 3 } else { 1 };
+    let contact_rows = per_cut * m;
+    let rows = contact_rows + 2 * intervals.len();
     let mut a = Sparse::new(rows, 6);
+    let mut b = Vec::with_capacity(rows);
+    let mut cones = Vec::with_capacity(m + 1);
+    // The tangential wrench directions of each cut, about the same reference point as its h.
+    let mut tangent_rows: Vec<[(Vec3, Vector6<f64>); 2]> = Vec::with_capacity(m);
     for (i, cut) in cuts.iter().enumerate() {
+        let row = per_cut * i;
         for j in 0..6 {
-            a.put(i, j, -cut.h[j]);
+            a.put(row, j, -cut.h[j]);
+        }
+        b.push(cut.contact.gap - cut.h.dot(&cut.lin));
+        if friction > 0.0 {
+            let (t1, t2) = tangents(&cut.contact.normal);
+            let rows_t =
+                [t1, t2].map(|t| (t, force_wrench(&cut.contact.point, &t, &cut.reference)));
+            for (r, (_, jt)) in rows_t.iter().enumerate() {
+                for j in 0..6 {
+                    a.put(row + 1 + r, j, -friction * jt[j]);
+                }
+                b.push(-friction * jt.dot(&region.start));
+            }
+            tangent_rows.push(rows_t);
+            cones.push(Cone::SecondOrder(3));
         }
     }
-    let mut b: Vec<f64> = cuts
-        .iter()
-        .map(|c| c.contact.gap - c.h.dot(&c.lin))
-        .collect();
+    if friction == 0.0 && m > 0 {
+        cones.push(Cone::Nonnegative(m));
+    }
     // Δⱼ ≤ hiⱼ and −Δⱼ ≤ −loⱼ (an empty interval is a box no Δ satisfies: infeasible).
     for (k, &(j, lo, hi)) in intervals.iter().enumerate() {
-        a.put(m + 2 * k, j, 1.0);
+        a.put(contact_rows + 2 * k, j, 1.0);
         b.push(hi.min(1e6));
-        a.put(m + 2 * k + 1, j, -1.0);
+        a.put(contact_rows + 2 * k + 1, j, -1.0);
         b.push((-lo).min(1e6));
+    }
+    if !intervals.is_empty() {
+        cones.push(Cone::Nonnegative(2 * intervals.len()));
     }
     let problem = ConicProblem {
         p,
         q: vec![0.0; 6],
         a,
         b,
-        cones: vec![Cone::Nonnegative(rows)],
+        cones,
     };
     let solved = solve_conic(&problem, QP_TOLERANCES);
     match solved.status {
-        ConicStatus::Solved | ConicStatus::AlmostSolved => Ok((
-            Vector6::from_iterator(solved.x.iter().copied()),
-            solved.z[..m].to_vec(),
-        )),
+        ConicStatus::Solved | ConicStatus::AlmostSolved => {
+            let forces = (0..m)
+                .map(|i| {
+                    let z = &solved.z[per_cut * i..per_cut * (i + 1)];
+                    let tangential = match tangent_rows.get(i) {
+                        Some([(t1, _), (t2, _)]) => (t1 * z[1] + t2 * z[2]) * friction,
+                        None => Vec3::zeros(),
+                    };
+                    CutForce {
+                        normal: z[0],
+                        tangential,
+                    }
+                })
+                .collect();
+            Ok((Vector6::from_iterator(solved.x.iter().copied()), forces))
+        }
         ConicStatus::Rejected(e) => Err(SimError::Solver(format!("setup: {e}"))),
         ConicStatus::Unsolved(other) => Err(SimError::Solver(format!("{other:?}"))),
     }

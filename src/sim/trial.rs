@@ -3,7 +3,7 @@
 //! compliance map, or the nominal baseline) gives the corrective twist, plus force regulation
 //! along the nominal approach; the commanded pose advances by the twist and the part settles.
 
-use super::physics::{Settled, SimError, StepLimit, Stiffness, settle};
+use super::physics::{ContactModel, Settled, SimError, StepLimit, Stiffness, settle};
 use crate::contact::{
     Classifier, Contact, ContactId, ContactKind, ContactState, StateId, part_of, reduce_contacts,
 };
@@ -411,6 +411,7 @@ impl Trial {
                 pose: draw.start,
                 displacement: Vector6::zeros(),
                 contacts: Vec::new(),
+                friction: Vec::new(),
                 wrench: Vector6::zeros(),
                 penetration: 0.0,
                 iterations: 0,
@@ -481,6 +482,7 @@ pub struct Stepper<'t> {
     task: &'t Task,
     classifier: Classifier<'t>,
     stiffness: Stiffness,
+    contact_model: ContactModel,
     servo: Servo,
     goal_state: Option<ContactState>,
     planes: Vec<(usize, Vec3, f64)>,
@@ -505,6 +507,7 @@ impl<'t> Stepper<'t> {
             task,
             classifier: Classifier::new(&task.scene, delta),
             stiffness: Stiffness(Vector6::from_row_slice(&sim.stiffness)),
+            contact_model: ContactModel::of(delta, task.contact.friction),
             servo: Servo::new(sim.k_f, &sim.stiffness),
             goal_state: task.goal.as_ref().map(|g| g.state),
             planes: goal_planes(task),
@@ -744,8 +747,7 @@ impl<'t> Stepper<'t> {
             &run.commanded,
             &run.settled.pose,
             &self.stiffness,
-            delta,
-            4.0 * delta,
+            &self.contact_model,
             limit,
         );
         run.held = ((run.held << 1) | u32::from(next.as_ref().is_ok_and(|s| s.held)))

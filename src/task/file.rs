@@ -88,6 +88,7 @@ pub struct ContactFile {
     pub tolerance: S<f64>,
     pub applied_force: S<f64>,
     pub length_scale: S<f64>,
+    pub friction: Option<S<f64>>,
 }
 
 #[derive(Deserialize)]

@@ -115,6 +115,11 @@ pub(super) fn of(f: &TaskFile, meshes: &HashMap<String, u64>) -> String {
     h.f64("contact.tolerance", *c.tolerance.get_ref());
     h.f64("contact.applied_force", *c.applied_force.get_ref());
     h.f64("contact.length_scale", *c.length_scale.get_ref());
+    // Hashed only when given and not zero, so frictionless tasks keep the fingerprints (and the
+    // maps) they had before the key existed.
+    if let Some(mu) = c.friction.as_ref().filter(|mu| *mu.get_ref() != 0.0) {
+        h.f64("contact.friction", *mu.get_ref());
+    }
     if let Some(g) = &f.goal {
         for (i, l) in g.contacts.iter().flat_map(|c| c.get_ref()).enumerate() {
             h.str(&format!("goal.contacts[{i}]"), l.get_ref());

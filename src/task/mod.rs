@@ -12,7 +12,7 @@ mod validate;
 
 pub use error::{TaskError, show_number};
 pub use fingerprint::digest;
-pub use settings::MAX_ROLLOUTS;
+pub use settings::{MAX_FRICTION, MAX_ROLLOUTS};
 pub use validate::{error_at_key, load, parse};
 
 use crate::contact::{ContactId, ContactState};
@@ -179,7 +179,7 @@ pub struct Uncertainty {
     pub force: f64,
 }
 
-/// Contact settings (`[contact]`, every key required).
+/// Contact settings (`[contact]`, every key but `friction` required).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContactSettings {
     /// The contact tolerance δ (m).
@@ -188,6 +188,9 @@ pub struct ContactSettings {
     pub applied_force: f64,
     /// The length scale `L` (m) balancing forces and moments, linear and angular velocities.
     pub length_scale: f64,
+    /// The Coulomb friction coefficient μ at every elementary contact (`contact.friction`,
+    /// default 0: frictionless); docs/design.md §15.
+    pub friction: f64,
 }
 
 /// The goal contact state and what to do there.

@@ -19,6 +19,10 @@ pub const MAX_PERIODS: f64 = 1e6;
 /// 64 states and 15 actions is about a million closed-loop rollouts.
 pub const MAX_ROLLOUTS: usize = 1024;
 
+/// The largest Coulomb friction coefficient a task may give: rubber on rough steel is about 1,
+/// and above 10 every contact sticks (the cone is within 6° of a half-space).
+pub const MAX_FRICTION: f64 = 10.0;
+
 /// The smallest contact tolerance δ (m): below it the sweep's stopping distance, not δ, decides
 /// which features touch.
 pub const MIN_TOLERANCE: f64 = 1e-9;
@@ -61,7 +65,8 @@ impl Checker<'_> {
     }
 
     /// `[contact]`: δ ≥ [`MIN_TOLERANCE`], the applied force in (0, 10⁶] N, the length scale in
-    /// [[`MIN_LENGTH_SCALE`], 10⁶] m.
+    /// [[`MIN_LENGTH_SCALE`], 10⁶] m, the friction coefficient in [0, [`MAX_FRICTION`]] (default
+    /// 0).
     pub(super) fn contact(&self, c: &ContactFile) -> R<ContactSettings> {
         Ok(ContactSettings {
             tolerance: {
@@ -92,6 +97,10 @@ impl Checker<'_> {
                 false,
                 MAX_MAGNITUDE,
             )?,
+            friction: match &c.friction {
+                Some(mu) => self.number(mu, "contact.friction", 0.0, false, MAX_FRICTION)?,
+                None => 0.0,
+            },
         })
     }
 
