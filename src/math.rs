@@ -26,6 +26,27 @@ pub fn pose_from(position: Vec3, rotation: Vec3) -> Pose {
     )
 }
 
+/// `[f; ρ × f]`, `ρ = point − reference`: force `f` at `point` as a wrench about `reference`.
+pub fn force_wrench(point: &Pt3, f: &Vec3, reference: &Pt3) -> Wrench {
+    let m = (point - reference).cross(f);
+    Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
+}
+
+/// Two unit tangents completing the unit normal `n` to a right-handed orthonormal frame
+/// `(t₁, t₂, n)`: `t₁` is orthogonal to `n` and to the world axis least aligned with it.
+pub fn tangents(n: &Vec3) -> (Vec3, Vec3) {
+    let a = n.abs();
+    let axis = if a.x <= a.y && a.x <= a.z {
+        Vector3::x()
+    } else if a.y <= a.z {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    let t1 = axis.cross(n).normalize();
+    (t1, n.cross(&t1))
+}
+
 /// The conversions to parry3d-f64's glam types, kept in one place.
 pub mod to_parry {
     use super::{Pose, Vec3};

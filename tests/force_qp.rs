@@ -6,9 +6,10 @@ mod common;
 use common::{A, L, cube_on_plane};
 use comply::contact::{Classifier, Contact};
 use comply::math::{Pose, Pt3, Vec3, Wrench};
+use comply::math::{force_wrench, tangents};
 use comply::solve::{
-    ForceMethod, ForceSolution, ForceSolver, ForceStatus, Scale, applied_wrench, solve_force,
-    solve_force_clarabel,
+    ContactFrame, ForceMethod, ForceSolution, ForceSolver, ForceStatus, Scale, applied_wrench,
+    friction_generators, solve_force, solve_force_clarabel, solve_force_friction,
 };
 use nalgebra::{Translation3, UnitQuaternion, Vector6};
 
@@ -89,6 +90,90 @@ fn pushed_down_and_sideways_the_frictionless_residual_is_the_tangential_part() {
         let wc = Scale::new(L).unscale_wrench(&s.wrench);
         assert!((wc - Wrench::new(0.0, 0.0, -10.0 * d.z, 0.0, 0.0, 0.0)).norm() < 1e-7);
     }
+}
+
+/// The scaled wrench frames `[ĥ_n, ĥ_t₁, ĥ_t₂]` of the contacts at `pose`.
+fn frames(pose: &Pose) -> Vec<ContactFrame> {
+    let (contacts, _) = columns(pose);
+    let reference = Pt3::from(pose.translation.vector);
+    let scale = Scale::new(L);
+    contacts
+        .iter()
+        .map(|c| {
+            let (t1, t2) = tangents(&c.normal);
+            [c.normal, t1, t2].map(|d| scale.wrench(&force_wrench(&c.point, &d, &reference)))
+        })
+        .collect()
+}
+
+#[test]
+fn with_friction_a_push_inside_the_cone_is_balanced_and_one_outside_slides_on_its_edge() {
+    let pose = resting(UnitQuaternion::identity());
+    let f = frames(&pose);
+    assert_eq!(f.len(), 4);
+    let task = cube_on_plane();
+    let mu: f64 = 0.4;
+    for tan in [0.5 * mu, 0.9 * mu, 1.5 * mu, 3.0 * mu] {
+        // Pushed down at θ off the normal, toward (0.6, 0.8) in the plane.
+        let (c, s) = (1.0 / (1.0 + tan * tan).sqrt(), tan / (1.0 + tan * tan).sqrt());
+        let across = Vec3::new(0.6, 0.8, 0.0);
+        let d = across * s - Vec3::z() * c;
+        let we = applied_wrench(&task, &d);
+        let sol = solve_force_friction(&f, &we, mu);
+        assert_eq!(sol.status, ForceStatus::Solved);
+        let wc = Scale::new(L).unscale_wrench(&sol.wrench);
+        let friction = Vec3::new(wc[0], wc[1], 0.0);
+        if tan <= mu {
+            assert!(sol.residual.norm() < 1e-6, "tan θ = {tan} sticks: {:?}", sol.residual);
+            assert!((wc[2] - 10.0 * c).abs() < 1e-6, "f_n = {}", wc[2]);
+            assert!((friction + across * 10.0 * s).norm() < 1e-6);
+        } else {
+            // The projection of −w_e on the cone: its edge, f_n = f_a (cos θ + μ sin θ)/(1 + μ²)
+            // (more than Coulomb's f_a cos θ, the least-squares split of docs/design.md §15),
+            // the friction μ f_n against the push across; the rest is unbalanced.
+            let normal = 10.0 * (c + mu * s) / (1.0 + mu * mu);
+            assert!((wc[2] - normal).abs() < 1e-6, "tan θ = {tan}: f_n = {}", wc[2]);
+            assert!((friction + across * mu * normal).norm() < 1e-6, "{friction:?}");
+            assert!((sol.residual - (we + sol.wrench)).norm() < 1e-12);
+            assert!(sol.residual.norm() > 1e-3);
+        }
+        assert!(wc.fixed_rows::<3>(3).norm() < 1e-6, "no moment: {wc:?}");
+        // The pyramid of each cone, solved as the frictionless QP, is an inner approximation:
+        // it balances no more than the cone and no less than no friction.
+        let pyramid = solve_force(&friction_generators(&f, mu), &we, ForceMethod::Clarabel);
+        let cols = friction_generators(&f, 0.0);
+        let frictionless = solve_force(&cols, &we, ForceMethod::Clarabel);
+        let (r_cone, r_pyr, r_free) = (
+            sol.residual.norm(),
+            pyramid.residual.norm(),
+            frictionless.residual.norm(),
+        );
+        assert!(r_cone <= r_pyr + 1e-7 && r_pyr <= r_free + 1e-7, "{r_cone} {r_pyr} {r_free}");
+    }
+}
+
+#[test]
+fn without_friction_the_cone_program_is_the_force_qp() {
+    for r in [
+        UnitQuaternion::identity(),
+        UnitQuaternion::from_scaled_axis(Vec3::new(0.0, 0.3, 0.0)),
+        UnitQuaternion::from_scaled_axis(Vec3::new(0.2, 0.3, 0.1)),
+    ] {
+        let pose = resting(r);
+        let f = frames(&pose);
+        let (_, cols) = columns(&pose);
+        let task = cube_on_plane();
+        let we = applied_wrench(&task, &Vec3::new(0.3, -0.2, -1.0).normalize());
+        let qp = solve_force(&cols, &we, ForceMethod::Clarabel);
+        let socp = solve_force_friction(&f, &we, 0.0);
+        assert!((qp.residual - socp.residual).norm() < 1e-6);
+        assert!((qp.wrench - socp.wrench).norm() < 1e-6);
+    }
+    // Non-finite friction is a failed solve, not a panic.
+    let pose = resting(UnitQuaternion::identity());
+    let we = applied_wrench(&cube_on_plane(), &-Vec3::z());
+    let bad = solve_force_friction(&frames(&pose), &we, f64::NAN);
+    assert!(!bad.status.is_usable());
 }
 
 #[test]

@@ -3,8 +3,7 @@
 
 use super::build::StateCloud;
 use super::table::MapMeta;
-use crate::contact::{ContactLabel, StateId, elementary, evaluate, form};
-use crate::math::Pt3;
+use crate::contact::{ContactLabel, StateId, form};
 use crate::sim::Discovered;
 use crate::solve::{StateSolution, Synthesis};
 use crate::task::Task;
@@ -13,10 +12,11 @@ use nalgebra::Vector6;
 /// The most wrench-cone points a state adds to its cloud.
 pub const MAX_CONE_POINTS: usize = 48;
 
-/// Points of the state's frictionless wrench cone (docs/design.md §8) at its representative
-/// pose, cut where the push-back along `−d₀` is the applied force `f_a`, scaled `[f; m/L]`: each
-/// contact alone carrying it (the cut cone's vertices), each pair sharing it equally, and all
-/// sharing it (at most [`MAX_CONE_POINTS`]). A stiffness-controlled part's contact wrench moves
+/// Points of the state's wrench cone (docs/design.md §8) at its representative pose, cut where
+/// the push-back along `−d₀` is the applied force `f_a`, scaled `[f; m/L]`: each generator
+/// alone carrying it (the cut cone's vertices: a contact's normal, or with friction each edge
+/// of its friction pyramid), each pair sharing it equally, and all sharing it (at most
+/// [`MAX_CONE_POINTS`]). A stiffness-controlled part's contact wrench moves
 /// across this set — a peg flat on a face whose spring is wound up presses on one edge — while
 /// the representatives' signatures are only its no-moment points. Contacts that take no
 /// push-back add no vertex.
@@ -27,20 +27,16 @@ pub fn cone_points(
 ) -> Vec<Vector6<f64>> {
     let d0 = task.motion.direction;
     let f_a = task.contact.applied_force;
-    let reference = Pt3::from(state.pose.translation.vector);
-    let vertices: Vec<Vector6<f64>> = elementary(
-        &task.scene,
-        &state.state,
-        &state.pose,
-        task.contact.tolerance,
-    )
-    .into_iter()
-    .filter_map(|id| {
-        let h = evaluate(&task.scene, id, &state.pose).h(&reference);
-        let push = -d0.dot(&h.fixed_rows::<3>(0));
-        (push > 1e-9).then(|| scale.wrench(&(h * (f_a / push))))
-    })
-    .collect();
+    // The scaled space keeps forces as they are, so the push-back of a scaled generator is its
+    // unscaled one's.
+    let vertices: Vec<Vector6<f64>> =
+        crate::solve::contact_columns(task, &state.state, &state.pose, scale)
+            .into_iter()
+            .filter_map(|h| {
+                let push = -d0.dot(&h.fixed_rows::<3>(0));
+                (push > 1e-9).then(|| h * (f_a / push))
+            })
+            .collect();
     let mut out = vertices.clone();
     'pairs: for i in 0..vertices.len() {
         for j in i + 1..vertices.len() {
@@ -60,9 +56,10 @@ pub fn cone_points(
 /// The most poses at which [`state_cones`] gives a state's wrench cone.
 pub const MAX_CONES: usize = 8;
 
-/// The state's frictionless wrench cone at up to [`MAX_CONES`] of its representatives' touch
-/// poses, each by its unit generators: every elementary contact's wrench `h_i = [n_i; r_i × n_i]`
-/// about the reference point, scaled `[f; m/L]` and normalised. Every contact wrench the state can
+/// The state's wrench cone at up to [`MAX_CONES`] of its representatives' touch poses, each by
+/// its unit generators: every elementary contact's wrench `h_i = [n_i; r_i × n_i]` about the
+/// reference point (with friction, the edges of its friction pyramid), scaled `[f; m/L]` and
+/// normalised. Every contact wrench the state can
 /// carry at that pose, at any share of the load among its contacts, is a nonnegative
 /// combination of them. The cone moves with the pose (a peg tilted on an edge has the edge
 /// nearer its axis), so the poses are spread: the representatives whose signatures lie

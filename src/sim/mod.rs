@@ -13,14 +13,15 @@ pub use baseline::{Baseline, SpiralSearch, TiltInsertion};
 pub use campaign::{FORMAT, LISTED_FAILURES, Quantiles, SimReport, run_campaign};
 pub use physics::{
     ContactModel, Settled, SimError, StepLimit, Stiffness, displaced, displacement, settle,
-    tangents,
 };
 pub use plan::{
-    DISCOUNT, Discovered, MIN_SUCCESS, Planned, ROUNDS, RolloutSummary, StateRollouts,
+    DISCOUNT, Discovered, JammedAction, MIN_SUCCESS, Planned, ROUNDS, RolloutSummary, StateRollouts,
     plan_by_rollouts,
 };
 pub use policy::{LEVEL, MapPolicy, leveling, yielding};
-pub use rollout::{Action, Exploration, OBSERVED_PER_STATE, PERSIST, RolloutSettings, explore};
+pub use rollout::{
+    Action, Exploration, OBSERVED_PER_STATE, PERSIST, RolloutSettings, explore, jammed,
+};
 pub use trial::{
     Answer, Failure, MotionCommand, Nominal, Observation, Policy, Stepper, TraceRow, Trial,
     TrialResult, run_trial,

@@ -15,7 +15,7 @@
 
 use crate::contact::{Classifier, Contact, ContactKind};
 use crate::geometry::{Face, Scene, Side};
-use crate::math::{Pose, Pt3, Twist, Vec3, Wrench};
+use crate::math::{Pose, Pt3, Twist, Vec3, Wrench, force_wrench, tangents};
 use crate::solve::conic::{Cone, ConicProblem, ConicStatus, Sparse, Tolerances, solve_conic};
 use crate::solve::nnls;
 use nalgebra::{Translation3, UnitQuaternion, Vector6};
@@ -459,27 +459,6 @@ struct Cut {
     reference: Pt3,
     /// The linearisation that last saw the contact (1 …).
     iteration: usize,
-}
-
-/// `[f; ρ × f]`, `ρ = point − reference`: force `f` at `point` as a wrench about `reference`.
-fn force_wrench(point: &Pt3, f: &Vec3, reference: &Pt3) -> Wrench {
-    let m = (point - reference).cross(f);
-    Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
-}
-
-/// Two unit tangents completing the unit normal `n` to a right-handed orthonormal frame
-/// `(t₁, t₂, n)`: `t₁` is orthogonal to `n` and to the world axis least aligned with it.
-pub fn tangents(n: &Vec3) -> (Vec3, Vec3) {
-    let a = n.abs();
-    let axis = if a.x <= a.y && a.x <= a.z {
-        Vec3::x()
-    } else if a.y <= a.z {
-        Vec3::y()
-    } else {
-        Vec3::z()
-    };
-    let t1 = axis.cross(n).normalize();
-    (t1, n.cross(&t1))
 }
 
 /// One cut's multipliers: its normal force (N, ≥ 0) and its friction force on the moving part

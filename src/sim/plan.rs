@@ -47,9 +47,28 @@ pub struct StateRollouts {
     pub goal: u32,
     /// Of those, the ones that failed or made no progress within the horizon.
     pub failed: u32,
+    /// The actions of the state's set of fixed features that jammed in at least one rollout
+    /// (no progress over the horizon at the regulated push-back, docs/design.md §15), which the
+    /// policy weighs as failures; empty without friction, as a rule.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub jammed: Vec<JammedAction>,
     /// Whether no rollout met the state's own set of fixed features, and these are the figures
     /// of the explored set that shares the most fixed features with it (`nearest`).
     pub borrowed: bool,
+}
+
+/// An action that jammed in a state's rollouts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JammedAction {
+    /// Its name (`press`, `plan`, `slide`, `turn`, `level`).
+    pub action: String,
+    /// Its twist `[v; ω]`, `‖S v‖ = 1` (zero for `press`, `plan` and `level`, whose twists
+    /// change with what is sensed).
+    pub velocity: [f64; 6],
+    /// Its rollouts that jammed.
+    pub jammed: u32,
+    /// Its rollouts.
+    pub rollouts: u32,
 }
 
 /// The exploration as a whole (the report's `rollouts`).
@@ -71,7 +90,8 @@ pub struct RolloutSummary {
     pub discovered: usize,
     /// The model's probability that a start reaches the goal under the policy.
     pub predicted_success: f64,
-    /// Failed rollouts by reason (`stuck`: no progress within the horizon).
+    /// Failed rollouts by reason (`jammed`: no progress within the horizon at the regulated
+    /// push-back; `stuck`: no outcome within the horizon otherwise).
     pub failures: BTreeMap<String, u64>,
     /// Wall time (s).
     pub seconds: f64,
@@ -272,6 +292,7 @@ pub fn plan_by_rollouts<E>(
                 rollouts: count(&|_| true),
                 goal: count(&|n| n == Next::Goal),
                 failed: count(&|n| n == Next::Fail),
+                jammed: jammed_actions(&ex, j),
                 borrowed,
             });
             if success >= MIN_SUCCESS && action.command.is_some() {
@@ -326,6 +347,23 @@ pub fn plan_by_rollouts<E>(
         per_state,
         discovered,
     })
+}
+
+/// The actions of explored set `j` that jammed in some rollout, in the order tried.
+fn jammed_actions(ex: &Exploration, j: usize) -> Vec<JammedAction> {
+    let Some(jams) = ex.jammed.get(j) else {
+        return Vec::new();
+    };
+    jams.iter()
+        .enumerate()
+        .filter(|(_, n)| **n > 0)
+        .map(|(a, n)| JammedAction {
+            action: ex.actions[j][a].name.to_string(),
+            velocity: ex.actions[j][a].command.map_or([0.0; 6], |c| c.twist.into()),
+            jammed: *n,
+            rollouts: ex.outcomes[j][a].iter().map(|(_, c)| c).sum(),
+        })
+        .collect()
 }
 
 /// One round's choices, looked up by set of fixed features.

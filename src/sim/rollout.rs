@@ -90,8 +90,9 @@ pub struct Action {
 enum End {
     Goal,
     Failed(Failure),
-    /// No outcome within the horizon (or, for a start, the press limit).
-    Stuck,
+    /// No outcome within the horizon (or, for a start, the press limit); `jammed` when the
+    /// part ended where it started, at the regulated push-back ([`jammed`]).
+    Stuck { jammed: bool },
     /// In another state, with the trial at its first period there.
     In(ContactState, Box<Trial>),
 }
@@ -111,8 +112,12 @@ pub struct Exploration {
     pub starts: Vec<(Next, u32)>,
     /// Rollouts run (starts not included).
     pub rollouts: u64,
-    /// Failed rollouts by reason (`stuck` for the horizon), starts included.
+    /// Failed rollouts by reason (`jammed` or `stuck` for the horizon), starts included.
     pub failures: BTreeMap<&'static str, u64>,
+    /// Each explored state's rollouts that jammed, by action (as `outcomes`): no progress over
+    /// the horizon at the regulated push-back. They count as failures in `outcomes`, so the
+    /// policy avoids the actions that jam.
+    pub jammed: Vec<Vec<u32>>,
     /// The true contact states met where the controller was consulted, in the order first met,
     /// with up to [`OBSERVED_PER_STATE`] of their contact wrenches (scaled `[f; m/L]`, no
     /// sensor noise): the states a map can add to identify what the sampler never reached.
@@ -246,7 +251,7 @@ fn start(
     loop {
         let before = run.clone();
         let end = match period(stepper, &mut run, observe) {
-            None if run.periods() > limit => End::Stuck,
+            None if run.periods() > limit => End::Stuck { jammed: false },
             None => continue,
             Some(Ok(())) => End::Goal,
             // The probe ends the trial where the controller would first be consulted.
@@ -288,7 +293,7 @@ fn rollout(
         let Some(s) = policy.take() else {
             // Not consulted this period (free, or pressing): nothing seen.
             if run.periods() - first >= horizon {
-                return (End::Stuck, seen);
+                return (stuck(stepper, from, &run), seen);
             }
             continue;
         };
@@ -307,9 +312,45 @@ fn rollout(
             }
         }
         if run.periods() - first >= horizon {
-            return (End::Stuck, seen);
+            return (stuck(stepper, from, &run), seen);
         }
     }
+}
+
+/// A rollout past its horizon from `from`, now `run`: jammed or merely stuck ([`jammed`]).
+fn stuck(stepper: &Stepper, from: &Trial, run: &Trial) -> End {
+    let task = stepper.task();
+    End::Stuck {
+        jammed: jammed(
+            &from.pose(),
+            &run.pose(),
+            &run.contact_wrench(),
+            &task.motion.direction,
+            task.contact.tolerance,
+            task.contact.length_scale,
+            task.sim.f_ref,
+        ),
+    }
+}
+
+/// Whether a part that went from `from` to `to` over a rollout's horizon jammed (Whitney's
+/// sense, docs/design.md §15): it moved less than δ (a point at the length scale `L` from its
+/// reference point, too) while the contacts push back at least half the regulated force `f_ref`
+/// along the approach `−d0`; the controller pressed and nothing gave. A part that wandered, or
+/// hung with the push-back not built up, is stuck, not jammed.
+pub fn jammed(
+    from: &crate::math::Pose,
+    to: &crate::math::Pose,
+    contact: &Wrench,
+    d0: &crate::math::Vec3,
+    delta: f64,
+    length: f64,
+    f_ref: f64,
+) -> bool {
+    let d = super::displacement(from, to);
+    let moved = d.fixed_rows::<3>(0).norm() + d.fixed_rows::<3>(3).norm() * length;
+    let push = -d0.dot(&contact.fixed_rows::<3>(0));
+    moved < delta && push >= 0.5 * f_ref
 }
 
 /// The states met so far, with what exploring them needs.
@@ -336,8 +377,9 @@ impl Met {
                 *ex.failures.entry(f.key()).or_default() += 1;
                 Next::Fail
             }
-            End::Stuck => {
-                *ex.failures.entry("stuck").or_default() += 1;
+            End::Stuck { jammed } => {
+                let key = if jammed { "jammed" } else { "stuck" };
+                *ex.failures.entry(key).or_default() += 1;
                 Next::Fail
             }
             End::In(s, trial) => {
@@ -345,6 +387,7 @@ impl Met {
                     ex.states.push(s);
                     ex.actions.push(Vec::new());
                     ex.outcomes.push(Vec::new());
+                    ex.jammed.push(Vec::new());
                     self.poses.push(Vec::new());
                     self.visits.push(0);
                     self.explored.push(false);
@@ -435,6 +478,7 @@ pub fn explore(
             met.explored[s] = true;
             ex.actions[s] = actions(&ex.states[s]);
             ex.outcomes[s] = vec![Vec::new(); ex.actions[s].len()];
+            ex.jammed[s] = vec![0; ex.actions[s].len()];
             for a in 0..ex.actions[s].len() {
                 for j in 0..k {
                     jobs.push((s, a, j % met.poses[s].len(), stream));
@@ -477,6 +521,9 @@ pub fn explore(
         ex.rollouts += ends.len() as u64;
         let mut counts: BTreeMap<(usize, usize, Next), u32> = BTreeMap::new();
         for (&(s, a, _, _), (end, seen)) in jobs.iter().zip(ends) {
+            if matches!(end, End::Stuck { jammed: true }) {
+                ex.jammed[s][a] += 1;
+            }
             let next = met.place(&mut ex, end, seen);
             *counts.entry((s, a, next)).or_default() += 1;
         }
@@ -488,4 +535,32 @@ pub fn explore(
         }
     }
     ex
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Vec3, pose_from};
+
+    #[test]
+    fn a_part_that_pressed_and_did_not_move_jammed_and_one_that_moved_did_not() {
+        let (delta, length, f_ref) = (2e-4, 0.02, 10.0);
+        let d0 = -Vec3::z();
+        let from = pose_from(Vec3::new(0.0, 0.0, 0.01), Vec3::zeros());
+        let pushed_back = Vector6::new(0.0, 0.0, 9.0, 0.0, 0.0, 0.0);
+        let jam = |to, w| jammed(&from, &to, &w, &d0, delta, length, f_ref);
+        // 0.18 mm and 2 mrad (0.04 mm at L) is more than δ: progress.
+        let crept = pose_from(Vec3::new(0.0, 1.8e-4, 0.01), Vec3::new(0.002, 0.0, 0.0));
+        assert!(!jam(crept, pushed_back));
+        // 0.05 mm and 2 mrad, at 9 N of push-back: jammed.
+        let still = pose_from(Vec3::new(0.0, 5e-5, 0.01), Vec3::new(0.002, 0.0, 0.0));
+        assert!(jam(still, pushed_back));
+        // The same pose with the push-back not built up: stuck, not jammed.
+        assert!(!jam(still, Vector6::new(0.0, 0.0, 4.0, 0.0, 0.0, 0.0)));
+        // A force across the approach is not push-back.
+        assert!(!jam(still, Vector6::new(9.0, 0.0, 0.0, 0.0, 0.0, 0.0)));
+        // A part that slid 1 mm made progress, whatever the force.
+        let slid = pose_from(Vec3::new(0.001, 0.0, 0.01), Vec3::zeros());
+        assert!(!jam(slid, pushed_back));
+    }
 }

@@ -525,6 +525,11 @@ impl<'t> Stepper<'t> {
         }
     }
 
+    /// The task its trials run.
+    pub fn task(&self) -> &'t Task {
+        self.task
+    }
+
     /// The same stepper with no time limit: the caller decides when a trial has run long enough.
     pub fn unlimited(mut self) -> Self {
         self.steps = u32::MAX;

@@ -17,13 +17,14 @@ pub mod value;
 pub use command::Command;
 pub use dot::{DotNode, to_dot};
 pub use force::{
-    ForceMethod, ForceSolution, ForceSolver, ForceStatus, solve_force, solve_force_clarabel,
+    ContactFrame, ForceMethod, ForceSolution, ForceSolver, ForceStatus, friction_generators,
+    solve_force, solve_force_clarabel, solve_force_friction,
 };
 pub use graph::{Arc, Route, TransitionGraph};
 pub use nnls::{kkt_certified, nearest_in_cone, nnls, nnls_dense};
 pub use scale::Scale;
 pub use search::COMPLETE_GRAPH_NODES;
-pub use signatures::{PoseSource, Signature, applied_wrench, contact_columns};
+pub use signatures::{PoseSource, Signature, applied_wrench, contact_columns, contact_frames};
 pub use synthesis::{
     SolveCounts, SolveSettings, SolveTiming, StateInput, StateSolution, Synthesis, synthesise,
 };

@@ -2,11 +2,14 @@
 //! indices, the force QP at each one's touch pose, and the pose the state's motions are solved
 //! at.
 
-use super::force::{ForceMethod, ForceSolution, ForceSolver, ForceStatus, solve_force};
+use super::force::{
+    ContactFrame, ForceMethod, ForceSolution, ForceSolver, ForceStatus, friction_generators,
+    solve_force, solve_force_friction,
+};
 use super::scale::Scale;
 use super::synthesis::{SolveCounts, StateInput};
 use crate::contact::{Classifier, ContactState, elementary, evaluate, reduce_contacts};
-use crate::math::{Pose, Pt3, Vec3};
+use crate::math::{Pose, Pt3, Vec3, force_wrench, tangents};
 use crate::sample::{CpuSampler, SampleDraw, SweepOutcome, draw_sample, sensor_error};
 use crate::task::Task;
 use nalgebra::Vector6;
@@ -35,8 +38,9 @@ pub struct Signature {
     pub force: ForceSolution,
     /// The sample's sensor error `e` (scaled, from `sensor_error`).
     pub sensor: Vector6<f64>,
-    /// The force QP's columns: each contact's wrench `ĥ_i` at the sample's touch pose, scaled
-    /// — the generators of the state's wrench cone there.
+    /// The generators of the state's wrench cone at the sample's touch pose, scaled
+    /// ([`contact_columns`]): each contact's wrench `ĥ_i`, the force QP's columns; with
+    /// friction, the edges of each contact's friction pyramid.
     pub columns: Vec<Vector6<f64>>,
 }
 
@@ -53,19 +57,39 @@ pub fn applied_wrench(task: &Task, direction: &Vec3) -> Vector6<f64> {
     Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
 }
 
-/// The scaled wrench `ĥ_i` of each elementary contact that stands for `state`'s principal
-/// contacts with the moving part at `pose` ([`elementary`]), about the reference point (the
-/// pose's origin): the force QP's columns, the generators of the state's wrench cone there.
+/// The generators of `state`'s wrench cone with the moving part at `pose`, scaled, about the
+/// reference point (the pose's origin): without friction the wrench `ĥ_i` of each elementary
+/// contact that stands for its principal contacts ([`elementary`]), the force QP's columns;
+/// with friction the edges of each one's friction pyramid ([`friction_generators`]).
 pub fn contact_columns(
     task: &Task,
     state: &ContactState,
     pose: &Pose,
     scale: Scale,
 ) -> Vec<Vector6<f64>> {
+    friction_generators(
+        &contact_frames(task, state, pose, scale),
+        task.contact.friction,
+    )
+}
+
+/// Each elementary contact's scaled wrench frame at `pose` (as [`contact_columns`]'s
+/// contacts): the unit normal force's wrench `ĥ_n` and those of the two tangents
+/// ([`crate::math::tangents`]).
+pub fn contact_frames(
+    task: &Task,
+    state: &ContactState,
+    pose: &Pose,
+    scale: Scale,
+) -> Vec<ContactFrame> {
     let reference = Pt3::from(pose.translation.vector);
     elementary(&task.scene, state, pose, task.contact.tolerance)
         .into_iter()
-        .map(|id| scale.wrench(&evaluate(&task.scene, id, pose).h(&reference)))
+        .map(|id| {
+            let c = evaluate(&task.scene, id, pose);
+            let (t1, t2) = tangents(&c.normal);
+            [c.normal, t1, t2].map(|d| scale.wrench(&force_wrench(&c.point, &d, &reference)))
+        })
         .collect()
 }
 
@@ -88,8 +112,15 @@ fn signature(
         classifier.classify(&pose),
     )
     .is_some_and(|s| s == *state);
-    let columns = contact_columns(task, state, &pose, scale);
-    let force = solve_force(&columns, &applied_wrench(task, &draw.direction), method);
+    let frames = contact_frames(task, state, &pose, scale);
+    let mu = task.contact.friction;
+    let columns = friction_generators(&frames, mu);
+    let applied = applied_wrench(task, &draw.direction);
+    let force = if mu > 0.0 {
+        solve_force_friction(&frames, &applied, mu)
+    } else {
+        solve_force(&columns, &applied, method)
+    };
     Some((
         pose,
         matches,
