@@ -130,6 +130,42 @@ fn the_nominal_push_on_peg_in_hole_times_out_or_wedges_the_peg() {
     assert_eq!(outcome(&task, &push, 101, 2), Err(Failure::Physics));
 }
 
+#[test]
+fn a_part_that_friction_holds_against_the_tracking_push_is_jammed() {
+    // Flat on the block at f_ref = 10 N and told to slide along +x, expecting the flat peg's
+    // signature (so the moments are left to the stiffness, not servoed: the peg does not tip
+    // over its leading edge): the force servo holds the spring's pull across at
+    // speed / k_f = 20 N, below μ f_n = 30 N at μ = 3, so the peg does not move, and past the
+    // time limit the trial is jammed, not a timeout.
+    let mut task = flat_approach();
+    task.sim.time_limit = 16.0;
+    assert!(comply::sim::jam_time(&task) <= 12.0);
+    let slide = Always(Some(Answer::Move(MotionCommand {
+        twist: Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        expect: Some(Vector6::new(0.0, 0.0, task.sim.f_ref, 0.0, 0.0, 0.0)),
+        state: None,
+        next: None,
+    })));
+    task.contact.friction = 3.0;
+    let r = run_trial(&task, &slide, 1, 0, true);
+    assert_eq!(r.outcome, Err(Failure::Jammed));
+    // Still over the last jam time.
+    let still = (comply::sim::jam_time(&task) / task.sim.period) as usize;
+    let (first, last) = (&r.trace[r.trace.len() - still], r.trace.last().unwrap());
+    assert!(
+        (last.position - first.position).norm() < task.contact.tolerance,
+        "moved {:?}",
+        last.position - first.position
+    );
+    // Without friction the same command slides the peg off the block.
+    task.contact.friction = 0.0;
+    assert_ne!(outcome(&task, &slide, 1, 0), Err(Failure::Jammed));
+    // Pressed still, with nothing across for friction to hold, it times out.
+    task.contact.friction = 3.0;
+    let hold = Always(Some(Answer::Move(MotionCommand::twist(Vector6::zeros()))));
+    assert_eq!(outcome(&task, &hold, 1, 0), Err(Failure::Timeout));
+}
+
 /// Every reason, by an exhaustive match: a new one does not compile here until it is listed
 /// (and given its test above).
 fn listed(f: Failure) -> Failure {
@@ -140,7 +176,8 @@ fn listed(f: Failure) -> Failure {
         | Failure::LeftGoal
         | Failure::Unrecoverable
         | Failure::UnknownWrench
-        | Failure::Physics => f,
+        | Failure::Physics
+        | Failure::Jammed => f,
     }
 }
 
@@ -150,5 +187,6 @@ fn every_failure_reason_has_its_own_key() {
         Failure::ALL.iter().map(|&f| listed(f).key()).collect();
     assert_eq!(keys.len(), Failure::ALL.len());
     // As many as the arms of `listed`'s exhaustive match: `ALL` misses none.
-    assert_eq!(Failure::ALL.len(), 7);
+    assert_eq!(Failure::ALL.len(), 8);
 }
+

@@ -20,9 +20,9 @@ pub use plan::{
 };
 pub use policy::{LEVEL, MapPolicy, leveling, yielding};
 pub use rollout::{
-    Action, Exploration, OBSERVED_PER_STATE, PERSIST, RolloutSettings, explore, jammed,
+    Action, Exploration, OBSERVED_PER_STATE, PERSIST, RolloutSettings, explore,
 };
 pub use trial::{
     Answer, Failure, MotionCommand, Nominal, Observation, Policy, Stepper, TraceRow, Trial,
-    TrialResult, run_trial,
+    TrialResult, jam_time, jammed, run_trial,
 };

@@ -317,40 +317,18 @@ fn rollout(
     }
 }
 
-/// A rollout past its horizon from `from`, now `run`: jammed or merely stuck ([`jammed`]).
+/// A rollout past its horizon from `from`, now `run`: jammed or merely stuck
+/// ([`super::trial::jammed`]).
 fn stuck(stepper: &Stepper, from: &Trial, run: &Trial) -> End {
-    let task = stepper.task();
     End::Stuck {
-        jammed: jammed(
+        jammed: super::trial::jammed(
+            stepper.task(),
             &from.pose(),
             &run.pose(),
             &run.contact_wrench(),
-            &task.motion.direction,
-            task.contact.tolerance,
-            task.contact.length_scale,
-            task.sim.f_ref,
+            run.friction_force(),
         ),
     }
-}
-
-/// Whether a part that went from `from` to `to` over a rollout's horizon jammed (Whitney's
-/// sense, docs/design.md §15): it moved less than δ (a point at the length scale `L` from its
-/// reference point, too) while the contacts push back at least half the regulated force `f_ref`
-/// along the approach `−d0`; the controller pressed and nothing gave. A part that wandered, or
-/// hung with the push-back not built up, is stuck, not jammed.
-pub fn jammed(
-    from: &crate::math::Pose,
-    to: &crate::math::Pose,
-    contact: &Wrench,
-    d0: &crate::math::Vec3,
-    delta: f64,
-    length: f64,
-    f_ref: f64,
-) -> bool {
-    let d = super::displacement(from, to);
-    let moved = d.fixed_rows::<3>(0).norm() + d.fixed_rows::<3>(3).norm() * length;
-    let push = -d0.dot(&contact.fixed_rows::<3>(0));
-    moved < delta && push >= 0.5 * f_ref
 }
 
 /// The states met so far, with what exploring them needs.
@@ -535,32 +513,4 @@ pub fn explore(
         }
     }
     ex
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::math::{Vec3, pose_from};
-
-    #[test]
-    fn a_part_that_pressed_and_did_not_move_jammed_and_one_that_moved_did_not() {
-        let (delta, length, f_ref) = (2e-4, 0.02, 10.0);
-        let d0 = -Vec3::z();
-        let from = pose_from(Vec3::new(0.0, 0.0, 0.01), Vec3::zeros());
-        let pushed_back = Vector6::new(0.0, 0.0, 9.0, 0.0, 0.0, 0.0);
-        let jam = |to, w| jammed(&from, &to, &w, &d0, delta, length, f_ref);
-        // 0.18 mm and 2 mrad (0.04 mm at L) is more than δ: progress.
-        let crept = pose_from(Vec3::new(0.0, 1.8e-4, 0.01), Vec3::new(0.002, 0.0, 0.0));
-        assert!(!jam(crept, pushed_back));
-        // 0.05 mm and 2 mrad, at 9 N of push-back: jammed.
-        let still = pose_from(Vec3::new(0.0, 5e-5, 0.01), Vec3::new(0.002, 0.0, 0.0));
-        assert!(jam(still, pushed_back));
-        // The same pose with the push-back not built up: stuck, not jammed.
-        assert!(!jam(still, Vector6::new(0.0, 0.0, 4.0, 0.0, 0.0, 0.0)));
-        // A force across the approach is not push-back.
-        assert!(!jam(still, Vector6::new(9.0, 0.0, 0.0, 0.0, 0.0, 0.0)));
-        // A part that slid 1 mm made progress, whatever the force.
-        let slid = pose_from(Vec3::new(0.001, 0.0, 0.01), Vec3::zeros());
-        assert!(!jam(slid, pushed_back));
-    }
 }

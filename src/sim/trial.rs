@@ -175,11 +175,16 @@ pub enum Failure {
     /// The contact QP failed, the part was held (no settle without penetration) in ten of
     /// twenty periods, or a held part's wrench passed `sim.max_force`.
     Physics,
+    /// The time limit passed with the part jammed ([`jammed`]): it had not moved for the last
+    /// [`jam_time`] while the contacts pushed back at the regulated force and friction carried
+    /// part of it (Whitney's jamming or wedging, docs/design.md §15). Counted apart from
+    /// [`Failure::Timeout`], which it would otherwise be.
+    Jammed,
 }
 
 impl Failure {
     /// Every reason, in the order reports list them.
-    pub const ALL: [Failure; 7] = [
+    pub const ALL: [Failure; 8] = [
         Failure::Timeout,
         Failure::OverForce,
         Failure::LostContact,
@@ -187,10 +192,12 @@ impl Failure {
         Failure::Unrecoverable,
         Failure::UnknownWrench,
         Failure::Physics,
+        Failure::Jammed,
     ];
 
     /// The reason's key in `comply-sim/1` (`failures`, `failed_trials`): `timeout`,
-    /// `over_force`, `lost_contact`, `left_goal`, `unrecoverable`, `unknown_wrench`, `physics`.
+    /// `over_force`, `lost_contact`, `left_goal`, `unrecoverable`, `unknown_wrench`, `physics`,
+    /// `jammed`.
     pub fn key(&self) -> &'static str {
         match self {
             Failure::Timeout => "timeout",
@@ -200,6 +207,7 @@ impl Failure {
             Failure::Unrecoverable => "unrecoverable",
             Failure::UnknownWrench => "unknown_wrench",
             Failure::Physics => "physics",
+            Failure::Jammed => "jammed",
         }
     }
 }
@@ -394,6 +402,9 @@ pub struct Trial {
     pressed: Option<(f64, Pose)>,
     /// Bit k: whether the part was held k periods ago.
     held: u32,
+    /// When the part last moved more than δ from where it then was, and that pose: it has
+    /// been still since ([`jammed`]).
+    still_since: (f64, Pose),
     result: TrialResult,
 }
 
@@ -427,6 +438,7 @@ impl Trial {
             arrived: None,
             pressed: None,
             held: 0,
+            still_since: (0.0, draw.start),
             result: TrialResult {
                 outcome: Err(Failure::Timeout),
                 time_to_goal: None,
@@ -467,6 +479,12 @@ impl Trial {
     /// point), without sensor noise: what the next period senses, plus noise.
     pub fn contact_wrench(&self) -> Wrench {
         self.settled.wrench
+    }
+
+    /// The friction forces' total magnitude on the part at the settled pose (N): zero without
+    /// friction.
+    pub fn friction_force(&self) -> f64 {
+        self.settled.friction.iter().map(|f| f.norm()).sum()
     }
 
     /// What the trial has given so far; its outcome is final once a period reported the end.
@@ -542,6 +560,20 @@ impl<'t> Stepper<'t> {
     /// [`Failure::Timeout`].
     pub fn period(&mut self, run: &mut Trial, policy: &dyn Policy, record: bool) -> bool {
         if run.step > self.steps {
+            let (since, _) = run.still_since;
+            let t = run.step as f64 * self.task.sim.period;
+            if run.result.outcome == Err(Failure::Timeout)
+                && t - since >= jam_time(self.task)
+                && jammed(
+                    self.task,
+                    &run.still_since.1,
+                    &run.settled.pose,
+                    &run.settled.wrench,
+                    run.friction_force(),
+                )
+            {
+                run.result.outcome = Err(Failure::Jammed);
+            }
             return true;
         }
         let task = self.task;
@@ -766,6 +798,10 @@ impl<'t> Stepper<'t> {
             }
         }) {
             Ok(s) => {
+                let (_, anchor) = run.still_since;
+                if moved(&anchor, &s.pose, l) > delta {
+                    run.still_since = (t + sim.period, s.pose);
+                }
                 run.settled = s;
                 false
             }
@@ -775,6 +811,33 @@ impl<'t> Stepper<'t> {
             }
         }
     }
+}
+
+/// How far a part moved from `from` to `to` (m): its reference point's displacement plus its
+/// rotation's at `length` (the task's L) from it.
+fn moved(from: &Pose, to: &Pose, length: f64) -> f64 {
+    let d = super::displacement(from, to);
+    d.fixed_rows::<3>(0).norm() + d.fixed_rows::<3>(3).norm() * length
+}
+
+/// How long a part must stay still to be [`jammed`]: the time a point at L takes to move 2L at
+/// `sim.speed`, at least 1 s (the rollouts' horizon, docs/design.md §7).
+pub fn jam_time(task: &Task) -> f64 {
+    (2.0 * task.contact.length_scale / task.sim.speed).max(1.0)
+}
+
+/// Whether a part that went from `from` to `to` (having stayed still for [`jam_time`]) jammed,
+/// in Whitney's sense (docs/design.md §15): it moved less than δ, a point at L from its
+/// reference point included, while the contact wrench `contact` pushed back at least half the
+/// regulated `f_ref` along the approach and friction carried at least a tenth of `f_ref`
+/// (`friction`, N, the friction forces' total magnitude). The controller pressed and friction
+/// held: without friction a part that does not move is blocked, or stuck, not jammed.
+pub fn jammed(task: &Task, from: &Pose, to: &Pose, contact: &Wrench, friction: f64) -> bool {
+    let f_ref = task.sim.f_ref;
+    let push = -task.motion.direction.dot(&contact.fixed_rows::<3>(0));
+    moved(from, to, task.contact.length_scale) < task.contact.tolerance
+        && push >= 0.5 * f_ref
+        && friction >= 0.1 * f_ref
 }
 
 fn row(t: f64, pose: &Pose, sensed: Wrench, state: ContactState, command: Twist) -> TraceRow {
