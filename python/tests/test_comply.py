@@ -211,6 +211,16 @@ def test_simulate_returns_the_campaign_report(block_task, block_map):
         other.simulate(cmap, trials=1)
 
 
+def test_simulate_at_another_friction_keeps_the_map(block_task, block_map):
+    _, cmap = block_map
+    rough = block_task.simulate(cmap, trials=4, friction=0.3)
+    assert rough["friction"] == 0.3 and rough["trials"] == 4
+    assert block_task.simulate(cmap, trials=1)["friction"] == 0.0
+    assert "jammed" in rough["failures"]
+    with pytest.raises(comply.BadInput, match="friction"):
+        block_task.simulate(cmap, trials=1, friction=-0.1)
+
+
 def test_build_report_and_map_metadata(block_task):
     cmap = block_task.build(samples=5_000, backend="cpu")
     report = cmap.report
