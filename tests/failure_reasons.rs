@@ -189,4 +189,3 @@ fn every_failure_reason_has_its_own_key() {
     // As many as the arms of `listed`'s exhaustive match: `ALL` misses none.
     assert_eq!(Failure::ALL.len(), 8);
 }
-

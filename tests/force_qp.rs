@@ -115,7 +115,10 @@ fn with_friction_a_push_inside_the_cone_is_balanced_and_one_outside_slides_on_it
     let mu: f64 = 0.4;
     for tan in [0.5 * mu, 0.9 * mu, 1.5 * mu, 3.0 * mu] {
         // Pushed down at θ off the normal, toward (0.6, 0.8) in the plane.
-        let (c, s) = (1.0 / (1.0 + tan * tan).sqrt(), tan / (1.0 + tan * tan).sqrt());
+        let (c, s) = (
+            1.0 / (1.0 + tan * tan).sqrt(),
+            tan / (1.0 + tan * tan).sqrt(),
+        );
         let across = Vec3::new(0.6, 0.8, 0.0);
         let d = across * s - Vec3::z() * c;
         let we = applied_wrench(&task, &d);
@@ -124,7 +127,11 @@ fn with_friction_a_push_inside_the_cone_is_balanced_and_one_outside_slides_on_it
         let wc = Scale::new(L).unscale_wrench(&sol.wrench);
         let friction = Vec3::new(wc[0], wc[1], 0.0);
         if tan <= mu {
-            assert!(sol.residual.norm() < 1e-6, "tan θ = {tan} sticks: {:?}", sol.residual);
+            assert!(
+                sol.residual.norm() < 1e-6,
+                "tan θ = {tan} sticks: {:?}",
+                sol.residual
+            );
             assert!((wc[2] - 10.0 * c).abs() < 1e-6, "f_n = {}", wc[2]);
             assert!((friction + across * 10.0 * s).norm() < 1e-6);
         } else {
@@ -132,8 +139,15 @@ fn with_friction_a_push_inside_the_cone_is_balanced_and_one_outside_slides_on_it
             // (more than Coulomb's f_a cos θ, the least-squares split of docs/design.md §15),
             // the friction μ f_n against the push across; the rest is unbalanced.
             let normal = 10.0 * (c + mu * s) / (1.0 + mu * mu);
-            assert!((wc[2] - normal).abs() < 1e-6, "tan θ = {tan}: f_n = {}", wc[2]);
-            assert!((friction + across * mu * normal).norm() < 1e-6, "{friction:?}");
+            assert!(
+                (wc[2] - normal).abs() < 1e-6,
+                "tan θ = {tan}: f_n = {}",
+                wc[2]
+            );
+            assert!(
+                (friction + across * mu * normal).norm() < 1e-6,
+                "{friction:?}"
+            );
             assert!((sol.residual - (we + sol.wrench)).norm() < 1e-12);
             assert!(sol.residual.norm() > 1e-3);
         }
@@ -148,7 +162,10 @@ fn with_friction_a_push_inside_the_cone_is_balanced_and_one_outside_slides_on_it
             pyramid.residual.norm(),
             frictionless.residual.norm(),
         );
-        assert!(r_cone <= r_pyr + 1e-7 && r_pyr <= r_free + 1e-7, "{r_cone} {r_pyr} {r_free}");
+        assert!(
+            r_cone <= r_pyr + 1e-7 && r_pyr <= r_free + 1e-7,
+            "{r_cone} {r_pyr} {r_free}"
+        );
     }
 }
 

@@ -78,7 +78,10 @@ fn a_frictionless_tracking_map_keeps_tracking_at_a_friction_of_three_tenths() {
 fn a_task_written_frictionless_runs_the_frictionless_trials() {
     let plain = shipped("block_tracking");
     let zero = with_friction("block_tracking", 0.0);
-    assert_eq!(plain.fingerprint, zero.fingerprint, "friction = 0 is the default");
+    assert_eq!(
+        plain.fingerprint, zero.fingerprint,
+        "friction = 0 is the default"
+    );
     let rough = with_friction("block_tracking", 0.3);
     assert_ne!(plain.fingerprint, rough.fingerprint);
     let options = SimOptions {
@@ -114,7 +117,11 @@ fn a_rough_peg_in_hole_build_names_its_jams_and_avoids_them() {
         let Some(r) = &s.rollouts else { continue };
         for j in &r.jammed {
             named += 1;
-            assert!(j.jammed >= 1 && j.jammed <= j.rollouts, "state {}: {j:?}", s.id);
+            assert!(
+                j.jammed >= 1 && j.jammed <= j.rollouts,
+                "state {}: {j:?}",
+                s.id
+            );
             // An action that jammed in every rollout never reaches the goal: where another
             // does, the policy does not choose it.
             if j.jammed == j.rollouts && r.success > 0.0 && !r.borrowed {
@@ -129,6 +136,9 @@ fn a_rough_peg_in_hole_build_names_its_jams_and_avoids_them() {
             }
         }
     }
-    assert!(named == 0 || jams > 0, "{named} jammed actions named, no jammed rollout");
+    assert!(
+        named == 0 || jams > 0,
+        "{named} jammed actions named, no jammed rollout"
+    );
     eprintln!("{jams} jammed rollouts; {named} jammed actions named over the states");
 }

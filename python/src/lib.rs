@@ -244,6 +244,10 @@ impl Task {
     /// arrow; the file's bytes (`format` `"gif"` or `"svg"`), as `comply simulate --animate`
     /// writes them.
     #[pyo3(signature = (map = None, trial = 0, seed = None, baseline = "push", format = "gif", friction = None))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "Python keyword arguments, each with its default"
+    )]
     fn animate<'py>(
         &self,
         py: Python<'py>,

@@ -15,13 +15,11 @@ pub use physics::{
     ContactModel, Settled, SimError, StepLimit, Stiffness, displaced, displacement, settle,
 };
 pub use plan::{
-    DISCOUNT, Discovered, JammedAction, MIN_SUCCESS, Planned, ROUNDS, RolloutSummary, StateRollouts,
-    plan_by_rollouts,
+    DISCOUNT, Discovered, JammedAction, MIN_SUCCESS, Planned, ROUNDS, RolloutSummary,
+    StateRollouts, plan_by_rollouts,
 };
 pub use policy::{LEVEL, MapPolicy, leveling, yielding};
-pub use rollout::{
-    Action, Exploration, OBSERVED_PER_STATE, PERSIST, RolloutSettings, explore,
-};
+pub use rollout::{Action, Exploration, OBSERVED_PER_STATE, PERSIST, RolloutSettings, explore};
 pub use trial::{
     Answer, Failure, MotionCommand, Nominal, Observation, Policy, Stepper, TraceRow, Trial,
     TrialResult, jam_time, jammed, run_trial,

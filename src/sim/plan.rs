@@ -359,7 +359,9 @@ fn jammed_actions(ex: &Exploration, j: usize) -> Vec<JammedAction> {
         .filter(|(_, n)| **n > 0)
         .map(|(a, n)| JammedAction {
             action: ex.actions[j][a].name.to_string(),
-            velocity: ex.actions[j][a].command.map_or([0.0; 6], |c| c.twist.into()),
+            velocity: ex.actions[j][a]
+                .command
+                .map_or([0.0; 6], |c| c.twist.into()),
             jammed: *n,
             rollouts: ex.outcomes[j][a].iter().map(|(_, c)| c).sum(),
         })

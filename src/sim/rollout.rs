@@ -92,7 +92,9 @@ enum End {
     Failed(Failure),
     /// No outcome within the horizon (or, for a start, the press limit); `jammed` when the
     /// part ended where it started, at the regulated push-back ([`jammed`]).
-    Stuck { jammed: bool },
+    Stuck {
+        jammed: bool,
+    },
     /// In another state, with the trial at its first period there.
     In(ContactState, Box<Trial>),
 }

@@ -127,10 +127,17 @@ pub type ContactFrame = [Vector6<f64>; 3];
 /// `fᵢ = (λᵢ, φᵢ₁, φᵢ₂)` each contact's force in its frame, minimise `½‖r‖²` subject to
 /// `r − Σ [ĥ_n ĥ_t₁ ĥ_t₂]ᵢ fᵢ = ŵ_e` (zero cone) and `(μ λᵢ, φᵢ₁, φᵢ₂) ∈ Q³` (second-order
 /// cones). `μ = 0` is the frictionless QP. The solution's `x` are the normal forces λ.
-pub fn solve_force_friction(frames: &[ContactFrame], applied: &Vector6<f64>, mu: f64) -> ForceSolution {
+pub fn solve_force_friction(
+    frames: &[ContactFrame],
+    applied: &Vector6<f64>,
+    mu: f64,
+) -> ForceSolution {
     let k = frames.len();
     let finite = applied.iter().all(|v| v.is_finite())
-        && frames.iter().flatten().all(|c| c.iter().all(|v| v.is_finite()))
+        && frames
+            .iter()
+            .flatten()
+            .all(|c| c.iter().all(|v| v.is_finite()))
         && mu.is_finite()
         && mu >= 0.0;
     let failed = |why: String| ForceSolution {
@@ -144,7 +151,13 @@ pub fn solve_force_friction(frames: &[ContactFrame], applied: &Vector6<f64>, mu:
         return failed("non-finite contact or applied wrench, or friction".into());
     }
     if k == 0 {
-        return solution(&[], applied, Vec::new(), ForceStatus::Solved, ForceSolver::Clarabel);
+        return solution(
+            &[],
+            applied,
+            Vec::new(),
+            ForceStatus::Solved,
+            ForceSolver::Clarabel,
+        );
     }
     let n = 3 * k + 6;
     let mut p = Sparse::new(n, n);
@@ -214,9 +227,7 @@ pub fn friction_generators(frames: &[ContactFrame], mu: f64) -> Vec<Vector6<f64>
     }
     frames
         .iter()
-        .flat_map(|[hn, t1, t2]| {
-            [hn + t1 * mu, hn - t1 * mu, hn + t2 * mu, hn - t2 * mu]
-        })
+        .flat_map(|[hn, t1, t2]| [hn + t1 * mu, hn - t1 * mu, hn + t2 * mu, hn - t2 * mu])
         .collect()
 }
 
