@@ -9,7 +9,7 @@ use comply::task::Task;
 use nalgebra::Vector6;
 
 mod common;
-use common::{DELTA, cube_task as task};
+use common::{DELTA, cube_on_plane as plane, cube_task as task};
 
 /// 2 000 N/m: 1 mm of spring is 2 N.
 const K: f64 = 2000.0;
@@ -18,17 +18,7 @@ fn stiffness() -> Stiffness {
     Stiffness(Vector6::new(K, K, K, 20.0, 20.0, 20.0))
 }
 
-/// The 1 m slab whose top face is z = 0.
-fn plane() -> Task {
-    task(
-        r#"[[fixed]]
-name = "plane"
-shape = { box = [1.0, 1.0, 0.02] }
-pose = { position = [0.0, 0.0, -0.01] }"#,
-    )
-}
-
-/// The 50 mm cube's centre when it rests on [`plane`].
+/// The 50 mm cube's centre when it rests on the slab of [`plane`].
 const REST: f64 = 0.025;
 
 /// Settles the part period after period, each linearised at (and slipping from) the last
