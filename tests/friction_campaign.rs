@@ -142,3 +142,20 @@ fn a_rough_peg_in_hole_build_names_its_jams_and_avoids_them() {
     );
     eprintln!("{jams} jammed rollouts; {named} jammed actions named over the states");
 }
+
+#[test]
+fn an_edge_edge_artefact_at_the_last_pose_does_not_end_a_rough_trial_in_physics() {
+    // Push trial 15 of peg_in_hole at μ = 0.1, seed 101: the peg slides down the hole's wall with
+    // an edge–edge contact found 0.48 mm deep at the last period's pose (the EE test's
+    // discontinuity), which the settle once tried to undo; with friction that had no solution
+    // and the trial failed `physics`. It now presses on, as the frictionless trial does.
+    let task = shipped("peg_in_hole");
+    let options = SimOptions {
+        trials: 16,
+        seed: Some(101),
+        friction: Some(0.1),
+        ..Default::default()
+    };
+    let r = comply::simulate_trial(&task, None, &options, 15).unwrap();
+    assert_ne!(r.outcome, Err(comply::sim::Failure::Physics));
+}
