@@ -1,9 +1,10 @@
 //! Every reason a trial can fail (docs/design.md §9), each provoked on a case where it is the
 //! right verdict: hand-made policies for the policy's own verdicts (an unknown wrench, an
 //! unrecoverable state, a part lifted off the goal while tracking), a force limit below the
-//! regulated push for `over_force`, and trials of the nominal push baseline (`simulate --no-map`,
-//! seed 101) that the campaigns recorded as `timeout`, `physics` and `left_goal` — run again here,
-//! deterministic, with the trace to show why.
+//! regulated push for `over_force`, a part started inside the block for `physics`, a slide that
+//! friction holds for `jammed`, and trials of the nominal push baseline (`simulate --no-map`, seed
+//! 101) that the campaigns recorded as `timeout` and `left_goal` — run again here, deterministic,
+//! with the trace to show why.
 
 use comply::Task;
 use comply::math::Wrench;
@@ -121,13 +122,26 @@ fn the_nominal_push_slides_off_the_block_in_the_wrong_state_left_goal() {
 }
 
 #[test]
-fn the_nominal_push_on_peg_in_hole_times_out_or_wedges_the_peg() {
+fn the_nominal_push_on_peg_in_hole_presses_on_the_rim_until_it_times_out() {
     // The campaigns' `peg_in_hole --no-map`, seed 101: trial 0 presses on the rim until the time
-    // limit; trial 2 wedges the peg where the contact model holds it (physics).
+    // limit. (Its trial 2 used to wedge the peg where the contact model held it, `physics`: a
+    // deep edge–edge contact at the last pose that the settle tried to undo, docs/design.md §9.)
     let task = shipped("peg_in_hole");
     let push = Nominal::of(&task);
     assert_eq!(outcome(&task, &push, 101, 0), Err(Failure::Timeout));
-    assert_eq!(outcome(&task, &push, 101, 2), Err(Failure::Physics));
+    assert_ne!(outcome(&task, &push, 101, 2), Err(Failure::Physics));
+}
+
+#[test]
+fn a_part_started_inside_the_block_that_no_step_can_free_is_physics() {
+    // The peg's bottom 5 mm inside the block: a period may move it only δ plus the command, so
+    // the contact model cannot bring it out without penetrating.
+    let mut task = flat_approach();
+    task.scene.moving.pose = pose_from(Vec3::new(0.0, 0.0, 0.045), Vec3::zeros());
+    assert_eq!(
+        outcome(&task, &Nominal::of(&task), 1, 0),
+        Err(Failure::Physics)
+    );
 }
 
 #[test]

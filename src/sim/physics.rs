@@ -165,17 +165,13 @@ pub fn settle(
     let mut cuts: Vec<Cut> = Vec::new();
     let mut lin = start;
     let mut seen = contacts_at(scene, &mut classifier, commanded, &lin, delta);
-    if friction > 0.0 {
-        // The guess is the last period's accepted pose, so an edge–edge contact found deep
-        // there is the EE test's discontinuity that `reachable` discards within a settle (a
-        // pair of edges whose closest points left an edge's end). Without friction the QP
-        // throws the part out of it, δ-sized jumps the step limit allows; with friction that
-        // jump's own slip must open the contacts across from it by μ‖slip‖, and in a hole's
-        // clearance the QP has no solution (peg_in_hole at μ = 0.1: 18 of 200 trials failed
-        // `physics` so). Frictionless settles keep the jump, so that μ = 0 stays the
-        // simulator it was.
-        seen.retain(|c| c.id.kind() != ContactKind::EdgeEdge || c.gap > -slack);
-    }
+    // The guess is the last period's accepted pose, so an edge–edge contact found deep there is
+    // the EE test's discontinuity that `reachable` discards within a settle (a pair of edges
+    // whose closest points left an edge's end), not a penetration to undo. Undoing it threw the
+    // part by up to δ plus the command (a peg in peg_in_hole's hole against the far wall, a
+    // wedge `over_force` at rect_peg_tray's mouth), and with friction that jump's own slip must
+    // open the contacts across the hole by μ‖slip‖, which has no solution (`physics`).
+    seen.retain(|c| c.id.kind() != ContactKind::EdgeEdge || c.gap > -slack);
     let mut feasible = seen.iter().all(|c| c.gap > -slack);
     let start_feasible = feasible;
     let start_contacts = seen.clone();
