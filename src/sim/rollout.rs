@@ -91,7 +91,8 @@ enum End {
     Goal,
     Failed(Failure),
     /// No outcome within the horizon (or, for a start, the press limit); `jammed` when the
-    /// part ended where it started, at the regulated push-back ([`jammed`]).
+    /// part ended where it started, at the regulated push-back, friction holding it
+    /// ([`super::trial::jammed`]).
     Stuck {
         jammed: bool,
     },
@@ -117,8 +118,8 @@ pub struct Exploration {
     /// Failed rollouts by reason (`jammed` or `stuck` for the horizon), starts included.
     pub failures: BTreeMap<&'static str, u64>,
     /// Each explored state's rollouts that jammed, by action (as `outcomes`): no progress over
-    /// the horizon at the regulated push-back. They count as failures in `outcomes`, so the
-    /// policy avoids the actions that jam.
+    /// the horizon at the regulated push-back, friction holding the part. They count as
+    /// failures in `outcomes`, so the policy avoids the actions that jam.
     pub jammed: Vec<Vec<u32>>,
     /// The true contact states met where the controller was consulted, in the order first met,
     /// with up to [`OBSERVED_PER_STATE`] of their contact wrenches (scaled `[f; m/L]`, no
