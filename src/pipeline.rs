@@ -703,7 +703,7 @@ impl SimOptions {
         let Some(mu) = self.friction else {
             return Ok(std::borrow::Cow::Borrowed(task));
         };
-        if !(0.0..=crate::task::MAX_FRICTION).contains(&mu) {
+        if !crate::task::friction_in_range(mu) {
             return Err(Error::bad_input(format!(
                 "the friction coefficient must be a number in [0, {}], got {mu}",
                 crate::task::MAX_FRICTION

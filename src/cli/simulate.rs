@@ -52,7 +52,7 @@ pub struct SimulateArgs {
 fn friction(text: &str) -> Result<f64, String> {
     let max = comply::task::MAX_FRICTION;
     match text.parse::<f64>() {
-        Ok(mu) if (0.0..=max).contains(&mu) => Ok(mu),
+        Ok(mu) if comply::task::friction_in_range(mu) => Ok(mu),
         Ok(mu) => Err(format!("a friction coefficient is in [0, {max}], got {mu}")),
         Err(_) => Err(format!("`{text}` is not a number")),
     }

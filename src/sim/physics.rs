@@ -508,8 +508,8 @@ fn solve_qp(
     let mut a = Sparse::new(rows, 6);
     let mut b = Vec::with_capacity(rows);
     let mut cones = Vec::with_capacity(m + 1);
-    // The tangential wrench directions of each cut, about the same reference point as its h.
-    let mut tangent_rows: Vec<[(Vec3, Vector6<f64>); 2]> = Vec::with_capacity(m);
+    // Each cut's two tangents (world), whose wrench rows about its h's reference point it adds.
+    let mut tangents_of: Vec<[Vec3; 2]> = Vec::with_capacity(m);
     for (i, cut) in cuts.iter().enumerate() {
         let row = per_cut * i;
         for j in 0..6 {
@@ -518,15 +518,14 @@ fn solve_qp(
         b.push(cut.contact.gap - cut.h.dot(&cut.lin));
         if friction > 0.0 {
             let (t1, t2) = tangents(&cut.contact.normal);
-            let rows_t =
-                [t1, t2].map(|t| (t, force_wrench(&cut.contact.point, &t, &cut.reference)));
-            for (r, (_, jt)) in rows_t.iter().enumerate() {
+            for (r, t) in [t1, t2].iter().enumerate() {
+                let jt = force_wrench(&cut.contact.point, t, &cut.reference);
                 for j in 0..6 {
                     a.put(row + 1 + r, j, -friction * jt[j]);
                 }
                 b.push(-friction * jt.dot(&region.start));
             }
-            tangent_rows.push(rows_t);
+            tangents_of.push([t1, t2]);
             cones.push(Cone::SecondOrder(3));
         }
     }
@@ -556,8 +555,8 @@ fn solve_qp(
             let forces = (0..m)
                 .map(|i| {
                     let z = &solved.z[per_cut * i..per_cut * (i + 1)];
-                    let tangential = match tangent_rows.get(i) {
-                        Some([(t1, _), (t2, _)]) => (t1 * z[1] + t2 * z[2]) * friction,
+                    let tangential = match tangents_of.get(i) {
+                        Some([t1, t2]) => (t1 * z[1] + t2 * z[2]) * friction,
                         None => Vec3::zeros(),
                     };
                     CutForce {

@@ -67,6 +67,13 @@ pub fn contact_columns(
     pose: &Pose,
     scale: Scale,
 ) -> Vec<Vector6<f64>> {
+    if task.contact.friction == 0.0 {
+        let reference = Pt3::from(pose.translation.vector);
+        return elementary(&task.scene, state, pose, task.contact.tolerance)
+            .into_iter()
+            .map(|id| scale.wrench(&evaluate(&task.scene, id, pose).h(&reference)))
+            .collect();
+    }
     friction_generators(
         &contact_frames(task, state, pose, scale),
         task.contact.friction,
@@ -112,14 +119,16 @@ fn signature(
         classifier.classify(&pose),
     )
     .is_some_and(|s| s == *state);
-    let frames = contact_frames(task, state, &pose, scale);
     let mu = task.contact.friction;
-    let columns = friction_generators(&frames, mu);
     let applied = applied_wrench(task, &draw.direction);
-    let force = if mu > 0.0 {
-        solve_force_friction(&frames, &applied, mu)
+    let (columns, force) = if mu > 0.0 {
+        let frames = contact_frames(task, state, &pose, scale);
+        let force = solve_force_friction(&frames, &applied, mu);
+        (friction_generators(&frames, mu), force)
     } else {
-        solve_force(&columns, &applied, method)
+        let columns = contact_columns(task, state, &pose, scale);
+        let force = solve_force(&columns, &applied, method);
+        (columns, force)
     };
     Some((
         pose,

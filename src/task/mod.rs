@@ -12,7 +12,7 @@ mod validate;
 
 pub use error::{TaskError, show_number};
 pub use fingerprint::digest;
-pub use settings::{MAX_FRICTION, MAX_ROLLOUTS};
+pub use settings::{MAX_FRICTION, MAX_ROLLOUTS, friction_in_range};
 pub use validate::{error_at_key, load, parse};
 
 use crate::contact::{ContactId, ContactState};

@@ -23,6 +23,11 @@ pub const MAX_ROLLOUTS: usize = 1024;
 /// and above 10 every contact sticks (the cone is within 6° of a half-space).
 pub const MAX_FRICTION: f64 = 10.0;
 
+/// Whether `mu` is a friction coefficient a task may give: finite, in `[0, MAX_FRICTION]`.
+pub fn friction_in_range(mu: f64) -> bool {
+    (0.0..=MAX_FRICTION).contains(&mu)
+}
+
 /// The smallest contact tolerance δ (m): below it the sweep's stopping distance, not δ, decides
 /// which features touch.
 pub const MIN_TOLERANCE: f64 = 1e-9;
