@@ -85,7 +85,11 @@ fn simulate_writes_report_trace_and_plot_and_is_deterministic() {
         String::from_utf8_lossy(&out.stderr)
     );
     let csv = std::fs::read_to_string(&trace).unwrap();
-    assert!(csv.starts_with("t,px,py,pz,rx,ry,rz,fx,fy,fz,mx,my,mz,state,vx,vy,vz,wx,wy,wz\n"));
+    assert!(
+        csv.starts_with(
+            "t,px,py,pz,rx,ry,rz,fx,fy,fz,mx,my,mz,state,vx,vy,vz,wx,wy,wz,recognised\n"
+        )
+    );
     assert!(csv.lines().count() > 10);
     let svg = std::fs::read_to_string(&plot).unwrap();
     assert!(svg.contains("<svg") && svg.contains("fz (N)"));

@@ -230,9 +230,11 @@ fn print_summary(r: &SimReport, wall: f64) {
     );
 }
 
-/// One row per control period: time, pose, sensed wrench, contact state, commanded twist.
+/// One row per control period: time, pose, sensed wrench, contact state, commanded twist, and
+/// the state the policy recognised (a map's report id; empty when it named none).
 fn trace_csv(task: &Task, trial: &TrialResult) -> String {
-    let mut out = String::from("t,px,py,pz,rx,ry,rz,fx,fy,fz,mx,my,mz,state,vx,vy,vz,wx,wy,wz\n");
+    let mut out =
+        String::from("t,px,py,pz,rx,ry,rz,fx,fy,fz,mx,my,mz,state,vx,vy,vz,wx,wy,wz,recognised\n");
     for r in &trial.trace {
         let state: Vec<String> = r
             .state
@@ -246,13 +248,15 @@ fn trace_csv(task: &Task, trial: &TrialResult) -> String {
                 .join(",")
         };
         out.push_str(&format!(
-            "{:.4},{},{},{},\"{}\",{}\n",
+            "{:.4},{},{},{},\"{}\",{},{}\n",
             r.t,
             nums(r.position.as_slice()),
             nums(r.rotation.as_slice()),
             nums(r.sensed.as_slice()),
             state.join("; "),
             nums(r.command.as_slice()),
+            r.recognised
+                .map_or(String::new(), |s| s.index().to_string()),
         ));
     }
     out

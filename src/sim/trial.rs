@@ -229,6 +229,9 @@ pub struct TraceRow {
     /// The commanded twist `[v; ω]` (m/s, rad/s; servo correction included); zero in a row whose
     /// check ended the trial (every outcome but `physics`, which fails after the command).
     pub command: Twist,
+    /// The state the policy recognised this period ([`MotionCommand::state`]: a map's report
+    /// id); `None` when it named none (free space, the press, a baseline).
+    pub recognised: Option<StateId>,
 }
 
 /// What one trial gave ([`run_trial`]).
@@ -259,44 +262,82 @@ const PRESS_SETTLE: f64 = 8.0;
 /// sensor can resolve, far above the QP's inactive multipliers.
 const LOADED: f64 = 1e-2;
 
-/// Whether the settled part holds `goal`: the touching state has every goal contact, or a
-/// larger one on the same fixed feature (the peg's face flat where the goal is one of its edges:
-/// `implies`), and no other contact carries load. A face contact is the face within δ at three
-/// or more corners, as in the states the samples give. In a frictionless quasi-static contact a feature within δ that carries
-/// no force is not in contact as far as forces (and the sensor) go: the peg of the block-tracking
-/// task resting on its edge `-x-z`, its far vertices 0.1 mm above the block, is in the line
-/// contact the goal names, although those vertices are within δ of the block.
-///
-/// A loaded contact with *another piece* on the plane of a goal face, pushing along its normal,
-/// belongs to the same face contact (`planes`, [`goal_planes`]): a fixed part of pieces has seams
-/// there — the walls' bottom edges and corners resting on a hole's floor touch a peg seated on
-/// that floor, and the QP shares the load among every coincident support. (The goal face's own
-/// piece is not excused: another vertex loaded on it is another state, a flat peg where the goal
-/// is its edge.)
-fn holds(
-    scene: &Scene,
-    goal: &ContactState,
-    touching: &[Contact],
-    settled: &Settled,
+/// The goal test of a task's trials (docs/design.md §4, §9): what it needs of the task, fixed
+/// over a trial.
+#[derive(Clone, Debug)]
+struct GoalTest {
+    state: ContactState,
+    /// A contact carries load above this (N): [`LOADED`] `f_ref`.
     loaded: f64,
-    planes: &[(usize, Vec3, f64)],
+    /// [`goal_planes`].
+    planes: Vec<(usize, Vec3, f64)>,
+    /// δ (m).
     delta: f64,
-) -> bool {
-    let on_goal_plane = |c: &Contact| {
-        planes.iter().any(|(piece, n, offset)| {
-            c.id.piece() != *piece
-                && c.normal.dot(n) > 1.0 - 1e-9
-                && (n.dot(&c.point.coords) - offset).abs() <= delta
+    /// `sim.goal = "insert"`.
+    insert: bool,
+}
+
+impl GoalTest {
+    /// `task`'s goal test; none for a task without a goal.
+    fn of(task: &Task) -> Option<Self> {
+        let goal = task.goal.as_ref()?;
+        Some(GoalTest {
+            state: goal.state,
+            loaded: LOADED * task.sim.f_ref,
+            planes: goal_planes(task),
+            delta: task.contact.tolerance,
+            insert: task.sim.goal == GoalCondition::Insert,
         })
-    };
-    let Some(state) = reduce_contacts(scene, delta, touching) else {
-        return false;
-    };
-    goal.ids()
-        .all(|g| state.ids().any(|t| implies(scene, t, g)))
-        && settled.contacts.iter().all(|(c, f)| {
-            *f <= loaded || goal.ids().any(|g| part_of(scene, c.id, g)) || on_goal_plane(c)
-        })
+    }
+
+    /// Whether the settled part holds the goal: the touching state has every goal contact, or a
+    /// larger one on the same fixed feature (the peg's face flat where the goal is one of its edges:
+    /// `implies`), and no other contact carries load — on the goal's own fixed features only, when
+    /// `insert` (a goal reached once, `sim.goal = "insert"`): a peg seated on a hole's floor is
+    /// inserted whether or not a wall also pushes on its side, and the strict test failed 3 of 200
+    /// peg_in_hole trials whose peg sat flat on the floor, pressed into a corner by 1 N, for 15 s.
+    /// A tracking goal is held only with no other load: it must be slid along, and a side load is a
+    /// wall in the way. A face contact is the face within δ at three or more corners, as in the
+    /// states the samples give. In a frictionless quasi-static contact a feature within δ that carries
+    /// no force is not in contact as far as forces (and the sensor) go: the peg of the block-tracking
+    /// task resting on its edge `-x-z`, its far vertices 0.1 mm above the block, is in the line
+    /// contact the goal names, although those vertices are within δ of the block.
+    ///
+    /// A loaded contact with *another piece* on the plane of a goal face, pushing along its normal,
+    /// belongs to the same face contact (`planes`, [`goal_planes`]): a fixed part of pieces has seams
+    /// there — the walls' bottom edges and corners resting on a hole's floor touch a peg seated on
+    /// that floor, and the QP shares the load among every coincident support. (The goal face's own
+    /// piece is not excused: another vertex loaded on it is another state, a flat peg where the goal
+    /// is its edge.)
+    fn holds(&self, scene: &Scene, touching: &[Contact], settled: &Settled) -> bool {
+        let goal = &self.state;
+        let elsewhere = |c: &Contact| {
+            self.insert
+                && !goal.ids().any(|g| {
+                    g.piece() == c.id.piece()
+                        && g.kind() == c.id.kind()
+                        && g.fixed_feature() == c.id.fixed_feature()
+                })
+        };
+        let on_goal_plane = |c: &Contact| {
+            self.planes.iter().any(|(piece, n, offset)| {
+                c.id.piece() != *piece
+                    && c.normal.dot(n) > 1.0 - 1e-9
+                    && (n.dot(&c.point.coords) - offset).abs() <= self.delta
+            })
+        };
+        let Some(state) = reduce_contacts(scene, self.delta, touching) else {
+            return false;
+        };
+        goal.ids()
+            .all(|g| state.ids().any(|t| implies(scene, t, g)))
+            && settled.contacts.iter().all(|(c, f)| {
+                *f <= self.loaded
+                    || goal.ids().any(|g| part_of(scene, c.id, g))
+                    || on_goal_plane(c)
+                    || elsewhere(c)
+            })
+    }
 }
 
 /// Whether principal contact `t` holds principal contact `g`: the same, or on the same fixed
@@ -502,13 +543,11 @@ pub struct Stepper<'t> {
     stiffness: Stiffness,
     contact_model: ContactModel,
     servo: Servo,
-    goal_state: Option<ContactState>,
-    planes: Vec<(usize, Vec3, f64)>,
+    goal: Option<GoalTest>,
     /// Without a signature to expect, the regulation's target is the applied force of
     /// docs/design.md §6: a push of f_ref along d₀ with no moment, the contact wrench balancing
     /// it `[−f_ref d₀; 0]`.
     push: Wrench,
-    loaded: f64,
     /// The last period is `steps` (the time limit); `u32::MAX` for a rollout's own horizon.
     steps: u32,
     /// Long enough for a point at L from the reference point to move 2δ under a unit twist.
@@ -527,8 +566,7 @@ impl<'t> Stepper<'t> {
             stiffness: Stiffness(Vector6::from_row_slice(&sim.stiffness)),
             contact_model: ContactModel::of(delta, task.contact.friction),
             servo: Servo::new(sim.k_f, &sim.stiffness),
-            goal_state: task.goal.as_ref().map(|g| g.state),
-            planes: goal_planes(task),
+            goal: GoalTest::of(task),
             push: Vector6::new(
                 -sim.f_ref * d0.x,
                 -sim.f_ref * d0.y,
@@ -537,7 +575,6 @@ impl<'t> Stepper<'t> {
                 0.0,
                 0.0,
             ),
-            loaded: LOADED * sim.f_ref,
             steps: (sim.time_limit / sim.period).ceil() as u32,
             dwell_time: 2.0 * delta / sim.speed,
         }
@@ -597,25 +634,23 @@ impl<'t> Stepper<'t> {
         let touching = self.classifier.classify(&run.settled.pose);
         let state = reduce_contacts(&task.scene, delta, touching).unwrap_or(ContactState::EMPTY);
         run.contact = state;
-        let in_goal = self.goal_state.is_some_and(|g| {
-            holds(
-                &task.scene,
-                &g,
-                touching,
-                &run.settled,
-                self.loaded,
-                &self.planes,
-                delta,
-            )
-        });
+        let in_goal = self
+            .goal
+            .as_ref()
+            .is_some_and(|g| g.holds(&task.scene, touching, &run.settled));
         if in_goal && run.result.time_to_goal.is_none() {
             run.result.time_to_goal = Some(t);
         }
         let finish = |outcome, trace_command: Twist, run: &mut Trial| {
             if record {
-                run.result
-                    .trace
-                    .push(row(t, &run.settled.pose, sensed, state, trace_command));
+                run.result.trace.push(row(
+                    t,
+                    &run.settled.pose,
+                    sensed,
+                    state,
+                    trace_command,
+                    None,
+                ));
             }
             run.result.outcome = outcome;
             true
@@ -667,6 +702,7 @@ impl<'t> Stepper<'t> {
         if tracking && inside == vertices {
             run.held_at_edge = in_goal;
         }
+        let mut recognised = None;
         let mut v = if free {
             if tracking {
                 // A goal of edge contacts only has no face to slide off: losing contact after
@@ -753,6 +789,7 @@ impl<'t> Stepper<'t> {
                     return finish(Err(Failure::Unrecoverable), Vector6::zeros(), run);
                 }
                 Some(Answer::Move(m)) => {
+                    recognised = m.state;
                     let target = m
                         .expect
                         .and_then(|w| at_push_back(&w, &d0, sim.f_ref))
@@ -774,7 +811,7 @@ impl<'t> Stepper<'t> {
         if record {
             run.result
                 .trace
-                .push(row(t, &run.settled.pose, sensed, state, v));
+                .push(row(t, &run.settled.pose, sensed, state, v, recognised));
         }
         let before = run.commanded;
         run.commanded = advance(&run.commanded, &v, sim.period);
@@ -840,7 +877,14 @@ pub fn jammed(task: &Task, from: &Pose, to: &Pose, contact: &Wrench, friction: f
         && friction >= 0.1 * f_ref
 }
 
-fn row(t: f64, pose: &Pose, sensed: Wrench, state: ContactState, command: Twist) -> TraceRow {
+fn row(
+    t: f64,
+    pose: &Pose,
+    sensed: Wrench,
+    state: ContactState,
+    command: Twist,
+    recognised: Option<StateId>,
+) -> TraceRow {
     TraceRow {
         t,
         position: pose.translation.vector,
@@ -848,6 +892,7 @@ fn row(t: f64, pose: &Pose, sensed: Wrench, state: ContactState, command: Twist)
         sensed,
         state,
         command,
+        recognised,
     }
 }
 
@@ -908,6 +953,64 @@ fn wholly_over_goal_faces(task: &Task, pose: &Pose) -> bool {
 mod tests {
     use super::*;
     use crate::contact::{PrincipalKind, parse_contact_label};
+
+    /// peg_in_hole's peg seated flat on the hole's floor, its +x side at the +x wall (the
+    /// reference point 0.5 mm off the axis, 30 mm above the floor), with the floor's contacts
+    /// loaded 2.5 N each and the wall's `wall` N each.
+    fn seated_against_the_wall(wall: f64) -> (Task, Vec<Contact>, Settled) {
+        #[allow(clippy::unwrap_used, reason = "a shipped task")]
+        let task = crate::task::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tasks/peg_in_hole.toml"
+        )))
+        .unwrap();
+        let pose = crate::math::pose_from(Vec3::new(0.0005, 0.0, 0.010), Vec3::zeros());
+        let mut classifier = Classifier::new(&task.scene, task.contact.tolerance);
+        let touching = classifier.classify(&pose).to_vec();
+        let floor = task
+            .scene
+            .pieces
+            .iter()
+            .position(|p| p.label == "hole.floor");
+        let contacts = touching
+            .iter()
+            .map(|c| {
+                let on_floor = Some(c.id.piece()) == floor && c.normal.z > 0.5;
+                (*c, if on_floor { 2.5 } else { wall })
+            })
+            .collect();
+        let settled = Settled {
+            pose,
+            displacement: Vector6::zeros(),
+            contacts,
+            friction: Vec::new(),
+            wrench: Vector6::zeros(),
+            penetration: 0.0,
+            iterations: 1,
+            held: false,
+        };
+        (task, touching, settled)
+    }
+
+    #[test]
+    fn a_seated_peg_pushed_on_its_side_is_inserted_but_not_tracking() {
+        let holds_with = |wall: f64, insert: bool| {
+            let (task, touching, settled) = seated_against_the_wall(wall);
+            assert!(
+                touching.iter().any(|c| c.normal.x < -0.5),
+                "the wall is touched: {touching:?}"
+            );
+            let test = GoalTest {
+                insert,
+                ..GoalTest::of(&task).expect("a goal")
+            };
+            test.holds(&task.scene, &touching, &settled)
+        };
+        // Unloaded, the wall changes nothing; loaded, it spoils only a goal to be tracked.
+        assert!(holds_with(0.0, true) && holds_with(0.0, false));
+        assert!(holds_with(1.0, true));
+        assert!(!holds_with(1.0, false));
+    }
 
     #[test]
     fn a_face_contact_holds_its_edges_and_corners_and_not_the_other_way() {
