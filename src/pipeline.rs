@@ -310,6 +310,9 @@ pub struct BuildOptions {
     /// first-order transition graph alone (default: the task's `build.rollouts`, itself 0 by
     /// default).
     pub rollouts: Option<usize>,
+    /// The most model states the rollouts explore (default: the task's `build.rollout_states`,
+    /// itself [`crate::task::DEFAULT_ROLLOUT_STATES`] by default).
+    pub rollout_states: Option<usize>,
 }
 
 impl Default for BuildOptions {
@@ -321,6 +324,7 @@ impl Default for BuildOptions {
             margin: DEFAULT_MARGIN,
             force_solver: ForceMethod::CheckedNnls,
             rollouts: None,
+            rollout_states: None,
         }
     }
 }
@@ -450,6 +454,14 @@ fn check_build_options(task: &Task, options: &BuildOptions) -> Result<()> {
             crate::task::MAX_ROLLOUTS
         )));
     }
+    if let Some(n) = options.rollout_states
+        && !(1..=crate::task::MAX_ROLLOUT_STATES).contains(&n)
+    {
+        return Err(Error::bad_input(format!(
+            "{n} rollout states: the rollouts explore 1 to {} states",
+            crate::task::MAX_ROLLOUT_STATES
+        )));
+    }
     if !(options.margin >= 0.0 && options.margin.is_finite()) {
         return Err(Error::bad_input(format!(
             "a transition margin of {}: the margin must be a number ≥ 0",
@@ -529,6 +541,7 @@ fn solve_and_map(
     };
     let mut synthesis = synthesise(task, goal, inputs, &settings);
     let per_action = options.rollouts.unwrap_or(task.build.rollouts);
+    let max_states = options.rollout_states.unwrap_or(task.build.rollout_states);
     let cell = options.cell.unwrap_or(task.uncertainty.force);
     let map_settings = MapSettings {
         // The default cell coarsens to fit; a cell the caller chose is kept or refused.
@@ -549,7 +562,8 @@ fn solve_and_map(
     if per_action > 0 {
         // Each round's map identifies the wrenches and answers the rollouts' `plan` action;
         // the map is built again with the commands and states they found.
-        let planned = crate::sim::plan_by_rollouts(task, &mut synthesis, per_action, &|s, d| {
+        let explore = crate::sim::RolloutSettings::new(task, per_action, max_states);
+        let planned = crate::sim::plan_by_rollouts(task, &mut synthesis, &explore, &|s, d| {
             map_of(s, d).map(|(m, _)| m)
         })?;
         discovered = planned.discovered;

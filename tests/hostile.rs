@@ -404,6 +404,15 @@ fn keys() -> Vec<Key> {
         integer: true,
         consequences: &[],
     });
+    keys.push(Key {
+        name: "build.rollout_states".to_string(),
+        base: "build.rollout_states",
+        original: String::new(),
+        template: "[build]\nrollout_states = {}\n".to_string(),
+        range: (1.0, false, 65536.0),
+        integer: true,
+        consequences: &[],
+    });
     let stiffness = ["2000.0", "2000.0", "2000.0", "20.0", "20.0", "20.0"];
     for i in 0..6 {
         let mut k = stiffness.map(str::to_string);

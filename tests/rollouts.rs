@@ -21,12 +21,17 @@ fn a_build_with_rollouts_reports_and_answers_their_actions() {
             ..Default::default()
         },
         rollouts: Some(2),
+        rollout_states: Some(12),
         ..Default::default()
     };
     let built = comply::build(&task, &options).expect("the map builds");
     let summary = built.report.rollouts.as_ref().expect("a rollout summary");
     assert_eq!(summary.per_action, 2);
     assert!(summary.rollouts > 0 && summary.explored > 0);
+    // At most the states asked for are explored, each its 15 actions twice, in two rounds.
+    assert_eq!(summary.max_states, 12);
+    assert!(summary.explored <= 12, "{summary:?}");
+    assert!(summary.rollouts <= 2 * 12 * 15 * 2);
     assert!((0.0..=1.0).contains(&summary.predicted_success));
     let explored: Vec<_> = built
         .report
@@ -79,16 +84,22 @@ fn a_build_with_rollouts_reports_and_answers_their_actions() {
         }
         match policy.answer(&w, &seen) {
             Some(comply::sim::Answer::Move(m)) => {
-                // The twist of its action: `level` turns along the sensed moment, and a slide
-                // yields to a force across the approach above twice the sensor radius.
+                // The twist of its action: `level` turns along the sensed moment, a slide
+                // yields to a force across the approach above twice the sensor radius, and no
+                // turn goes past the tilt limit.
                 let d0 = task.motion.direction;
                 let eps2 = 2.0 * task.uncertainty.force;
                 let twist = if action == comply::sim::LEVEL {
-                    comply::sim::leveling(&w, &d0, task.contact.length_scale, eps2)
+                    comply::sim::Leveling::of(&task).twist(&w)
                 } else {
                     (*velocity).into()
                 };
-                let want = comply::sim::yielding(&twist, &w, &d0, eps2);
+                let want = comply::sim::tilt_limited(
+                    &comply::sim::yielding(&twist, &w, &d0, eps2),
+                    &seen.pose.rotation,
+                    &task.scene.moving.pose.rotation,
+                    comply::sim::TILT,
+                );
                 assert_eq!(m.twist, want);
                 assert_eq!(m.expect, None);
                 answered += 1;

@@ -47,8 +47,12 @@ class Task:
         backend: _Backend = "auto",
         cell: Optional[float] = None,
         margin: Optional[float] = None,
+        rollouts: Optional[int] = None,
+        rollout_states: Optional[int] = None,
     ) -> "Map":
-        """Samples, solves and builds the compliance map (GIL released)."""
+        """Samples, solves and builds the compliance map (GIL released). `rollouts`: closed-loop
+        rollouts per state and action, `rollout_states`: the most model states they explore
+        (defaults: the task's `[build]`)."""
     def simulate(
         self,
         map: Optional["Map"] = None,

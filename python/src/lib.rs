@@ -143,8 +143,9 @@ impl Task {
 
     /// Samples, solves and builds the compliance map; its build report is `Map.report`.
     /// `rollouts`: closed-loop rollouts per state and action (default: the task's
-    /// `build.rollouts`).
-    #[pyo3(signature = (samples = None, seed = None, backend = "auto", cell = None, margin = None, rollouts = None))]
+    /// `build.rollouts`); `rollout_states`: the most model states they explore (default: the
+    /// task's `build.rollout_states`).
+    #[pyo3(signature = (samples = None, seed = None, backend = "auto", cell = None, margin = None, rollouts = None, rollout_states = None))]
     #[allow(
         clippy::too_many_arguments,
         reason = "keyword arguments of one Python call"
@@ -158,6 +159,7 @@ impl Task {
         cell: Option<f64>,
         margin: Option<f64>,
         rollouts: Option<usize>,
+        rollout_states: Option<usize>,
     ) -> PyResult<Map> {
         let defaults = BuildOptions::default();
         let options = BuildOptions {
@@ -165,6 +167,7 @@ impl Task {
             cell,
             margin: margin.unwrap_or(defaults.margin),
             rollouts,
+            rollout_states,
             ..defaults
         };
         let built = py

@@ -65,6 +65,11 @@ pub struct BuildArgs {
     /// [default: the task's `build.rollouts`, 0 when absent].
     #[arg(long, value_name = "K")]
     rollouts: Option<usize>,
+    /// The most model states the rollouts explore, most visited first; a state met but not
+    /// explored takes the action of the explored one most like it [default: the task's
+    /// `build.rollout_states`, 64 when absent].
+    #[arg(long, value_name = "N")]
+    rollout_states: Option<usize>,
 }
 
 fn default_out(task: &Path) -> PathBuf {
@@ -155,6 +160,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             ForceSolverArg::Clarabel => ForceMethod::Clarabel,
         },
         rollouts: args.rollouts,
+        rollout_states: args.rollout_states,
     };
     let started = std::time::Instant::now();
     let built =

@@ -9,7 +9,7 @@ use super::trial::MotionCommand;
 use crate::contact::{ContactState, StateId};
 use crate::map::ComplianceMap;
 use crate::math::{Twist, Vec3};
-use crate::solve::value::{Model, Next, Plan, q, solve};
+use crate::solve::value::{Model, Next, Plan, TIE, expected_time, q, solve};
 use crate::solve::{Command, Synthesis};
 use crate::task::Task;
 use nalgebra::Vector6;
@@ -82,6 +82,10 @@ pub struct RolloutSummary {
     pub rollouts: u64,
     /// Sets of fixed features met (the model's states).
     pub states: usize,
+    /// The most that were to be explored (`build.rollout_states`); 0 in reports written before
+    /// it was reported.
+    #[serde(default)]
+    pub max_states: usize,
     /// Of those, explored.
     pub explored: usize,
     /// Sampled states whose command the rollouts changed.
@@ -148,7 +152,7 @@ fn candidates(task: &Task) -> Vec<Action> {
         out.push(with("turn", Vector6::new(0.0, 0.0, 0.0, w.x, w.y, w.z)));
     }
     // Turn along the sensed moment across the approach (its twist is the sensor's, each period:
-    // `super::policy::leveling`); the twist written is zero.
+    // `super::policy::Leveling`); the twist written is zero.
     out.push(with(super::policy::LEVEL, Twist::zeros()));
     out
 }
@@ -199,7 +203,7 @@ fn keys_of(synthesis: &Synthesis, discovered: &[Discovered]) -> Vec<ContactState
         .collect()
 }
 
-/// Explores `task` with `per_action` rollouts per state and action in [`ROUNDS`] rounds, each
+/// Explores `task` as `settings` say (rollouts per state and action, states) in [`ROUNDS`] rounds, each
 /// identifying wrenches with the map `map_of` builds from the commands and discovered states so
 /// far (its `plan` action is that map's answer), and gives every sampled state of `synthesis`
 /// (not the goal) the best action of its set of fixed features under value iteration, where
@@ -211,11 +215,10 @@ fn keys_of(synthesis: &Synthesis, discovered: &[Discovered]) -> Vec<ContactState
 pub fn plan_by_rollouts<E>(
     task: &Task,
     synthesis: &mut Synthesis,
-    per_action: usize,
+    settings: &RolloutSettings,
     map_of: &MapOf<'_, E>,
 ) -> Result<Planned, E> {
     let started = Instant::now();
-    let settings = RolloutSettings::new(task, per_action);
     let actions = candidates(task);
     let sampled: FxHashMap<ContactState, usize> = synthesis
         .states
@@ -229,11 +232,12 @@ pub fn plan_by_rollouts<E>(
     for _ in 0..ROUNDS {
         let keys = keys_of(synthesis, &discovered);
         let policy = MapPolicy::new(map_of(synthesis, &discovered)?, task);
-        let ex = explore(task, &settings, &|_| actions.clone(), &policy, &keys);
+        let ex = explore(task, settings, &|_| actions.clone(), &policy, &keys);
         rollouts += ex.rollouts;
         let plan = solve(
             &Model {
                 actions: ex.outcomes.clone(),
+                seconds: ex.seconds.clone(),
             },
             DISCOUNT,
         );
@@ -323,6 +327,7 @@ pub fn plan_by_rollouts<E>(
         starts: settings.starts,
         rollouts,
         states: ex.states.len(),
+        max_states: settings.max_states,
         explored: explored(&ex),
         changed: synthesis
             .states
@@ -414,19 +419,24 @@ impl<'a> Chosen<'a> {
         }
     }
 
-    /// Set `j`'s best action with a twist of its own (not `plan`), by the discounted value.
+    /// Set `j`'s best action with a twist of its own (not `plan`), by the discounted value, ties
+    /// (within [`TIE`]) to the least expected time, as [`solve`] chooses.
     fn best_with_twist(&self, j: usize) -> Option<usize> {
-        let mut best: Option<(usize, f64)> = None;
+        let mut best: Option<(usize, f64, f64)> = None;
         for (a, action) in self.ex.actions[j].iter().enumerate() {
             if action.command.is_none() {
                 continue;
             }
-            let x = q(&self.ex.outcomes[j][a], &self.plan.value, DISCOUNT);
-            if best.is_none_or(|(_, b)| x > b + 1e-12) {
-                best = Some((a, x));
+            let outcomes = &self.ex.outcomes[j][a];
+            let x = q(outcomes, &self.plan.value, DISCOUNT);
+            let t = expected_time(outcomes, &self.plan.time, self.ex.seconds[j][a]);
+            let better =
+                best.is_none_or(|(_, bx, bt)| x > bx + TIE || (x >= bx - TIE && t < bt - 1e-12));
+            if better {
+                best = Some((a, x, t));
             }
         }
-        best.map(|(a, _)| a)
+        best.map(|(a, _, _)| a)
     }
 
     /// Where the most rollouts of action `a` of set `j` went, as a report id: the goal, or the

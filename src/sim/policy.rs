@@ -7,7 +7,7 @@ use crate::map::{ComplianceMap, Hit};
 use crate::math::{Pose, Twist, Vec3, Wrench};
 use crate::solve::Command;
 use crate::task::Task;
-use nalgebra::Vector6;
+use nalgebra::{UnitQuaternion, Vector6};
 
 /// A map queried with the sensed wrench: the nearest entry's twist, `Unrecoverable` for a state
 /// with no path to the goal, nothing for a wrench no entry's neighbourhood reaches.
@@ -34,28 +34,64 @@ pub struct MapPolicy {
     /// A sensed force across the approach above this (N) blocks a rollout slide into it
     /// ([`yielding`]).
     yield_above: f64,
-    /// `L` (m).
-    length: f64,
+    /// How `level` turns.
+    leveling: Leveling,
+    /// The moving part's nominal orientation (world), from which [`tilt_limited`] measures.
+    nominal: UnitQuaternion<f64>,
 }
 
-/// The rollout action that turns along the sensed moment ([`leveling`]).
+/// The rollout action that turns along the sensed moment ([`Leveling`]).
 pub const LEVEL: &str = "level";
 
-/// A turn about the sensed moment across the approach `d₀`, `‖S v‖ = 1` (`|ω| L = 1`), where it
-/// exceeds `threshold` (scaled, `|m|/L`), else none: the way the contact forces turn the part.
-/// A frictionless peg on one edge of its bottom face is turned flat by its edge's moment, which
-/// the moment regulation follows at `k_f k̄_t / k_r` (0.005 rad/s at 0.1 N·m on peg_in_hole: 4 s
-/// for 0.02 rad); a fixed turn is 100 times faster but the model state does not tell which edge
-/// is down.
-pub fn leveling(sensed: &Wrench, d0: &Vec3, length: f64, threshold: f64) -> Twist {
-    let m = sensed.fixed_rows::<3>(3).into_owned();
-    let across = m - d0 * d0.dot(&m);
-    let size = across.norm();
-    if size / length <= threshold {
-        return Twist::zeros();
+/// How the `level` action turns a part: about the sensed moment across the approach `d₀`, the
+/// way the contact forces turn it, by at most half what the controller's spring takes up of
+/// that moment in one control period. A frictionless peg on one edge of its bottom face is
+/// turned flat by its edge's moment, which the moment regulation follows at `k_f k̄_t / k_r`
+/// (0.005 rad/s at 0.1 N·m on peg_in_hole: 4 s for 0.02 rad). A fixed turn of `|ω| L = 1`
+/// (0.5 rad/s) turned 0.014 rad a period: a peg seated on a hole's floor, tilted 0.001 rad,
+/// rocked from one bottom edge to the other every period, with 0.1 N·m each way, for 10 s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leveling {
+    /// `d₀` (unit, world).
+    pub approach: Vec3,
+    /// `L` (m).
+    pub length: f64,
+    /// No turn for a scaled moment across `d₀`, `|m⊥| / L`, at or below this (N): twice the
+    /// sensor radius.
+    pub threshold: f64,
+    /// The turn per sensed moment: `|ω| = rate |m⊥|` in twist units (`‖S v‖`, times `sim.speed`
+    /// in rad/s), at most `1 / L`; `1 / (2 k_r T speed)`, `k_r` the largest rotational stiffness
+    /// and `T` the control period, so that a period's turn is half the spring's take-up
+    /// `|m⊥| / k_r`.
+    pub rate: f64,
+}
+
+impl Leveling {
+    /// The leveling of `task`'s controller.
+    pub fn of(task: &Task) -> Self {
+        let sim = &task.sim;
+        let k_r = sim.stiffness[3..].iter().copied().fold(0.0, f64::max);
+        Leveling {
+            approach: task.motion.direction,
+            length: task.contact.length_scale,
+            threshold: 2.0 * task.uncertainty.force,
+            rate: 1.0 / (2.0 * k_r * sim.period * sim.speed),
+        }
     }
-    let w = across / (size * length);
-    Twist::new(0.0, 0.0, 0.0, w.x, w.y, w.z)
+
+    /// The turn for `sensed` (`[f; m]`, N and N·m about the reference point, world axes): along
+    /// `m⊥`, the moment across `d₀`; none at or below the threshold.
+    pub fn twist(&self, sensed: &Wrench) -> Twist {
+        let d0 = &self.approach;
+        let m = sensed.fixed_rows::<3>(3).into_owned();
+        let across = m - d0 * d0.dot(&m);
+        let size = across.norm();
+        if size / self.length <= self.threshold {
+            return Twist::zeros();
+        }
+        let w = across / size * (size * self.rate).min(1.0 / self.length);
+        Twist::new(0.0, 0.0, 0.0, w.x, w.y, w.z)
+    }
 }
 
 /// A rollout's slide `twist` less its part into a contact that already pushes back across the
@@ -82,8 +118,34 @@ pub fn yielding(twist: &Twist, sensed: &Wrench, d0: &Vec3, threshold: f64) -> Tw
 
 /// The largest tilt from the nominal orientation for which [`level_depths`] is trusted (rad):
 /// a feature level at the nominal orientation stays within `ρ sin TILT` of its nominal depth
-/// relative to the reference point, `ρ` its distance from it.
-const TILT: f64 = 0.1;
+/// relative to the reference point, `ρ` its distance from it. A map's commands never turn the
+/// part farther ([`tilt_limited`]).
+pub const TILT: f64 = 0.1;
+
+/// `twist` less its turn away from the nominal orientation once the part is tilted `max` (rad)
+/// or more from it: where `rotation · nominal⁻¹ = exp(r)` (world axes) has `|r| ≥ max`, the
+/// component of `ω` along `r̂` is dropped when positive. A turn held until the state changes —
+/// a peg turned inside a hole changes no contact — tipped pegs 0.5 to 1.1 rad over in the hole
+/// of peg_in_hole, wedged across it; a search with a tilt turns 0.087 rad (`sim.tilt_angle`).
+pub fn tilt_limited(
+    twist: &Twist,
+    rotation: &UnitQuaternion<f64>,
+    nominal: &UnitQuaternion<f64>,
+    max: f64,
+) -> Twist {
+    let r = (rotation * nominal.inverse()).scaled_axis();
+    let angle = r.norm();
+    let mut out = *twist;
+    if angle >= max {
+        let n = r / angle;
+        let w = twist.fixed_rows::<3>(3).into_owned();
+        let away = w.dot(&n);
+        if away > 0.0 {
+            out.fixed_rows_mut::<3>(3).copy_from(&(w - n * away));
+        }
+    }
+    out
+}
 
 /// The depths along the approach `d₀` of the moving part's reference point that the state's
 /// contacts (labels as the map writes them) allow at the nominal orientation: each contact
@@ -146,7 +208,7 @@ impl MapPolicy {
         MapPolicy {
             depths,
             yield_above: 2.0 * task.uncertainty.force,
-            length: task.contact.length_scale,
+            leveling: Leveling::of(task),
             rollouts: map
                 .body()
                 .states
@@ -155,6 +217,7 @@ impl MapPolicy {
             map,
             approach: task.motion.direction,
             applied: task.contact.applied_force,
+            nominal: task.scene.moving.pose.rotation,
         }
     }
 }
@@ -249,6 +312,11 @@ impl MapPolicy {
     pub fn map(&self) -> &ComplianceMap {
         &self.map
     }
+
+    /// `twist` turning the part at `pose` no farther than [`TILT`] from the nominal orientation.
+    fn limited(&self, twist: &Twist, pose: &Pose) -> Twist {
+        tilt_limited(twist, &pose.rotation, &self.nominal, TILT)
+    }
 }
 
 impl Policy for MapPolicy {
@@ -271,12 +339,13 @@ impl Policy for MapPolicy {
         } = &self.map.state(hit.nearest).command
         {
             let twist = if action == LEVEL {
-                leveling(sensed, &self.approach, self.length, self.yield_above)
+                self.leveling.twist(sensed)
             } else {
                 (*velocity).into()
             };
+            let twist = yielding(&twist, sensed, &self.approach, self.yield_above);
             return Some(Answer::Move(MotionCommand {
-                twist: yielding(&twist, sensed, &self.approach, self.yield_above),
+                twist: self.limited(&twist, &seen.pose),
                 expect: None,
                 state: Some(hit.nearest),
                 next: None,
@@ -284,7 +353,7 @@ impl Policy for MapPolicy {
         }
         Some(match hit.twist {
             Some(twist) => Answer::Move(MotionCommand {
-                twist,
+                twist: self.limited(&twist, &seen.pose),
                 expect: Some(hit.signature),
                 state: Some(hit.state),
                 next: self.map.state(hit.state).command.next(),
@@ -369,5 +438,58 @@ mod yielding_tests {
         assert_eq!(yielding(&away, &wall, &d0, 1.0), away);
         let noise = Wrench::new(0.9, 0.0, 10.0, 0.0, 0.0, 0.0);
         assert_eq!(yielding(&slide, &noise, &d0, 1.0), slide);
+    }
+}
+
+#[cfg(test)]
+mod tilt_tests {
+    use super::*;
+
+    #[test]
+    fn a_turn_stops_at_the_tilt_limit_and_a_turn_back_does_not() {
+        let nominal = UnitQuaternion::identity();
+        let turn = Twist::new(0.1, 0.0, 0.0, 0.0, 50.0, 2.0);
+        // Within the limit every turn stands.
+        let small = UnitQuaternion::from_scaled_axis(Vec3::new(0.0, 0.05, 0.0));
+        assert_eq!(tilt_limited(&turn, &small, &nominal, TILT), turn);
+        // At it, the turn about +y (farther) is dropped, the rest kept; about −y (back) kept.
+        let tilted = UnitQuaternion::from_scaled_axis(Vec3::new(0.0, 0.1, 0.0));
+        let got = tilt_limited(&turn, &tilted, &nominal, TILT);
+        assert!((got - Twist::new(0.1, 0.0, 0.0, 0.0, 0.0, 2.0)).norm() < 1e-9);
+        let back = Twist::new(0.0, 0.0, 0.0, 0.0, -50.0, 0.0);
+        assert_eq!(tilt_limited(&back, &tilted, &nominal, TILT), back);
+        // Measured from the nominal orientation, whatever it is.
+        let nominal = UnitQuaternion::from_scaled_axis(Vec3::new(0.0, 0.0, 1.0));
+        let tilted = UnitQuaternion::from_scaled_axis(Vec3::new(0.0, 0.2, 0.0)) * nominal;
+        let got = tilt_limited(&turn, &tilted, &nominal, TILT);
+        assert!(got[4].abs() < 1e-9 && (got[5] - 2.0).abs() < 1e-9);
+    }
+}
+
+#[cfg(test)]
+mod leveling_tests {
+    use super::*;
+
+    #[test]
+    fn a_level_turn_takes_up_half_the_moment_a_period_and_is_capped() {
+        #[allow(clippy::unwrap_used, reason = "a shipped task")]
+        let task = Task::load("tasks/peg_in_hole.toml").unwrap();
+        let level = Leveling::of(&task);
+        let (sim, l) = (&task.sim, task.contact.length_scale);
+        // 0.1 N·m about x (across d₀ = −z), with 0.05 N·m about z that it ignores.
+        let sensed = Wrench::new(0.0, 0.0, 10.0, 0.1, 0.0, 0.05);
+        let w = level.twist(&sensed) * sim.speed;
+        let k_r = sim.stiffness[3];
+        assert!(
+            (w[3] * sim.period - 0.1 / (2.0 * k_r)).abs() < 1e-12,
+            "{w:?}"
+        );
+        assert!(w[4].abs() < 1e-15 && w[5].abs() < 1e-15);
+        // A large moment turns at |ω| L = 1 at most.
+        let w = level.twist(&(sensed * 100.0));
+        assert!((w.fixed_rows::<3>(3).norm() * l - 1.0).abs() < 1e-12);
+        // At or below twice the sensor radius (scaled), none.
+        let small = Wrench::new(0.0, 0.0, 10.0, 0.9 * level.threshold * l, 0.0, 0.0);
+        assert_eq!(level.twist(&small), Twist::zeros());
     }
 }

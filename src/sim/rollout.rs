@@ -60,15 +60,16 @@ pub struct RolloutSettings {
 }
 
 impl RolloutSettings {
-    /// `per_action` rollouts per state and action; `32 per_action` starts (at most 256), 64
-    /// states; a horizon of the time a point at L takes to move 2L at `sim.speed` (at least
-    /// 1 s), and the first consultation within the task's time limit.
-    pub fn new(task: &Task, per_action: usize) -> Self {
+    /// `per_action` rollouts per state and action; `32 per_action` starts (at most 256), at
+    /// most `max_states` states (at least 1); a horizon of the time a point at L takes to move
+    /// 2L at `sim.speed` (at least 1 s), and the first consultation within the task's time
+    /// limit.
+    pub fn new(task: &Task, per_action: usize, max_states: usize) -> Self {
         let k = per_action.max(1);
         RolloutSettings {
             per_action: k,
             starts: (32 * k as u64).min(256),
-            max_states: 64,
+            max_states: max_states.max(1),
             horizon: (2.0 * task.contact.length_scale / task.sim.speed).max(1.0),
             press_limit: task.sim.time_limit,
         }
@@ -121,6 +122,9 @@ pub struct Exploration {
     /// the horizon at the regulated push-back, friction holding the part. They count as
     /// failures in `outcomes`, so the policy avoids the actions that jam.
     pub jammed: Vec<Vec<u32>>,
+    /// Each explored state's mean rollout time by action (as `outcomes`, s): until the part
+    /// was in the state it went to, the goal, a failure or the horizon.
+    pub seconds: Vec<Vec<f64>>,
     /// The true contact states met where the controller was consulted, in the order first met,
     /// with up to [`OBSERVED_PER_STATE`] of their contact wrenches (scaled `[f; m/L]`, no
     /// sensor noise): the states a map can add to identify what the sampler never reached.
@@ -147,20 +151,36 @@ fn record(
     }
 }
 
-/// A policy of one command in every contact.
-/// The command, with the approach and the force across it that blocks a slide
-/// ([`super::policy::yielding`]), as a map of rollout commands answers.
-struct Fixed(MotionCommand, crate::math::Vec3, f64, Option<f64>);
+/// A policy of one command in every contact, answered as a map of rollout commands answers it
+/// ([`MapPolicy`]): less its slide into a wall that pushes back ([`super::policy::yielding`])
+/// and its turn past the tilt limit ([`super::policy::tilt_limited`]).
+struct Fixed {
+    command: MotionCommand,
+    /// `d₀` (unit, world).
+    approach: crate::math::Vec3,
+    /// The sensed force across `d₀` that blocks a slide (N).
+    threshold: f64,
+    /// For `level`, how it turns (along the sensed moment).
+    level: Option<super::policy::Leveling>,
+    /// The moving part's nominal orientation (world).
+    nominal: nalgebra::UnitQuaternion<f64>,
+}
 
 impl Policy for Fixed {
-    fn answer(&self, sensed: &Wrench, _: &Observation) -> Option<Answer> {
-        let twist = match self.3 {
-            Some(length) => super::policy::leveling(sensed, &self.1, length, self.2),
-            None => self.0.twist,
+    fn answer(&self, sensed: &Wrench, seen: &Observation) -> Option<Answer> {
+        let twist = match &self.level {
+            Some(level) => level.twist(sensed),
+            None => self.command.twist,
         };
+        let twist = super::policy::yielding(&twist, sensed, &self.approach, self.threshold);
         Some(Answer::Move(MotionCommand {
-            twist: super::policy::yielding(&twist, sensed, &self.1, self.2),
-            ..self.0
+            twist: super::policy::tilt_limited(
+                &twist,
+                &seen.pose.rotation,
+                &self.nominal,
+                super::policy::TILT,
+            ),
+            ..self.command
         }))
     }
 }
@@ -272,7 +292,7 @@ fn start(
 }
 
 /// One rollout of `policy` (observed) from `from` (in model state `s0`) under noise stream
-/// `noise`.
+/// `noise`, and the control periods it ran.
 fn rollout(
     stepper: &mut Stepper,
     from: &Trial,
@@ -281,22 +301,23 @@ fn rollout(
     noise: (u32, u64),
     horizon: u32,
     scale: Scale,
-) -> (End, Seen) {
+) -> (End, Seen, u32) {
     let mut run = from.resumed(noise);
     let first = run.periods();
     let mut seen = Seen::new();
     let mut candidate: Option<(ContactState, Trial, u32)> = None;
     loop {
         let before = run.clone();
+        let ran = |run: &Trial| run.periods() - first;
         match period(stepper, &mut run, policy) {
-            Some(Ok(())) => return (End::Goal, seen),
-            Some(Err(f)) => return (End::Failed(f), seen),
+            Some(Ok(())) => return (End::Goal, seen, ran(&run)),
+            Some(Err(f)) => return (End::Failed(f), seen, ran(&run)),
             None => {}
         }
         let Some(s) = policy.take() else {
             // Not consulted this period (free, or pressing): nothing seen.
-            if run.periods() - first >= horizon {
-                return (stuck(stepper, from, &run), seen);
+            if ran(&run) >= horizon {
+                return (stuck(stepper, from, &run), seen, ran(&run));
             }
             continue;
         };
@@ -311,11 +332,11 @@ fn rollout(
             if let Some((c, t, n)) = &candidate
                 && *n >= PERSIST
             {
-                return (End::In(*c, Box::new(t.clone())), seen);
+                return (End::In(*c, Box::new(t.clone())), seen, ran(t));
             }
         }
-        if run.periods() - first >= horizon {
-            return (stuck(stepper, from, &run), seen);
+        if ran(&run) >= horizon {
+            return (stuck(stepper, from, &run), seen, ran(&run));
         }
     }
 }
@@ -369,6 +390,7 @@ impl Met {
                     ex.actions.push(Vec::new());
                     ex.outcomes.push(Vec::new());
                     ex.jammed.push(Vec::new());
+                    ex.seconds.push(Vec::new());
                     self.poses.push(Vec::new());
                     self.visits.push(0);
                     self.explored.push(false);
@@ -460,6 +482,7 @@ pub fn explore(
             ex.actions[s] = actions(&ex.states[s]);
             ex.outcomes[s] = vec![Vec::new(); ex.actions[s].len()];
             ex.jammed[s] = vec![0; ex.actions[s].len()];
+            ex.seconds[s] = vec![0.0; ex.actions[s].len()];
             for a in 0..ex.actions[s].len() {
                 for j in 0..k {
                     jobs.push((s, a, j % met.poses[s].len(), stream));
@@ -468,7 +491,7 @@ pub fn explore(
             }
         }
         done += frontier.len();
-        let ends: Vec<(End, Seen)> = jobs
+        let ends: Vec<(End, Seen, u32)> = jobs
             .par_iter()
             .map_init(
                 || Stepper::new(task).unlimited(),
@@ -476,13 +499,14 @@ pub fn explore(
                     let fixed;
                     let inner: &dyn Policy = match ex.actions[s][a].command {
                         Some(c) => {
-                            fixed = Fixed(
-                                c,
-                                task.motion.direction,
-                                2.0 * task.uncertainty.force,
-                                (ex.actions[s][a].name == super::policy::LEVEL)
-                                    .then_some(task.contact.length_scale),
-                            );
+                            fixed = Fixed {
+                                command: c,
+                                approach: task.motion.direction,
+                                threshold: 2.0 * task.uncertainty.force,
+                                level: (ex.actions[s][a].name == super::policy::LEVEL)
+                                    .then(|| super::policy::Leveling::of(task)),
+                                nominal: task.scene.moving.pose.rotation,
+                            };
                             &fixed
                         }
                         None => first_order,
@@ -501,10 +525,11 @@ pub fn explore(
             .collect();
         ex.rollouts += ends.len() as u64;
         let mut counts: BTreeMap<(usize, usize, Next), u32> = BTreeMap::new();
-        for (&(s, a, _, _), (end, seen)) in jobs.iter().zip(ends) {
+        for (&(s, a, _, _), (end, seen, ran)) in jobs.iter().zip(ends) {
             if matches!(end, End::Stuck { jammed: true }) {
                 ex.jammed[s][a] += 1;
             }
+            ex.seconds[s][a] += f64::from(ran) * period / k as f64;
             let next = met.place(&mut ex, end, seen);
             *counts.entry((s, a, next)).or_default() += 1;
         }

@@ -8,6 +8,13 @@
 //! reach probability values alike. Each state's `success` is then the undiscounted probability
 //! that the chosen policy reaches the goal, the least fixed point of its evaluation (a policy that
 //! cycles forever reaches nothing).
+//!
+//! Of the actions whose value ties the best, a state takes the one with the least expected time
+//! to the end: each action's mean rollout time plus the expected time of where it goes, under the
+//! same choice (a shortest-path iteration over the tied actions). Few rollouts per action make
+//! exact ties common — every action of a peg on a hole's floor reached the goal in 4 of 4 — and
+//! the lowest index, an arbitrary slide, won them; two such states flickering in closed loop
+//! then slid the peg back and forth.
 
 /// Where one rollout of an action ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -26,6 +33,20 @@ pub enum Next {
 pub struct Model {
     /// By state, by action.
     pub actions: Vec<Vec<Vec<(Next, u32)>>>,
+    /// By state, by action: the mean time of its rollouts (s), which breaks ties in value; a
+    /// missing entry is 0.
+    pub seconds: Vec<Vec<f64>>,
+}
+
+impl Model {
+    /// The mean rollout time of action `a` of state `s` (s; 0 when not given).
+    fn seconds(&self, s: usize, a: usize) -> f64 {
+        self.seconds
+            .get(s)
+            .and_then(|t| t.get(a))
+            .copied()
+            .unwrap_or(0.0)
+    }
 }
 
 /// The solved model.
@@ -37,12 +58,36 @@ pub struct Plan {
     pub success: Vec<f64>,
     /// The discounted value the choice maximised.
     pub value: Vec<f64>,
+    /// The expected time from each state until the chosen policy's rollouts end, at the goal
+    /// or in a failure (s): what broke ties in value.
+    pub time: Vec<f64>,
 }
+
+/// Two values closer than this tie.
+pub const TIE: f64 = 1e-9;
 
 /// Iterations stop when no value changes by more than this.
 const TOLERANCE: f64 = 1e-12;
 /// At most this many sweeps (each a pass over every state's actions).
 const MAX_SWEEPS: usize = 100_000;
+
+/// The expected time of one action's outcomes (s): `seconds`, its mean rollout time, plus the
+/// expected time `t` of the states its rollouts went to.
+pub fn expected_time(outcomes: &[(Next, u32)], t: &[f64], seconds: f64) -> f64 {
+    let total: u32 = outcomes.iter().map(|(_, n)| n).sum();
+    if total == 0 {
+        return seconds;
+    }
+    seconds
+        + outcomes
+            .iter()
+            .map(|&(next, n)| match next {
+                Next::State(j) => t[j] * n as f64,
+                Next::Goal | Next::Fail => 0.0,
+            })
+            .sum::<f64>()
+            / total as f64
+}
 
 /// The expected value of one action's outcomes under the state values `v` (for `Next::State`,
 /// scaled by `discount`).
@@ -83,8 +128,13 @@ fn iterate(n: usize, mut f: impl FnMut(usize, &[f64]) -> f64) -> Vec<f64> {
     v
 }
 
-/// Value iteration with per-transition discount `discount` in (0, 1] for the choice, then the
-/// chosen policy's undiscounted success. Ties go to the lower action index.
+/// The most sweeps of the time iteration: a cycle among tied actions has no finite expected
+/// time, and its times only grow.
+const MAX_TIME_SWEEPS: usize = 10_000;
+
+/// Value iteration with per-transition discount `discount` in (0, 1] for the choice, ties in
+/// value (within [`TIE`]) to the least expected time and then to the lower action index; then
+/// the chosen policy's undiscounted success.
 pub fn solve(model: &Model, discount: f64) -> Plan {
     let n = model.actions.len();
     let value = iterate(n, |s, v| {
@@ -93,20 +143,40 @@ pub fn solve(model: &Model, discount: f64) -> Plan {
             .map(|a| q(a, v, discount))
             .fold(0.0, f64::max)
     });
-    let action: Vec<Option<usize>> = model
-        .actions
-        .iter()
-        .map(|actions| {
-            let mut best: Option<(usize, f64)> = None;
-            for (k, a) in actions.iter().enumerate() {
-                let x = q(a, &value, discount);
-                if best.is_none_or(|(_, b)| x > b + 1e-12) {
-                    best = Some((k, x));
-                }
-            }
-            best.map(|(k, _)| k)
+    // Each state's actions that tie the best value.
+    let tied: Vec<Vec<usize>> = (0..n)
+        .map(|s| {
+            let qs: Vec<f64> = model.actions[s]
+                .iter()
+                .map(|a| q(a, &value, discount))
+                .collect();
+            let best = qs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            (0..qs.len()).filter(|&k| qs[k] >= best - TIE).collect()
         })
         .collect();
+    let quickest = |s: usize, t: &[f64]| -> Option<(usize, f64)> {
+        let mut best: Option<(usize, f64)> = None;
+        for &k in &tied[s] {
+            let x = expected_time(&model.actions[s][k], t, model.seconds(s, k));
+            if best.is_none_or(|(_, b)| x < b - 1e-12) {
+                best = Some((k, x));
+            }
+        }
+        best
+    };
+    let mut time = vec![0.0; n];
+    for _ in 0..MAX_TIME_SWEEPS {
+        let mut change = 0.0f64;
+        for s in 0..n {
+            let new = quickest(s, &time).map_or(0.0, |(_, x)| x);
+            change = change.max((new - time[s]).abs());
+            time[s] = new;
+        }
+        if change <= TOLERANCE {
+            break;
+        }
+    }
+    let action: Vec<Option<usize>> = (0..n).map(|s| quickest(s, &time).map(|(k, _)| k)).collect();
     let success = iterate(n, |s, v| match action[s] {
         Some(k) => q(&model.actions[s][k], v, 1.0),
         None => 0.0,
@@ -115,6 +185,7 @@ pub fn solve(model: &Model, discount: f64) -> Plan {
         action,
         success,
         value,
+        time,
     }
 }
 
@@ -139,6 +210,7 @@ mod tests {
                 ],
                 vec![],
             ],
+            seconds: Vec::new(),
         }
     }
 
@@ -162,9 +234,49 @@ mod tests {
     fn an_action_without_rollouts_fails() {
         let m = Model {
             actions: vec![vec![vec![], vec![(Next::Goal, 1), (Next::Fail, 1)]]],
+            seconds: Vec::new(),
         };
         let plan = solve(&m, 1.0);
         assert_eq!(plan.action, vec![Some(1)]);
         assert_eq!(plan.success, vec![0.5]);
+    }
+
+    #[test]
+    fn of_actions_that_reach_the_goal_alike_the_quickest_wins() {
+        // State 0: three sure actions — straight to the goal in 3 s; to state 1 in 0.5 s, which
+        // reaches the goal in 0.4 s more (but a transition later, so worth less); straight to
+        // the goal in 1 s. State 1: one action, the goal in 0.4 s. State 2: a sure slow
+        // action and a quick coin flip — success comes first.
+        let m = Model {
+            actions: vec![
+                vec![
+                    vec![(Next::Goal, 4)],
+                    vec![(Next::State(1), 4)],
+                    vec![(Next::Goal, 4)],
+                ],
+                vec![vec![(Next::Goal, 4)]],
+                vec![
+                    vec![(Next::Goal, 4)],
+                    vec![(Next::Goal, 2), (Next::Fail, 2)],
+                ],
+            ],
+            seconds: vec![vec![3.0, 0.5, 1.0], vec![0.4], vec![5.0, 0.1]],
+        };
+        let plan = solve(&m, 0.99);
+        assert_eq!(plan.action, vec![Some(2), Some(0), Some(0)]);
+        assert!((plan.time[0] - 1.0).abs() < 1e-12 && (plan.time[2] - 5.0).abs() < 1e-12);
+        // Undiscounted, the route through state 1 ties too, and is quicker still.
+        let plan = solve(&m, 1.0);
+        assert_eq!(plan.action[0], Some(1));
+        assert!((plan.time[0] - 0.9).abs() < 1e-12);
+        // Without times, the lowest index.
+        let plan = solve(
+            &Model {
+                seconds: Vec::new(),
+                ..m
+            },
+            0.99,
+        );
+        assert_eq!(plan.action, vec![Some(0), Some(0), Some(0)]);
     }
 }

@@ -120,6 +120,7 @@ pub struct SimFile {
 #[serde(deny_unknown_fields)]
 pub struct BuildFile {
     pub rollouts: Option<S<Integer>>,
+    pub rollout_states: Option<S<Integer>>,
 }
 
 #[derive(Deserialize)]

@@ -12,7 +12,9 @@ mod validate;
 
 pub use error::{TaskError, show_number};
 pub use fingerprint::digest;
-pub use settings::{MAX_FRICTION, MAX_ROLLOUTS, friction_in_range};
+pub use settings::{
+    DEFAULT_ROLLOUT_STATES, MAX_FRICTION, MAX_ROLLOUT_STATES, MAX_ROLLOUTS, friction_in_range,
+};
 pub use validate::{error_at_key, load, parse};
 
 use crate::contact::{ContactId, ContactState};
@@ -213,11 +215,24 @@ impl Goal {
 }
 
 /// Map-building settings (`[build]`, every key optional).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct BuildSettings {
     /// Closed-loop rollouts per state and candidate action (docs/design.md §7); 0, the default,
     /// plans by the first-order transition graph alone.
     pub rollouts: usize,
+    /// The most model states the rollouts explore, most visited first (docs/design.md §7;
+    /// default [`DEFAULT_ROLLOUT_STATES`]); a state met but not explored takes the action of the
+    /// explored one most like it.
+    pub rollout_states: usize,
+}
+
+impl Default for BuildSettings {
+    fn default() -> Self {
+        BuildSettings {
+            rollouts: 0,
+            rollout_states: DEFAULT_ROLLOUT_STATES,
+        }
+    }
 }
 
 /// Sampling settings (`[sampling]`, every key optional).

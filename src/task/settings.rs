@@ -19,6 +19,14 @@ pub const MAX_PERIODS: f64 = 1e6;
 /// 64 states and 15 actions is about a million closed-loop rollouts.
 pub const MAX_ROLLOUTS: usize = 1024;
 
+/// The most model states `build.rollout_states` may ask the rollouts to explore: 65 536 states
+/// of 15 actions is a million rollouts per rollout asked for.
+pub const MAX_ROLLOUT_STATES: usize = 65_536;
+
+/// The model states the rollouts explore when neither the task nor the caller says
+/// (docs/design.md §7).
+pub const DEFAULT_ROLLOUT_STATES: usize = 64;
+
 /// The largest Coulomb friction coefficient a task may give: rubber on rough steel is about 1,
 /// and above 10 every contact sticks (the cone is within 6° of a half-space).
 pub const MAX_FRICTION: f64 = 10.0;
@@ -124,11 +132,19 @@ impl Checker<'_> {
         )
     }
 
-    /// `[build]`: `rollouts` in [0, [`MAX_ROLLOUTS`]], default 0.
+    /// `[build]`: `rollouts` in [0, [`MAX_ROLLOUTS`]], default 0; `rollout_states` in
+    /// [1, [`MAX_ROLLOUT_STATES`]], default [`DEFAULT_ROLLOUT_STATES`].
     pub(super) fn build(&self, b: &BuildFile) -> R<BuildSettings> {
         Ok(BuildSettings {
             rollouts: self.integer(&b.rollouts, "build.rollouts", 0, MAX_ROLLOUTS as i64, 0)?
                 as usize,
+            rollout_states: self.integer(
+                &b.rollout_states,
+                "build.rollout_states",
+                1,
+                MAX_ROLLOUT_STATES as i64,
+                DEFAULT_ROLLOUT_STATES as i64,
+            )? as usize,
         })
     }
 
