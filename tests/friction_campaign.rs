@@ -106,6 +106,9 @@ fn a_rough_peg_in_hole_build_names_its_jams_and_avoids_them() {
         &BuildOptions {
             sampling: cpu(5_000),
             rollouts: Some(2),
+            // The default's 64, not the shipped task's 192: the jams are met well within them,
+            // and CI's two cores pay for every state explored.
+            rollout_states: Some(64),
             ..Default::default()
         },
     )
