@@ -95,7 +95,7 @@ fn a_build_with_rollouts_reports_and_answers_their_actions() {
                     (*velocity).into()
                 };
                 let want = comply::sim::tilt_limited(
-                    &comply::sim::yielding(&twist, &w, &d0, eps2),
+                    &comply::sim::yielding(&twist, &w, &d0, eps2, task.contact.friction),
                     &seen.pose.rotation,
                     &task.scene.moving.pose.rotation,
                     comply::sim::TILT,

@@ -31,9 +31,12 @@ pub struct MapPolicy {
     /// its level contacts allow ([`level_depths`]), widened by [`MapPolicy::depth_margin`]; none
     /// for a state whose contacts do not fix the depth (a peg's side on a wall).
     depths: Vec<Option<(f64, f64)>>,
-    /// A sensed force across the approach above this (N) blocks a rollout slide into it
-    /// ([`yielding`]).
+    /// A sensed force across the approach above this (N), plus what friction can carry,
+    /// blocks a rollout slide into it ([`yielding`]).
     yield_above: f64,
+    /// The task's Coulomb coefficient μ: the friction the world has, as the task (or
+    /// `simulate --friction`) says.
+    friction: f64,
     /// How `level` turns.
     leveling: Leveling,
     /// The moving part's nominal orientation (world), from which [`tilt_limited`] measures.
@@ -95,17 +98,22 @@ impl Leveling {
 }
 
 /// A rollout's slide `twist` less its part into a contact that already pushes back across the
-/// approach: where the sensed force across `d₀` exceeds `threshold` (twice the sensor radius),
-/// the slide's component against it is dropped, and the force regulation alone acts along it.
+/// approach: where the sensed force across `d₀` exceeds `threshold` (twice the sensor radius)
+/// plus what friction `mu` can carry at the sensed push-back (`μ f_n`, `f_n = −d₀·f ≥ 0`), the
+/// slide's component against it is dropped, and the force regulation alone acts along it.
 /// A slide into a wall is then not a force command of `speed / k_f` (20 N on peg_in_hole)
 /// against it: a peg flat on a hole's floor slid into its wall stayed wound up against it, the
-/// wall loaded and the goal never held.
-pub fn yielding(twist: &Twist, sensed: &Wrench, d0: &Vec3, threshold: f64) -> Twist {
+/// wall loaded and the goal never held. The friction allowance keeps a slide along a rim going:
+/// at μ = 0.3 the rim's friction (up to 3 N against a slide at 10 N push-back) was taken for a
+/// wall and the slide toward the hole dropped, and the peg crept across the rim until the time
+/// limit.
+pub fn yielding(twist: &Twist, sensed: &Wrench, d0: &Vec3, threshold: f64, mu: f64) -> Twist {
     let f = sensed.fixed_rows::<3>(0).into_owned();
+    let push_back = (-d0.dot(&f)).max(0.0);
     let across = f - d0 * d0.dot(&f);
     let size = across.norm();
     let mut out = *twist;
-    if size > threshold {
+    if size > threshold + mu * push_back {
         let n = across / size;
         let v = twist.fixed_rows::<3>(0).into_owned();
         let into = v.dot(&n);
@@ -208,6 +216,7 @@ impl MapPolicy {
         MapPolicy {
             depths,
             yield_above: 2.0 * task.uncertainty.force,
+            friction: task.contact.friction,
             leveling: Leveling::of(task),
             rollouts: map
                 .body()
@@ -343,7 +352,13 @@ impl Policy for MapPolicy {
             } else {
                 (*velocity).into()
             };
-            let twist = yielding(&twist, sensed, &self.approach, self.yield_above);
+            let twist = yielding(
+                &twist,
+                sensed,
+                &self.approach,
+                self.yield_above,
+                self.friction,
+            );
             return Some(Answer::Move(MotionCommand {
                 twist: self.limited(&twist, &seen.pose),
                 expect: None,
@@ -431,13 +446,19 @@ mod yielding_tests {
         let slide = Twist::new(-0.6, 0.8, 0.0, 0.0, 0.0, 0.0);
         // The wall at −x pushes the part along +x with 9 N, the floor along +z with 10 N.
         let wall = Wrench::new(9.0, 0.0, 10.0, 0.0, 0.0, 0.0);
-        let got = yielding(&slide, &wall, &d0, 1.0);
+        let got = yielding(&slide, &wall, &d0, 1.0, 0.0);
         assert!((got - Twist::new(0.0, 0.8, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12);
         // Away from the wall, or under the threshold (sensor noise), the slide stands.
         let away = Twist::new(0.6, 0.8, 0.0, 0.0, 0.0, 0.0);
-        assert_eq!(yielding(&away, &wall, &d0, 1.0), away);
+        assert_eq!(yielding(&away, &wall, &d0, 1.0, 0.0), away);
         let noise = Wrench::new(0.9, 0.0, 10.0, 0.0, 0.0, 0.0);
-        assert_eq!(yielding(&slide, &noise, &d0, 1.0), slide);
+        assert_eq!(yielding(&slide, &noise, &d0, 1.0, 0.0), slide);
+        // With friction, a force friction can carry at the push-back (μ f_n = 3 N) is not a
+        // wall: the slide stands; beyond it, it yields.
+        let rim = Wrench::new(2.5, 0.0, 10.0, 0.0, 0.0, 0.0);
+        assert_eq!(yielding(&slide, &rim, &d0, 1.0, 0.3), slide);
+        let got = yielding(&slide, &wall, &d0, 1.0, 0.3);
+        assert!((got - Twist::new(0.0, 0.8, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12);
     }
 }
 

@@ -158,8 +158,10 @@ struct Fixed {
     command: MotionCommand,
     /// `d₀` (unit, world).
     approach: crate::math::Vec3,
-    /// The sensed force across `d₀` that blocks a slide (N).
+    /// The sensed force across `d₀` that blocks a slide (N), beyond what friction carries.
     threshold: f64,
+    /// The task's μ ([`super::policy::yielding`]).
+    friction: f64,
     /// For `level`, how it turns (along the sensed moment).
     level: Option<super::policy::Leveling>,
     /// The moving part's nominal orientation (world).
@@ -172,7 +174,13 @@ impl Policy for Fixed {
             Some(level) => level.twist(sensed),
             None => self.command.twist,
         };
-        let twist = super::policy::yielding(&twist, sensed, &self.approach, self.threshold);
+        let twist = super::policy::yielding(
+            &twist,
+            sensed,
+            &self.approach,
+            self.threshold,
+            self.friction,
+        );
         Some(Answer::Move(MotionCommand {
             twist: super::policy::tilt_limited(
                 &twist,
@@ -503,6 +511,7 @@ pub fn explore(
                                 command: c,
                                 approach: task.motion.direction,
                                 threshold: 2.0 * task.uncertainty.force,
+                                friction: task.contact.friction,
                                 level: (ex.actions[s][a].name == super::policy::LEVEL)
                                     .then(|| super::policy::Leveling::of(task)),
                                 nominal: task.scene.moving.pose.rotation,
