@@ -124,7 +124,8 @@ pub fn yielding(twist: &Twist, sensed: &Wrench, d0: &Vec3, threshold: f64, mu: f
     out
 }
 
-/// The largest tilt from the nominal orientation for which [`level_depths`] is trusted (rad):
+/// The largest tilt from the nominal orientation for which the map's depths of a state's level
+/// contacts ([`MapPolicy::identify_at`]) are trusted (rad):
 /// a feature level at the nominal orientation stays within `ρ sin TILT` of its nominal depth
 /// relative to the reference point, `ρ` its distance from it. A map's commands never turn the
 /// part farther ([`tilt_limited`]).
