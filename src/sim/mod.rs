@@ -18,7 +18,7 @@ pub use plan::{
     DISCOUNT, Discovered, JammedAction, MIN_SUCCESS, Planned, ROUNDS, RolloutSummary,
     StateRollouts, plan_by_rollouts,
 };
-pub use policy::{LEVEL, Leveling, MapPolicy, TILT, tilt_limited, yielding};
+pub use policy::{LEVEL, Leveling, MapPolicy, RolloutDrive, TILT, tilt_limited, yielding};
 pub use rollout::{Action, Exploration, OBSERVED_PER_STATE, PERSIST, RolloutSettings, explore};
 pub use trial::{
     Answer, Failure, MotionCommand, Nominal, Observation, Policy, Stepper, TraceRow, Trial,

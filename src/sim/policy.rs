@@ -31,16 +31,56 @@ pub struct MapPolicy {
     /// its level contacts allow ([`level_depths`]), widened by [`MapPolicy::depth_margin`]; none
     /// for a state whose contacts do not fix the depth (a peg's side on a wall).
     depths: Vec<Option<(f64, f64)>>,
+    /// How a rollout command becomes a twist.
+    drive: RolloutDrive,
+}
+
+/// How a rollout command (docs/design.md §7) becomes the twist commanded, in the rollouts and in
+/// closed loop alike: `level` turns along the sensed moment ([`Leveling`]), any other action
+/// moves along its velocity; then a slide into a wall that pushes back is dropped
+/// ([`yielding`]), and a turn past the tilt limit ([`tilt_limited`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RolloutDrive {
+    /// How `level` turns (its `approach` is `d₀`).
+    pub leveling: Leveling,
     /// A sensed force across the approach above this (N), plus what friction can carry,
-    /// blocks a rollout slide into it ([`yielding`]).
-    yield_above: f64,
+    /// blocks a slide into it: twice the sensor radius.
+    pub yield_above: f64,
     /// The task's Coulomb coefficient μ: the friction the world has, as the task (or
     /// `simulate --friction`) says.
-    friction: f64,
-    /// How `level` turns.
-    leveling: Leveling,
-    /// The moving part's nominal orientation (world), from which [`tilt_limited`] measures.
-    nominal: UnitQuaternion<f64>,
+    pub friction: f64,
+    /// The moving part's nominal orientation (world), from which the tilt is measured.
+    pub nominal: UnitQuaternion<f64>,
+}
+
+impl RolloutDrive {
+    /// The drive of `task`'s controller.
+    pub fn of(task: &Task) -> Self {
+        RolloutDrive {
+            leveling: Leveling::of(task),
+            yield_above: 2.0 * task.uncertainty.force,
+            friction: task.contact.friction,
+            nominal: task.scene.moving.pose.rotation,
+        }
+    }
+
+    /// The twist of action `level` (when set) or of `velocity` (`‖S v‖ = 1`), for `sensed`
+    /// (N, N·m about the reference point, world axes) with the part at `pose`.
+    pub fn twist(&self, level: bool, velocity: &Twist, sensed: &Wrench, pose: &Pose) -> Twist {
+        let twist = if level {
+            self.leveling.twist(sensed)
+        } else {
+            *velocity
+        };
+        let d0 = &self.leveling.approach;
+        let twist = yielding(&twist, sensed, d0, self.yield_above, self.friction);
+        self.limited(&twist, pose)
+    }
+
+    /// `twist` turning the part at `pose` no farther than [`TILT`] from the nominal orientation.
+    pub fn limited(&self, twist: &Twist, pose: &Pose) -> Twist {
+        tilt_limited(twist, &pose.rotation, &self.nominal, TILT)
+    }
 }
 
 /// The rollout action that turns along the sensed moment ([`Leveling`]).
@@ -216,9 +256,7 @@ impl MapPolicy {
             .collect();
         MapPolicy {
             depths,
-            yield_above: 2.0 * task.uncertainty.force,
-            friction: task.contact.friction,
-            leveling: Leveling::of(task),
+            drive: RolloutDrive::of(task),
             rollouts: map
                 .body()
                 .states
@@ -227,7 +265,6 @@ impl MapPolicy {
             map,
             approach: task.motion.direction,
             applied: task.contact.applied_force,
-            nominal: task.scene.moving.pose.rotation,
         }
     }
 }
@@ -322,11 +359,6 @@ impl MapPolicy {
     pub fn map(&self) -> &ComplianceMap {
         &self.map
     }
-
-    /// `twist` turning the part at `pose` no farther than [`TILT`] from the nominal orientation.
-    fn limited(&self, twist: &Twist, pose: &Pose) -> Twist {
-        tilt_limited(twist, &pose.rotation, &self.nominal, TILT)
-    }
 }
 
 impl Policy for MapPolicy {
@@ -348,20 +380,11 @@ impl Policy for MapPolicy {
             velocity, action, ..
         } = &self.map.state(hit.nearest).command
         {
-            let twist = if action == LEVEL {
-                self.leveling.twist(sensed)
-            } else {
-                (*velocity).into()
-            };
-            let twist = yielding(
-                &twist,
-                sensed,
-                &self.approach,
-                self.yield_above,
-                self.friction,
-            );
+            let twist = self
+                .drive
+                .twist(action == LEVEL, &(*velocity).into(), sensed, &seen.pose);
             return Some(Answer::Move(MotionCommand {
-                twist: self.limited(&twist, &seen.pose),
+                twist,
                 expect: None,
                 state: Some(hit.nearest),
                 next: None,
@@ -369,7 +392,7 @@ impl Policy for MapPolicy {
         }
         Some(match hit.twist {
             Some(twist) => Answer::Move(MotionCommand {
-                twist: self.limited(&twist, &seen.pose),
+                twist: self.drive.limited(&twist, &seen.pose),
                 expect: Some(hit.signature),
                 state: Some(hit.state),
                 next: self.map.state(hit.state).command.next(),

@@ -152,42 +152,20 @@ fn record(
 }
 
 /// A policy of one command in every contact, answered as a map of rollout commands answers it
-/// ([`MapPolicy`]): less its slide into a wall that pushes back ([`super::policy::yielding`])
-/// and its turn past the tilt limit ([`super::policy::tilt_limited`]).
+/// ([`super::policy::RolloutDrive`]).
 struct Fixed {
     command: MotionCommand,
-    /// `d₀` (unit, world).
-    approach: crate::math::Vec3,
-    /// The sensed force across `d₀` that blocks a slide (N), beyond what friction carries.
-    threshold: f64,
-    /// The task's μ ([`super::policy::yielding`]).
-    friction: f64,
-    /// For `level`, how it turns (along the sensed moment).
-    level: Option<super::policy::Leveling>,
-    /// The moving part's nominal orientation (world).
-    nominal: nalgebra::UnitQuaternion<f64>,
+    /// Whether the command is `level`'s (its twist follows the sensed moment).
+    level: bool,
+    drive: super::policy::RolloutDrive,
 }
 
 impl Policy for Fixed {
     fn answer(&self, sensed: &Wrench, seen: &Observation) -> Option<Answer> {
-        let twist = match &self.level {
-            Some(level) => level.twist(sensed),
-            None => self.command.twist,
-        };
-        let twist = super::policy::yielding(
-            &twist,
-            sensed,
-            &self.approach,
-            self.threshold,
-            self.friction,
-        );
         Some(Answer::Move(MotionCommand {
-            twist: super::policy::tilt_limited(
-                &twist,
-                &seen.pose.rotation,
-                &self.nominal,
-                super::policy::TILT,
-            ),
+            twist: self
+                .drive
+                .twist(self.level, &self.command.twist, sensed, &seen.pose),
             ..self.command
         }))
     }
@@ -509,12 +487,8 @@ pub fn explore(
                         Some(c) => {
                             fixed = Fixed {
                                 command: c,
-                                approach: task.motion.direction,
-                                threshold: 2.0 * task.uncertainty.force,
-                                friction: task.contact.friction,
-                                level: (ex.actions[s][a].name == super::policy::LEVEL)
-                                    .then(|| super::policy::Leveling::of(task)),
-                                nominal: task.scene.moving.pose.rotation,
+                                level: ex.actions[s][a].name == super::policy::LEVEL,
+                                drive: super::policy::RolloutDrive::of(task),
                             };
                             &fixed
                         }
