@@ -27,9 +27,10 @@ pub enum Error {
     /// Reports that do not merge into one run.
     #[error(transparent)]
     Merge(#[from] MergeError),
-    /// The GPU path could not run.
+    /// The GPU path could not run. Not its error's `source`: the message holds it already, and
+    /// a chain printed whole (`{:#}`) would repeat it.
     #[error("sampling on the GPU: {0}")]
-    Gpu(#[from] GpuError),
+    Gpu(GpuError),
     /// Any other input that cannot be used: a report, a map that does not fit the task, an
     /// option out of range.
     #[error("{0}")]
@@ -42,6 +43,12 @@ pub enum Error {
 
 /// `Result` with [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl From<GpuError> for Error {
+    fn from(e: GpuError) -> Self {
+        Error::Gpu(e)
+    }
+}
 
 impl Error {
     /// An [`Error::BadInput`] with this sentence.
