@@ -31,6 +31,7 @@ fn point_key(id: ContactId) -> PointKey {
         ContactKind::EdgeEdge => {
             PointKey::Edges(id.moving_feature().index, id.fixed_feature().index)
         }
+        ContactKind::Lifted => unreachable!("points_of gives elementary contacts"),
     }
 }
 
@@ -54,6 +55,11 @@ fn element_dimension(poly: &Polyhedron, points: &BTreeMap<PointKey, Vec<Feature>
     }
     union.sort_unstable();
     union.dedup();
+    // A surface's face may have no corners at all (a blind hole's floor, bounded by concave
+    // edges only): its points are on a face.
+    if union.is_empty() {
+        return 2;
+    }
     match poly.smallest_feature_containing(&union).map(|f| f.kind) {
         Some(FeatureKind::Vertex) => 0,
         Some(FeatureKind::Edge) => 1,
