@@ -32,9 +32,49 @@ fn push_id(id: u32) {
     n_contacts++;
 }
 
+// The lifted field of feature `field` (dimension · ELEMENT_EDGE + index, as a contact id's) of
+// polyhedron `poly`, whose lift table starts at `start`: its curved surface or edge chain, or
+// itself (twin of `Polyhedron::lift`).
+fn lift_field(start: u32, poly: Poly, field: u32) -> u32 {
+    if start == NO_LIFT {
+        return field;
+    }
+    let dim = field / ELEMENT_EDGE;
+    let index = field & (ELEMENT_EDGE - 1u);
+    if dim == 2u {
+        return lifts[start + index];
+    }
+    if dim == 1u && index < poly.edge_count {
+        return lifts[start + poly.face_count + index];
+    }
+    if dim == 0u {
+        return lifts[start + poly.face_count + poly.edge_count + index];
+    }
+    return field;
+}
+
+// Pushes the principal contact with both features lifted (twin of `Scene::lift_contact`): as
+// it is when neither changes, else as a KIND_LIFTED id carrying both features' dimensions.
 fn push_contact(kind: u32, piece: u32, fixed: u32, moving: u32) {
-    push_id((kind << ID_KIND_SHIFT) | (piece << ID_PIECE_SHIFT)
-        | (fixed << ID_FIXED_SHIFT) | (moving << ID_MOVING_SHIFT));
+    var f = fixed;
+    var m = moving;
+    if kind == KIND_FIXED_FACE_MOVING_VERTEX {
+        f = ELEMENT_FACE | fixed;
+    } else if kind == KIND_MOVING_FACE_FIXED_VERTEX {
+        m = ELEMENT_FACE | moving;
+    } else {
+        f = ELEMENT_EDGE | fixed;
+        m = ELEMENT_EDGE | moving;
+    }
+    let lf = lift_field(lifts[1u + piece], pieces[piece].poly, f);
+    let lm = lift_field(lifts[0], params.moving, m);
+    if lf == f && lm == m {
+        push_id((kind << ID_KIND_SHIFT) | (piece << ID_PIECE_SHIFT)
+            | (fixed << ID_FIXED_SHIFT) | (moving << ID_MOVING_SHIFT));
+        return;
+    }
+    push_id((KIND_LIFTED << ID_KIND_SHIFT) | (piece << ID_PIECE_SHIFT)
+        | (lf << ID_FIXED_SHIFT) | (lm << ID_MOVING_SHIFT));
 }
 
 const NONE: u32 = 0xffffffffu;

@@ -89,6 +89,10 @@ struct Piece {
 @group(0) @binding(BINDING_FACES) var<storage, read> faces: array<Face>;
 @group(0) @binding(BINDING_EDGES) var<storage, read> edges: array<Edge>;
 @group(0) @binding(BINDING_PIECES) var<storage, read> pieces: array<Piece>;
+// What each primitive feature lifts to (src/geometry/curved.rs; `GpuScene::lifts`): word 0 the
+// moving part's table's start, word 1 + i piece i's, NO_LIFT for a part without curved
+// features; a table holds the lifted field of each face, then each edge, then each vertex.
+@group(0) @binding(BINDING_LIFTS) var<storage, read> lifts: array<u32>;
 
 
 // The sample index of invocation `i` of this dispatch, as a u64 (lo, hi).

@@ -6,7 +6,7 @@
 //! which label is where. [`features`] lists every vertex, edge and face of the moving part and
 //! of every convex piece of the fixed parts, with where it is.
 
-use crate::geometry::{FeatureKind, Polyhedron, Primitive, box_polyhedron};
+use crate::geometry::{Feature, FeatureKind, Polyhedron, Primitive, box_polyhedron};
 use crate::math::{Pose, Pt3, Vec3};
 use crate::task::Task;
 use serde::Serialize;
@@ -27,7 +27,8 @@ pub struct BoundaryFeature {
     pub part: String,
     /// The feature within it: `+z`, `-y+z`, `+x-y-z` on a box; `f3`, `e12`, `v7` on a mesh.
     pub feature: String,
-    /// `vertex`, `edge` or `face`.
+    /// `vertex`, `edge`, `face` or `curved` (a curved surface, `c<i>`; docs/design.md §3). The
+    /// facets, edges and vertices that make up a curved surface or an edge chain are not listed.
     pub kind: &'static str,
     /// Whether the part is the moving one (otherwise a fixed piece).
     pub moving: bool,
@@ -114,7 +115,14 @@ fn list(out: &mut Vec<BoundaryFeature>, part: &str, moving: bool, shape: &Polyhe
         };
     let corners =
         |list: &[usize]| -> Vec<Pt3> { list.iter().map(|&v| shape.vertices[v]).collect() };
-    for (face, label) in shape.faces.iter().zip(&shape.face_labels) {
+    let own = |kind, index| {
+        let f = Feature { kind, index };
+        shape.lift(f) == f
+    };
+    for (i, (face, label)) in shape.faces.iter().zip(&shape.face_labels).enumerate() {
+        if !own(FeatureKind::Face, i) {
+            continue;
+        }
         // A surface's region: its triangles' points and area-weighted centroid (its corners may
         // be few or none, as on a hole's floor).
         let (points, centroid) = if face.cells.is_empty() {
@@ -146,12 +154,42 @@ fn list(out: &mut Vec<BoundaryFeature>, part: &str, moving: bool, shape: &Polyhe
             Some(face.normal),
         );
     }
-    for (edge, label) in shape.edges.iter().zip(&shape.edge_labels) {
+    for index in 0..shape.curved.surfaces.len() {
+        let feature = Feature {
+            kind: FeatureKind::Curved,
+            index,
+        };
+        let points = corners(&shape.feature_vertices(feature));
+        let c = mean(&points);
+        push(FeatureKind::Curved, &shape.label(feature), points, c, None);
+    }
+    for (i, (edge, label)) in shape.edges.iter().zip(&shape.edge_labels).enumerate() {
+        if !own(FeatureKind::Edge, i) {
+            continue;
+        }
         let points = corners(&edge.vertices);
         let c = mean(&points);
         push(FeatureKind::Edge, label, points, c, None);
     }
+    for c in 0..shape.curved.chains.len() {
+        let feature = Feature {
+            kind: FeatureKind::Edge,
+            index: shape.edges.len() + c,
+        };
+        let points = corners(&shape.feature_vertices(feature));
+        let centre = mean(&points);
+        push(
+            FeatureKind::Edge,
+            &shape.label(feature),
+            points,
+            centre,
+            None,
+        );
+    }
     for (v, label) in shape.vertex_labels.iter().enumerate() {
+        if !own(FeatureKind::Vertex, v) {
+            continue;
+        }
         let points = corners(&[v]);
         push(FeatureKind::Vertex, label, points, shape.vertices[v], None);
     }
@@ -166,6 +204,7 @@ fn kind_name(kind: FeatureKind) -> &'static str {
         FeatureKind::Vertex => "vertex",
         FeatureKind::Edge => "edge",
         FeatureKind::Face => "face",
+        FeatureKind::Curved => "curved",
     }
 }
 

@@ -142,6 +142,7 @@ fn every_resource_is_bound_where_the_host_binds_it() {
         ("faces", binding::FACES),
         ("edges", binding::EDGES),
         ("pieces", binding::PIECES),
+        ("lifts", binding::LIFTS),
         ("table", binding::OUTPUT),
         ("each", binding::OUTPUT),
         ("rng", binding::RNG_PARAMS),

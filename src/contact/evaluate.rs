@@ -55,6 +55,9 @@ pub fn evaluate(scene: &Scene, id: ContactId, pose: &Pose) -> Contact {
                 gap: face.plane_distance(&pose.inverse_transform_point(&u)),
             }
         }
+        ContactKind::Lifted => {
+            unreachable!("evaluate takes elementary contacts; a lifted one stands as them first")
+        }
         ContactKind::EdgeEdge => {
             let [a, b] = moving.edges[moving_index].vertices;
             let fedge = &fixed.edges[fixed_index];

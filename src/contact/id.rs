@@ -14,6 +14,9 @@ pub enum ContactKind {
     MovingFaceFixedVertex = 1,
     /// `EE`: an edge of each.
     EdgeEdge = 2,
+    /// A principal contact on a curved surface or an edge chain of either part
+    /// ([`Curved`](crate::geometry::Curved)): both feature fields carry their dimension.
+    Lifted = 3,
 }
 
 /// A principal contact's kind (docs/design.md §4), fixed part's element first: `FF` a fixed face
@@ -33,6 +36,20 @@ pub enum PrincipalKind {
     EF,
     /// Two crossing edges: (E,E).
     EE,
+    /// A fixed face and a moving curved surface.
+    FC,
+    /// A fixed curved surface and a moving vertex.
+    CV,
+    /// A fixed curved surface and a moving edge.
+    CE,
+    /// A fixed curved surface and a moving face.
+    CF,
+    /// Two curved surfaces.
+    CC,
+    /// A fixed vertex and a moving curved surface.
+    VC,
+    /// A fixed edge and a moving curved surface.
+    EC,
 }
 
 impl PrincipalKind {
@@ -45,6 +62,13 @@ impl PrincipalKind {
             PrincipalKind::VF => "VF",
             PrincipalKind::EF => "EF",
             PrincipalKind::EE => "EE",
+            PrincipalKind::FC => "FC",
+            PrincipalKind::CV => "CV",
+            PrincipalKind::CE => "CE",
+            PrincipalKind::CF => "CF",
+            PrincipalKind::CC => "CC",
+            PrincipalKind::VC => "VC",
+            PrincipalKind::EC => "EC",
         }
     }
 
@@ -57,6 +81,13 @@ impl PrincipalKind {
             "VF" => PrincipalKind::VF,
             "EF" => PrincipalKind::EF,
             "EE" => PrincipalKind::EE,
+            "FC" => PrincipalKind::FC,
+            "CV" => PrincipalKind::CV,
+            "CE" => PrincipalKind::CE,
+            "CF" => PrincipalKind::CF,
+            "CC" => PrincipalKind::CC,
+            "VC" => PrincipalKind::VC,
+            "EC" => PrincipalKind::EC,
             _ => return None,
         })
     }
@@ -64,8 +95,15 @@ impl PrincipalKind {
     /// The kind by the fixed and the moving feature's kinds; `None` for pairs that make no
     /// principal contact (a vertex or an edge against a vertex or a crossing-less edge).
     pub fn of(fixed: FeatureKind, moving: FeatureKind) -> Option<Self> {
-        use FeatureKind::{Edge, Face, Vertex};
+        use FeatureKind::{Curved, Edge, Face, Vertex};
         Some(match (fixed, moving) {
+            (Face, Curved) => PrincipalKind::FC,
+            (Curved, Vertex) => PrincipalKind::CV,
+            (Curved, Edge) => PrincipalKind::CE,
+            (Curved, Face) => PrincipalKind::CF,
+            (Curved, Curved) => PrincipalKind::CC,
+            (Vertex, Curved) => PrincipalKind::VC,
+            (Edge, Curved) => PrincipalKind::EC,
             (Face, Vertex) => PrincipalKind::FV,
             (Face, Edge) => PrincipalKind::FE,
             (Face, Face) => PrincipalKind::FF,
@@ -79,7 +117,8 @@ impl PrincipalKind {
 
 /// Bits of a contact's 12-bit feature field that number the feature where the kind leaves the
 /// feature's dimension open (the moving feature of a fixed face, the fixed feature of a moving
-/// face); the two bits above hold its dimension (0 vertex, 1 edge, 2 face). An elementary
+/// face); the two bits above hold its dimension (0 vertex, 1 edge, 2 face, 3 curved surface, in
+/// a [`ContactKind::Lifted`] id on both sides). An elementary
 /// contact's dimension bits are zero, so its id is the same as before principal contacts.
 pub const ELEMENT_BITS: u32 = 10;
 
@@ -90,6 +129,7 @@ fn dimension(kind: FeatureKind) -> u32 {
         FeatureKind::Vertex => 0,
         FeatureKind::Edge => 1,
         FeatureKind::Face => 2,
+        FeatureKind::Curved => 3,
     }
 }
 
@@ -97,11 +137,26 @@ fn element(field: u32) -> Feature {
     let kind = match field >> ELEMENT_BITS {
         0 => FeatureKind::Vertex,
         1 => FeatureKind::Edge,
-        _ => FeatureKind::Face,
+        2 => FeatureKind::Face,
+        _ => FeatureKind::Curved,
     };
     Feature {
         kind,
         index: (field & ELEMENT_MASK) as usize,
+    }
+}
+
+/// The fixed and the moving feature kinds of a curved principal kind.
+fn curved_sides(kind: PrincipalKind) -> (FeatureKind, FeatureKind) {
+    use FeatureKind::{Curved, Edge, Face, Vertex};
+    match kind {
+        PrincipalKind::FC => (Face, Curved),
+        PrincipalKind::CV => (Curved, Vertex),
+        PrincipalKind::CE => (Curved, Edge),
+        PrincipalKind::CF => (Curved, Face),
+        PrincipalKind::VC => (Vertex, Curved),
+        PrincipalKind::EC => (Edge, Curved),
+        _ => (Curved, Curved),
     }
 }
 
@@ -160,8 +215,44 @@ impl ContactId {
                 moving as u32,
             ),
             PrincipalKind::EE => (ContactKind::EdgeEdge, fixed as u32, moving as u32),
+            PrincipalKind::FC
+            | PrincipalKind::CV
+            | PrincipalKind::CE
+            | PrincipalKind::CF
+            | PrincipalKind::CC
+            | PrincipalKind::VC
+            | PrincipalKind::EC => {
+                let (f, m) = curved_sides(kind);
+                return Self::lifted(
+                    piece,
+                    Feature {
+                        kind: f,
+                        index: fixed,
+                    },
+                    Feature {
+                        kind: m,
+                        index: moving,
+                    },
+                );
+            }
         };
         ContactId((contact as u32) << 30 | (piece as u32) << 24 | (f & 0xfff) << 12 | (m & 0xfff))
+    }
+
+    /// Packs a [`ContactKind::Lifted`] contact between the fixed piece's feature `fixed` and the
+    /// moving part's `moving`, each numbered among its polyhedron's features of its kind (an
+    /// edge chain after the edges). The canonical id of a pair one of whose features is a curved
+    /// surface or a chain; [`Scene::contact`](crate::geometry::Scene::contact) picks the
+    /// encoding.
+    pub fn lifted(piece: usize, fixed: Feature, moving: Feature) -> Self {
+        debug_assert!(fixed.index < 1 << ELEMENT_BITS && moving.index < 1 << ELEMENT_BITS);
+        let field = |f: Feature| dimension(f.kind) << ELEMENT_BITS | f.index as u32;
+        ContactId(
+            (ContactKind::Lifted as u32) << 30
+                | (piece as u32) << 24
+                | (field(fixed) & 0xfff) << 12
+                | (field(moving) & 0xfff),
+        )
     }
 
     /// The kind, from the top two bits: which part's face, if either, the contact rests on.
@@ -169,7 +260,8 @@ impl ContactId {
         match self.0 >> 30 {
             0 => ContactKind::FixedFaceMovingVertex,
             1 => ContactKind::MovingFaceFixedVertex,
-            _ => ContactKind::EdgeEdge,
+            2 => ContactKind::EdgeEdge,
+            _ => ContactKind::Lifted,
         }
     }
 
@@ -185,10 +277,11 @@ impl ContactId {
 
     /// Whether the id is an elementary contact (`SV` or `EE`): one point.
     pub fn is_elementary(self) -> bool {
-        matches!(
-            self.principal_kind(),
-            PrincipalKind::FV | PrincipalKind::VF | PrincipalKind::EE
-        )
+        self.kind() != ContactKind::Lifted
+            && matches!(
+                self.principal_kind(),
+                PrincipalKind::FV | PrincipalKind::VF | PrincipalKind::EE
+            )
     }
 
     /// The fixed piece's index in [`Scene::pieces`](crate::geometry::Scene::pieces).
@@ -204,7 +297,7 @@ impl ContactId {
                 kind: FeatureKind::Face,
                 index: field as usize,
             },
-            ContactKind::MovingFaceFixedVertex => element(field),
+            ContactKind::MovingFaceFixedVertex | ContactKind::Lifted => element(field),
             ContactKind::EdgeEdge => Feature {
                 kind: FeatureKind::Edge,
                 index: field as usize,
@@ -216,7 +309,7 @@ impl ContactId {
     pub fn moving_feature(self) -> Feature {
         let field = self.0 & 0xfff;
         match self.kind() {
-            ContactKind::FixedFaceMovingVertex => element(field),
+            ContactKind::FixedFaceMovingVertex | ContactKind::Lifted => element(field),
             ContactKind::MovingFaceFixedVertex => Feature {
                 kind: FeatureKind::Face,
                 index: field as usize,
@@ -264,6 +357,13 @@ mod tests {
             PrincipalKind::VF,
             PrincipalKind::EF,
             PrincipalKind::EE,
+            PrincipalKind::FC,
+            PrincipalKind::CV,
+            PrincipalKind::CE,
+            PrincipalKind::CF,
+            PrincipalKind::CC,
+            PrincipalKind::VC,
+            PrincipalKind::EC,
         ] {
             let id = ContactId::principal(kind, 5, 1000, 1023);
             assert_eq!(id.principal_kind(), kind);

@@ -2,14 +2,15 @@
 //! or face, `edge x edge` for two crossing edges (docs/design.md §10) — and as report entries
 //! (`{"kind": "FE", "fixed": …, "moving": …}`, docs/design.md §11).
 
-use super::id::{ContactId, PrincipalKind};
+use super::id::ContactId;
 use crate::geometry::{FeatureKind, LabelError, Scene, Side};
 use serde::{Deserialize, Serialize};
 
 /// A principal contact by its kind and feature labels, as the report writes it.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ContactLabel {
-    /// `FF`, `FE`, `FV`, `EF`, `VF` or `EE`, the fixed part's element first.
+    /// `FF`, `FE`, `FV`, `EF`, `VF`, `EE`, or with a curved surface `C` in place of a face
+    /// (`CF`, `CE`, `FC`, …), the fixed part's element first.
     pub kind: String,
     /// The fixed piece's feature, `part:feature` (e.g. `block:+z`).
     pub fixed: String,
@@ -36,7 +37,7 @@ impl std::fmt::Display for ContactLabel {
         let (fixed, moving) = (&self.fixed, &self.moving);
         match self.kind.as_str() {
             "EE" => write!(f, "{moving} x {fixed}"),
-            "VF" | "EF" => write!(f, "{moving} / {fixed}"),
+            "VF" | "EF" | "VC" | "EC" => write!(f, "{moving} / {fixed}"),
             _ => write!(f, "{fixed} / {moving}"),
         }
     }
@@ -74,6 +75,7 @@ fn kind_name(k: FeatureKind) -> &'static str {
         FeatureKind::Vertex => "a vertex",
         FeatureKind::Edge => "an edge",
         FeatureKind::Face => "a face",
+        FeatureKind::Curved => "a curved surface",
     }
 }
 
@@ -101,7 +103,9 @@ pub fn parse_contact_label(scene: &Scene, text: &str) -> Result<ContactId, Label
         }
     };
     if on_face {
-        want(a, fa, FeatureKind::Face, "a face before ` / `")?;
+        if fa.feature.kind != FeatureKind::Curved {
+            want(a, fa, FeatureKind::Face, "a face before ` / `")?;
+        }
     } else {
         want(a, fa, FeatureKind::Edge, "an edge on each side of ` x `")?;
         want(b, fb, FeatureKind::Edge, "an edge on each side of ` x `")?;
@@ -113,8 +117,10 @@ pub fn parse_contact_label(scene: &Scene, text: &str) -> Result<ContactId, Label
     };
     #[allow(
         clippy::expect_used,
-        reason = "one side is a face, or both are edges, so the pair is a principal kind"
+        reason = "one side is a face or a curved surface, or both are edges (lifted to edges or \
+                  surfaces), so the pair is a principal kind"
     )]
-    let kind = PrincipalKind::of(fixed.kind, moving.kind).expect("a face or two edges");
-    Ok(ContactId::principal(kind, piece, fixed.index, moving.index))
+    Ok(scene
+        .contact(piece, fixed, moving)
+        .expect("a face or two edges"))
 }

@@ -10,7 +10,9 @@
 //!   holds every vertex of `V` makes `FF`; else each vertex stays an `FV`;
 //! - the fixed vertices `U` on one moving face `G`, likewise: `VF`, `EF` with a fixed edge, `FF`
 //!   with the first fixed face of the piece that holds `U`, else each `VF`;
-//! - `EE` contacts stay as they are.
+//! - `EE` contacts stay as they are;
+//! - then each feature is lifted to the curved surface or edge chain it is part of
+//!   ([`Scene::contact`]): a rim's vertices on a bore's facets are one `CE` contact.
 //!
 //! A face *holds* a vertex when the vertex lies within [`MEMBER_FRACTION`]·δ of its plane and
 //! over its polygon (or region) grown by as much: a geometric test, so that the GPU, which
@@ -80,7 +82,9 @@ fn reduce_in(scene: &Scene, delta: f64, all: &mut [ContactId]) -> Option<Contact
     let eps = MEMBER_FRACTION * delta;
     let mut state = ContactState::EMPTY;
     let mut ok = true;
-    let mut push = |id: ContactId| state.insert(id);
+    // Each principal contact as a person names it: on a curved surface or an edge chain, when a
+    // feature is part of one (docs/design.md §3), so that a 72-gon's facets are one contact.
+    let mut push = |id: ContactId| state.insert(scene.lift_contact(id));
     // Principal contacts given as such (a goal's `FF` label) stand as they are; duplicates of
     // elementary ones change no group's vertex set but are skipped below.
     for &id in all.iter().filter(|id| !id.is_elementary()) {
@@ -244,6 +248,9 @@ pub fn part_of(scene: &Scene, e: ContactId, p: ContactId) -> bool {
     if e == p {
         return true;
     }
+    if p.kind() == ContactKind::Lifted {
+        return e.is_elementary() && e.piece() == p.piece() && part_of_lifted(scene, e, p);
+    }
     if e.kind() != p.kind() || e.piece() != p.piece() || !e.is_elementary() {
         return false;
     }
@@ -263,8 +270,73 @@ pub fn part_of(scene: &Scene, e: ContactId, p: ContactId) -> bool {
                     .feature_vertices(p.fixed_feature())
                     .contains(&e.fixed_feature().index)
         }
-        ContactKind::EdgeEdge => false,
+        ContactKind::EdgeEdge | ContactKind::Lifted => false,
     }
+}
+
+/// [`part_of`] for a lifted principal contact `p`: `e`'s features are, or lie in, `p`'s.
+fn part_of_lifted(scene: &Scene, e: ContactId, p: ContactId) -> bool {
+    let (world, shape) = (&scene.pieces[p.piece()].world, &scene.moving.shape);
+    let (pf, pm) = (p.fixed_feature(), p.moving_feature());
+    match e.kind() {
+        ContactKind::FixedFaceMovingVertex => {
+            world.lift(e.fixed_feature()) == pf
+                && shape
+                    .feature_vertices(pm)
+                    .contains(&e.moving_feature().index)
+        }
+        ContactKind::MovingFaceFixedVertex => {
+            shape.lift(e.moving_feature()) == pm
+                && world
+                    .feature_vertices(pf)
+                    .contains(&e.fixed_feature().index)
+        }
+        ContactKind::EdgeEdge => {
+            world.lift(e.fixed_feature()) == pf && shape.lift(e.moving_feature()) == pm
+        }
+        ContactKind::Lifted => false,
+    }
+}
+
+/// How far (in δ) a pose's contacts are looked for when a lifted contact stands for one that is
+/// not the pose's own ([`Expansion::Toward`]).
+const TOWARD_REACH: f64 = 10.0;
+
+/// The elementary contacts of lifted principal contact `id` with the moving part at `pose`:
+/// the pose's elementary contacts within δ ([`Expansion::Own`]; within `TOWARD_REACH`·δ for
+/// [`Expansion::Toward`], or when none is within δ) that are part of it ([`part_of`]), at most
+/// [`MAX_POINTS`], evenly spread in id order.
+fn elementary_of_lifted(
+    scene: &Scene,
+    id: ContactId,
+    pose: &Pose,
+    delta: f64,
+    at: Expansion,
+) -> Vec<ContactId> {
+    let within = |reach: f64| -> Vec<ContactId> {
+        let mut classifier = super::Classifier::within(scene, reach, delta);
+        let mut ids: Vec<ContactId> = classifier
+            .classify(pose)
+            .iter()
+            .map(|c| c.id)
+            .filter(|&e| part_of(scene, e, id))
+            .collect();
+        ids.sort_unstable();
+        ids.dedup();
+        ids
+    };
+    let mut ids = match at {
+        Expansion::Own => within(delta),
+        Expansion::Toward => Vec::new(),
+    };
+    if ids.is_empty() {
+        ids = within(TOWARD_REACH * delta);
+    }
+    if ids.len() > MAX_POINTS {
+        let step = ids.len().div_ceil(MAX_POINTS);
+        ids = ids.into_iter().step_by(step).collect();
+    }
+    ids
 }
 
 /// Which corners of a face contact stand for it at a pose ([`elementary_of`]).
@@ -293,6 +365,9 @@ pub fn elementary_of(
     delta: f64,
     at: Expansion,
 ) -> Vec<ContactId> {
+    if id.kind() == ContactKind::Lifted {
+        return elementary_of_lifted(scene, id, pose, delta, at);
+    }
     let piece = id.piece();
     let (fixed, moving) = (id.fixed_feature(), id.moving_feature());
     let fv = |v| ContactId::new(ContactKind::FixedFaceMovingVertex, piece, fixed.index, v);
@@ -300,6 +375,13 @@ pub fn elementary_of(
     let world = &scene.pieces[piece].world;
     let shape = &scene.moving.shape;
     match id.principal_kind() {
+        PrincipalKind::FC
+        | PrincipalKind::CV
+        | PrincipalKind::CE
+        | PrincipalKind::CF
+        | PrincipalKind::CC
+        | PrincipalKind::VC
+        | PrincipalKind::EC => unreachable!("lifted contacts are expanded above"),
         PrincipalKind::FV | PrincipalKind::VF | PrincipalKind::EE => vec![id],
         PrincipalKind::FE => shape.edges[moving.index].vertices.map(fv).to_vec(),
         PrincipalKind::EF => world.edges[fixed.index].vertices.map(vf).to_vec(),
@@ -431,10 +513,20 @@ fn expand(
 /// elementary, an edge's two ends on the face (`FE`, `EF`), every corner of the moving face on
 /// the fixed face (`FF`).
 pub fn points_of(scene: &Scene, id: ContactId) -> Vec<ContactId> {
+    if id.kind() == ContactKind::Lifted {
+        return points_of_lifted(scene, id);
+    }
     let piece = id.piece();
     let (fixed, moving) = (id.fixed_feature(), id.moving_feature());
     let fv = |v| ContactId::new(ContactKind::FixedFaceMovingVertex, piece, fixed.index, v);
     match id.principal_kind() {
+        PrincipalKind::FC
+        | PrincipalKind::CV
+        | PrincipalKind::CE
+        | PrincipalKind::CF
+        | PrincipalKind::CC
+        | PrincipalKind::VC
+        | PrincipalKind::EC => unreachable!("lifted contacts are expanded above"),
         PrincipalKind::FV | PrincipalKind::VF | PrincipalKind::EE => vec![id],
         PrincipalKind::FE | PrincipalKind::FF => scene
             .moving
@@ -447,5 +539,40 @@ pub fn points_of(scene: &Scene, id: ContactId) -> Vec<ContactId> {
             .vertices
             .map(|u| ContactId::new(ContactKind::MovingFaceFixedVertex, piece, u, moving.index))
             .to_vec(),
+    }
+}
+
+/// [`points_of`] for a lifted contact: every vertex of the moving feature on the fixed feature's
+/// first face when the fixed one is a face or a surface; else every vertex of the fixed feature
+/// on the moving feature's first face; else (two edges or chains) their first edges' crossing.
+fn points_of_lifted(scene: &Scene, id: ContactId) -> Vec<ContactId> {
+    let piece = id.piece();
+    let (world, shape) = (&scene.pieces[piece].world, &scene.moving.shape);
+    let (fixed, moving) = (id.fixed_feature(), id.moving_feature());
+    if let Some(&f) = world.feature_faces(fixed).first() {
+        return shape
+            .feature_vertices(moving)
+            .into_iter()
+            .map(|v| ContactId::new(ContactKind::FixedFaceMovingVertex, piece, f, v))
+            .collect();
+    }
+    if let Some(&g) = shape.feature_faces(moving).first() {
+        return world
+            .feature_vertices(fixed)
+            .into_iter()
+            .map(|u| ContactId::new(ContactKind::MovingFaceFixedVertex, piece, u, g))
+            .collect();
+    }
+    let first_edge = |poly: &crate::geometry::Polyhedron, f: crate::geometry::Feature| {
+        (0..poly.edges.len()).find(|&e| {
+            poly.lift(crate::geometry::Feature {
+                kind: crate::geometry::FeatureKind::Edge,
+                index: e,
+            }) == f
+        })
+    };
+    match (first_edge(world, fixed), first_edge(shape, moving)) {
+        (Some(a), Some(b)) => vec![ContactId::new(ContactKind::EdgeEdge, piece, a, b)],
+        _ => Vec::new(),
     }
 }

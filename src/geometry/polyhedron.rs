@@ -117,6 +117,9 @@ pub enum FeatureKind {
     Edge,
     /// A planar face (dimension 2), numbered in [`Polyhedron::faces`].
     Face,
+    /// A curved surface (dimension 2): facets meeting below the crease angle, numbered in
+    /// [`Curved::surfaces`](super::Curved::surfaces) of [`Polyhedron::curved`].
+    Curved,
 }
 
 /// A feature of one polyhedron: its kind and its index among the features of that kind.
@@ -178,6 +181,8 @@ pub struct Polyhedron {
     pub edge_labels: Vec<String>,
     /// Each face's label, indexed like `faces`: `+z` on a box, `f<i>` on a mesh.
     pub face_labels: Vec<String>,
+    /// Its curved surfaces and edge chains ([`Polyhedron::find_curved`]); none until then.
+    pub curved: super::Curved,
 }
 
 impl Polyhedron {
@@ -270,6 +275,7 @@ impl Polyhedron {
             vertex_labels,
             edge_labels,
             face_labels,
+            curved: super::Curved::default(),
         })
     }
 
@@ -313,16 +319,33 @@ impl Polyhedron {
     }
 
     /// The label of `feature` within this polyhedron, without the part's name (`+z`; the full
-    /// `part:+z` is [`Scene::label`](super::Scene::label)). Panics if the index is out of range.
-    pub fn label(&self, feature: Feature) -> &str {
+    /// `part:+z` is [`Scene::label`](super::Scene::label)): a curved surface `c<i>`, an edge
+    /// chain `e<n>` numbered after the edges. Panics if the index is out of range.
+    pub fn label(&self, feature: Feature) -> std::borrow::Cow<'_, str> {
+        let n = self.edges.len();
         match feature.kind {
-            FeatureKind::Vertex => &self.vertex_labels[feature.index],
-            FeatureKind::Edge => &self.edge_labels[feature.index],
-            FeatureKind::Face => &self.face_labels[feature.index],
+            FeatureKind::Vertex => self.vertex_labels[feature.index].as_str().into(),
+            FeatureKind::Edge if feature.index >= n => {
+                assert!(
+                    feature.index - n < self.curved.chains.len(),
+                    "no such chain"
+                );
+                format!("e{}", feature.index).into()
+            }
+            FeatureKind::Edge => self.edge_labels[feature.index].as_str().into(),
+            FeatureKind::Face => self.face_labels[feature.index].as_str().into(),
+            FeatureKind::Curved => {
+                assert!(
+                    feature.index < self.curved.surfaces.len(),
+                    "no such surface"
+                );
+                format!("c{}", feature.index).into()
+            }
         }
     }
 
-    /// The feature with this label, if any.
+    /// The feature with this label, if any: a face, edge or vertex of the polyhedron, a curved
+    /// surface `c<i>` or an edge chain.
     pub fn find(&self, label: &str) -> Option<Feature> {
         let find = |labels: &[String], kind| {
             labels
@@ -330,17 +353,99 @@ impl Polyhedron {
                 .position(|l| l == label)
                 .map(|index| Feature { kind, index })
         };
+        let numbered = |prefix: char| {
+            label
+                .strip_prefix(prefix)
+                .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+                .and_then(|d| d.parse::<usize>().ok())
+        };
+        let n = self.edges.len();
         find(&self.vertex_labels, FeatureKind::Vertex)
             .or_else(|| find(&self.edge_labels, FeatureKind::Edge))
             .or_else(|| find(&self.face_labels, FeatureKind::Face))
+            .or_else(|| {
+                numbered('e')
+                    .filter(|&i| i >= n && i - n < self.curved.chains.len())
+                    .map(|index| Feature {
+                        kind: FeatureKind::Edge,
+                        index,
+                    })
+            })
+            .or_else(|| {
+                numbered('c')
+                    .filter(|&i| i < self.curved.surfaces.len())
+                    .map(|index| Feature {
+                        kind: FeatureKind::Curved,
+                        index,
+                    })
+            })
     }
 
-    /// The vertex indices of a feature: one for a vertex, two for an edge, the loop of a face.
+    /// The vertex indices of a feature, ascending for a chain or a surface: one for a vertex,
+    /// two for an edge, the loop of a face, every vertex of a chain's edges or of a surface's
+    /// faces.
     pub fn feature_vertices(&self, feature: Feature) -> Vec<usize> {
+        let n = self.edges.len();
+        let union = |vs: &mut Vec<usize>| {
+            vs.sort_unstable();
+            vs.dedup();
+        };
         match feature.kind {
             FeatureKind::Vertex => vec![feature.index],
+            FeatureKind::Edge if feature.index >= n => {
+                let mut vs: Vec<usize> = self.curved.chains[feature.index - n]
+                    .iter()
+                    .flat_map(|&e| self.edges[e].vertices)
+                    .collect();
+                union(&mut vs);
+                vs
+            }
             FeatureKind::Edge => self.edges[feature.index].vertices.to_vec(),
             FeatureKind::Face => self.faces[feature.index].vertices.clone(),
+            FeatureKind::Curved => {
+                let mut vs: Vec<usize> = self.curved.surfaces[feature.index]
+                    .iter()
+                    .flat_map(|&f| self.faces[f].vertices.iter().copied())
+                    .collect();
+                union(&mut vs);
+                vs
+            }
+        }
+    }
+
+    /// The faces of a feature that is a face or a curved surface (none for others).
+    pub fn feature_faces(&self, feature: Feature) -> Vec<usize> {
+        match feature.kind {
+            FeatureKind::Face => vec![feature.index],
+            FeatureKind::Curved => self.curved.surfaces[feature.index].clone(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// Finds the curved surfaces and edge chains at crease angle `crease` (rad; docs/design.md
+    /// §3). Fails when the chains, numbered after the edges, would not fit a contact id.
+    pub fn find_curved(&mut self, crease: f64) -> Result<(), GeometryError> {
+        let curved = super::Curved::find(self, crease);
+        let most = (self.edges.len() + curved.chains.len()).max(curved.surfaces.len());
+        if most > Self::MAX_FEATURES {
+            return Err(GeometryError::TooManyFeatures(most));
+        }
+        self.curved = curved;
+        Ok(())
+    }
+
+    /// The feature a person names for primitive `feature` ([`Curved`](super::Curved)): itself,
+    /// or the curved surface or edge chain it is part of.
+    pub fn lift(&self, feature: Feature) -> Feature {
+        if self.curved.is_empty() {
+            return feature;
+        }
+        let c = &self.curved;
+        match feature.kind {
+            FeatureKind::Vertex => c.vertex_lift[feature.index],
+            FeatureKind::Edge if feature.index < self.edges.len() => c.edge_lift[feature.index],
+            FeatureKind::Face => c.face_lift[feature.index],
+            _ => feature,
         }
     }
 

@@ -3,7 +3,7 @@
 
 use super::aabb::Aabb;
 use super::mesh::TriangleMesh;
-use super::polyhedron::{Feature, Polyhedron};
+use super::polyhedron::{Feature, FeatureKind, Polyhedron};
 use crate::math::{Pose, Pt3, Vec3, to_parry};
 use parry3d_f64::shape::{ConvexPolyhedron, Cuboid, Shape, TriMesh};
 
@@ -244,6 +244,51 @@ impl Scene {
         }
     }
 
+    /// The canonical id of the principal contact between feature `fixed` of piece `piece` and
+    /// the moving part's feature `moving`, each lifted first to the curved surface or edge
+    /// chain it is part of ([`Polyhedron::lift`]); `None` for a pair of features that makes no
+    /// principal contact (a vertex or an edge against a vertex or an edge, but two edges).
+    pub fn contact(
+        &self,
+        piece: usize,
+        fixed: Feature,
+        moving: Feature,
+    ) -> Option<crate::contact::ContactId> {
+        use crate::contact::{ContactId, PrincipalKind};
+        let (fixed_poly, moving_poly) = (&self.pieces[piece].world, &self.moving.shape);
+        let (f, m) = (fixed_poly.lift(fixed), moving_poly.lift(moving));
+        let kind = PrincipalKind::of(f.kind, m.kind)?;
+        let primitive = |poly: &Polyhedron, x: Feature| {
+            x.kind != FeatureKind::Curved
+                && !(x.kind == FeatureKind::Edge && x.index >= poly.edges.len())
+        };
+        Some(if primitive(fixed_poly, f) && primitive(moving_poly, m) {
+            ContactId::principal(kind, piece, f.index, m.index)
+        } else {
+            ContactId::lifted(piece, f, m)
+        })
+    }
+
+    /// Contact `id` with both features lifted ([`Scene::contact`]): itself on parts without
+    /// curved features.
+    pub fn lift_contact(&self, id: crate::contact::ContactId) -> crate::contact::ContactId {
+        let piece = id.piece();
+        if self.moving.shape.curved.is_empty() && self.pieces[piece].world.curved.is_empty() {
+            return id;
+        }
+        self.contact(piece, id.fixed_feature(), id.moving_feature())
+            .unwrap_or(id)
+    }
+
+    /// Finds every part's curved surfaces and edge chains at crease angle `crease` (rad).
+    pub fn find_curved(&mut self, crease: f64) -> Result<(), super::GeometryError> {
+        self.moving.shape.find_curved(crease)?;
+        for piece in &mut self.pieces {
+            piece.world.find_curved(crease)?;
+        }
+        Ok(())
+    }
+
     /// The full label `part:feature` of a feature.
     pub fn label(&self, side: Side, feature: Feature) -> String {
         let part = match side {
@@ -276,11 +321,14 @@ impl Scene {
             label: label.to_string(),
             part: part.to_string(),
             examples: [
-                &poly.face_labels[0],
-                &poly.edge_labels[0],
-                &poly.vertex_labels[0],
+                poly.face_labels.first(),
+                poly.edge_labels.first(),
+                poly.vertex_labels.first(),
             ]
+            .into_iter()
+            .flatten()
             .map(|l| format!("`{part}:{l}`"))
+            .collect::<Vec<_>>()
             .join(", "),
         })?;
         Ok(ResolvedFeature { side, feature })

@@ -250,6 +250,42 @@ pub struct GpuScene {
     /// The most loop iterations one sample can run in the sweep and classification shaders
     /// (every piece within reach, every gap within δ): see [`LLVMPIPE_LOOP_LIMIT`].
     pub loop_bound: u64,
+    /// WGSL `lifts` (binding `LIFTS`): what each primitive feature lifts to
+    /// ([`Polyhedron::lift`](crate::geometry::Polyhedron::lift)). Word 0 is the moving part's
+    /// table's start, word `1 + i` piece `i`'s, [`NO_LIFT`] for a polyhedron with no curved
+    /// features; a table holds the lifted feature field (`dimension << 10 | index`, as a contact
+    /// id's) of each face, then each edge, then each vertex.
+    pub lifts: Vec<u32>,
+}
+
+/// A `lifts` header word: the polyhedron's features all lift to themselves.
+pub const NO_LIFT: u32 = u32::MAX;
+
+/// Appends `poly`'s lift table to `lifts` and returns its start, or [`NO_LIFT`].
+fn push_lifts(lifts: &mut Vec<u32>, poly: &crate::geometry::Polyhedron) -> u32 {
+    use crate::geometry::{Feature, FeatureKind};
+    if poly.curved.is_empty() {
+        return NO_LIFT;
+    }
+    let start = lifts.len() as u32;
+    let field = |f: Feature| {
+        let dim = match f.kind {
+            FeatureKind::Vertex => 0,
+            FeatureKind::Edge => 1,
+            FeatureKind::Face => 2,
+            FeatureKind::Curved => 3,
+        };
+        dim << crate::contact::ELEMENT_BITS | f.index as u32
+    };
+    let kinds = [
+        (FeatureKind::Face, poly.faces.len()),
+        (FeatureKind::Edge, poly.edges.len()),
+        (FeatureKind::Vertex, poly.vertices.len()),
+    ];
+    for (kind, n) in kinds {
+        lifts.extend((0..n).map(|index| field(poly.lift(Feature { kind, index }))));
+    }
+    start
 }
 
 /// A box's edges as local vertex pairs, in the order src/geometry/boxes.rs gives them (vertex
@@ -341,6 +377,7 @@ impl GpuScene {
         // Drawing, sorting and aggregating a sample: the contact ids (16) twice, their sort
         // (16·15/2), a few table probes and the `keep` representatives.
         s.loop_bound = 1024 + task.sampling.keep as u64;
+        let mut pieces_lifts = Vec::new();
         for piece in &scene.pieces {
             let poly = s.push(&piece.world);
             // A surface's cells follow each other from its first face's sides on (its faces
@@ -365,6 +402,7 @@ impl GpuScene {
             } else {
                 piece_loop_bound(&s.moving, moving_box, &poly, piece.primitive.is_box())
             };
+            pieces_lifts.push(&piece.world);
             s.pieces.push(GpuPiece {
                 aabb_min: v4(&piece.aabb.min.coords, 0.0),
                 aabb_max: v4(&piece.aabb.max.coords, 0.0),
@@ -374,6 +412,11 @@ impl GpuScene {
                 tri_count,
                 ..Default::default()
             });
+        }
+        s.lifts = vec![NO_LIFT; 1 + scene.pieces.len()];
+        s.lifts[0] = push_lifts(&mut s.lifts, &scene.moving.shape);
+        for (i, poly) in pieces_lifts.into_iter().enumerate() {
+            s.lifts[1 + i] = push_lifts(&mut s.lifts, poly);
         }
         Ok(s)
     }

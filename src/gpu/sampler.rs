@@ -45,7 +45,7 @@ pub struct GpuSampler<'a> {
     task: &'a Task,
     params: GpuParams,
     params_buffer: wgpu::Buffer,
-    geometry: [wgpu::Buffer; 4],
+    geometry: [wgpu::Buffer; 5],
     capacity: u32,
     /// WGSL `MOVING_BOX` (see [`GpuScene::moving_box`]).
     moving_box: bool,
@@ -204,6 +204,7 @@ impl<'a> GpuSampler<'a> {
             storage(device, "faces", bytemuck::cast_slice(&scene.faces)),
             storage(device, "edges", bytemuck::cast_slice(&scene.edges)),
             storage(device, "pieces", bytemuck::cast_slice(&scene.pieces)),
+            storage(device, "lifts", bytemuck::cast_slice(&scene.lifts)),
         ];
         Ok(GpuSampler {
             device,
@@ -232,6 +233,7 @@ impl<'a> GpuSampler<'a> {
             binding::FACES,
             binding::EDGES,
             binding::PIECES,
+            binding::LIFTS,
         ];
         for (&at, b) in geometry.iter().zip(&self.geometry) {
             entries.push(wgpu::BindGroupEntry {

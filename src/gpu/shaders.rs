@@ -50,6 +50,8 @@ pub mod binding {
     pub const PIECES: u32 = 4;
     /// The state table or the per-sample outcomes.
     pub const OUTPUT: u32 = 5;
+    /// `lifts`, [`GpuScene::lifts`](crate::gpu::GpuScene::lifts).
+    pub const LIFTS: u32 = 6;
     /// shaders/rng_check.wgsl's uniform and output.
     ///
     /// The uniform `rng` ([`RngParams`](crate::gpu::RngParams)).
@@ -118,6 +120,8 @@ pub fn constants() -> Vec<(&'static str, Value)> {
         ("BINDING_EDGES", U32(binding::EDGES)),
         ("BINDING_PIECES", U32(binding::PIECES)),
         ("BINDING_OUTPUT", U32(binding::OUTPUT)),
+        ("BINDING_LIFTS", U32(binding::LIFTS)),
+        ("NO_LIFT", U32(super::layout::NO_LIFT)),
         ("BINDING_RNG_PARAMS", U32(binding::RNG_PARAMS)),
         ("BINDING_RNG_OUTPUT", U32(binding::RNG_OUTPUT)),
         // The generator (src/random.rs) and its draw numbers.
@@ -149,6 +153,7 @@ pub fn constants() -> Vec<(&'static str, Value)> {
             kind(ContactKind::MovingFaceFixedVertex),
         ),
         ("KIND_EDGE_EDGE", kind(ContactKind::EdgeEdge)),
+        ("KIND_LIFTED", kind(ContactKind::Lifted)),
         (
             "ID_KIND_SHIFT",
             U32(shift(ContactId::new(

@@ -53,6 +53,8 @@ pub enum Mark {
     Segment(Pt3, Pt3),
     /// A face contact: the moving part's face.
     Patch(Vec<Pt3>),
+    /// A contact on a curved surface or an edge chain: each of its facets or edges.
+    Many(Vec<Mark>),
 }
 
 fn polygon_of(poly: &Polyhedron, face: usize, pose: Option<&Pose>, colour: RGBColor) -> Polygon {
@@ -127,18 +129,37 @@ fn feature_mark(poly: &Polyhedron, feature: Feature, pose: Option<&Pose>) -> Mar
     let place = |v: usize| pose.map_or(poly.vertices[v], |q| q * poly.vertices[v]);
     match feature.kind {
         FeatureKind::Vertex => Mark::Point(place(feature.index)),
+        FeatureKind::Edge if feature.index >= poly.edges.len() => Mark::Many(
+            poly.curved.chains[feature.index - poly.edges.len()]
+                .iter()
+                .map(|&e| {
+                    let [a, b] = poly.edges[e].vertices;
+                    Mark::Segment(place(a), place(b))
+                })
+                .collect(),
+        ),
         FeatureKind::Edge => {
             let [a, b] = poly.edges[feature.index].vertices;
             Mark::Segment(place(a), place(b))
         }
-        FeatureKind::Face => Mark::Patch(
-            poly.faces[feature.index]
-                .vertices
+        FeatureKind::Face => face_patch(poly, feature.index, &place),
+        FeatureKind::Curved => Mark::Many(
+            poly.curved.surfaces[feature.index]
                 .iter()
-                .map(|&v| place(v))
+                .map(|&f| face_patch(poly, f, &place))
                 .collect(),
         ),
     }
+}
+
+fn face_patch(poly: &Polyhedron, face: usize, place: &impl Fn(usize) -> Pt3) -> Mark {
+    Mark::Patch(
+        poly.faces[face]
+            .vertices
+            .iter()
+            .map(|&v| place(v))
+            .collect(),
+    )
 }
 
 /// How principal contact `id` is drawn with the moving part at `pose`: its lower-dimensional
@@ -154,6 +175,20 @@ pub fn mark(scene: &Scene, id: ContactId, pose: &Pose) -> Mark {
             FeatureKind::Face => feature_mark(moving, id.moving_feature(), Some(pose)),
             _ => feature_mark(fixed, id.fixed_feature(), None),
         },
+        // The lower-dimensional side, the moving part's when both are alike.
+        ContactKind::Lifted => {
+            let (f, m) = (id.fixed_feature(), id.moving_feature());
+            let dim = |k: FeatureKind| match k {
+                FeatureKind::Vertex => 0,
+                FeatureKind::Edge => 1,
+                _ => 2,
+            };
+            if dim(m.kind) <= dim(f.kind) {
+                feature_mark(moving, m, Some(pose))
+            } else {
+                feature_mark(fixed, f, None)
+            }
+        }
         ContactKind::EdgeEdge => {
             let [a, b] = moving.edges[id.moving_feature().index].vertices;
             let [c, d] = fixed.edges[id.fixed_feature().index].vertices;
@@ -181,6 +216,7 @@ pub fn mark_points(marks: &[Mark]) -> Vec<Pt3> {
             Mark::Point(p) => vec![*p],
             Mark::Segment(a, b) => vec![*a, *b],
             Mark::Patch(ps) => ps.clone(),
+            Mark::Many(ms) => mark_points(ms),
         })
         .collect()
 }
@@ -291,6 +327,54 @@ where
     Ok(())
 }
 
+/// Draws one contact mark on `area` through `view`, clipped to `size` (px).
+fn draw_mark<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    view: &Viewport,
+    m: &Mark,
+    size: (f64, f64),
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    match m {
+        Mark::Patch(ps) => {
+            let pts = clip(ps.iter().map(|x| view.pixel(x)).collect(), size);
+            let (path, wide) = pixel_path(&pts);
+            if !path.is_empty() {
+                if wide {
+                    area.draw(&plotters::element::Polygon::new(
+                        path.clone(),
+                        HIGHLIGHT.mix(0.5).filled(),
+                    ))?;
+                }
+                draw_loop(area, &path, HIGHLIGHT.stroke_width(3))?;
+            }
+        }
+        Mark::Segment(a, b) => {
+            if let Some((a, b)) = clip_segment(view.pixel(a), view.pixel(b), size) {
+                area.draw(&PathElement::new(
+                    vec![px(a), px(b)],
+                    HIGHLIGHT.stroke_width(5),
+                ))?;
+            }
+        }
+        Mark::Many(ms) => {
+            for m in ms {
+                draw_mark(area, view, m, size)?;
+            }
+        }
+        Mark::Point(p) => {
+            let q = view.pixel(p);
+            if (0.0..=size.0).contains(&q.0) && (0.0..=size.1).contains(&q.1) {
+                area.draw(&Circle::new(px(q), 6, HIGHLIGHT.filled()))?;
+                area.draw(&Circle::new(px(q), 6, WHITE.stroke_width(1)))?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Draws `polygons` (already in painter's order) and then `marks` on `area` through `view`,
 /// everything clipped to the area, with a thin frame around it.
 pub fn draw_panel<DB: DrawingBackend>(
@@ -329,36 +413,7 @@ where
         area.draw(&PathElement::new(closed, edge))?;
     }
     for m in marks {
-        match m {
-            Mark::Patch(ps) => {
-                let pts = clip(ps.iter().map(|x| view.pixel(x)).collect(), size);
-                let (path, wide) = pixel_path(&pts);
-                if !path.is_empty() {
-                    if wide {
-                        area.draw(&plotters::element::Polygon::new(
-                            path.clone(),
-                            HIGHLIGHT.mix(0.5).filled(),
-                        ))?;
-                    }
-                    draw_loop(area, &path, HIGHLIGHT.stroke_width(3))?;
-                }
-            }
-            Mark::Segment(a, b) => {
-                if let Some((a, b)) = clip_segment(view.pixel(a), view.pixel(b), size) {
-                    area.draw(&PathElement::new(
-                        vec![px(a), px(b)],
-                        HIGHLIGHT.stroke_width(5),
-                    ))?;
-                }
-            }
-            Mark::Point(p) => {
-                let q = view.pixel(p);
-                if (0.0..=size.0).contains(&q.0) && (0.0..=size.1).contains(&q.1) {
-                    area.draw(&Circle::new(px(q), 6, HIGHLIGHT.filled()))?;
-                    area.draw(&Circle::new(px(q), 6, WHITE.stroke_width(1)))?;
-                }
-            }
-        }
+        draw_mark(area, view, m, size)?;
     }
     let (w, h) = (view.size.0 as i32 - 1, view.size.1 as i32 - 1);
     area.draw(&PathElement::new(

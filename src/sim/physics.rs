@@ -420,7 +420,7 @@ fn separating(scene: &Scene, pose: &Pose, contacts: &[Contact], delta: f64) -> V
                 let local = pose.inverse_transform_point(&c.point);
                 c.gap >= farthest(&scene.moving.shape.faces, &local) - slack
             }
-            ContactKind::EdgeEdge => true,
+            ContactKind::EdgeEdge | ContactKind::Lifted => true,
         })
         .copied()
         .collect()

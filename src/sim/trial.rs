@@ -368,6 +368,19 @@ fn implies(scene: &Scene, t: ContactId, g: ContactId) -> bool {
                     world.feature_vertices(t.fixed_feature()),
                 )
         }
+        ContactKind::Lifted => {
+            let (shape, world) = (&scene.moving.shape, &scene.pieces[t.piece()].world);
+            (t.fixed_feature() == g.fixed_feature()
+                && within(
+                    shape.feature_vertices(g.moving_feature()),
+                    shape.feature_vertices(t.moving_feature()),
+                ))
+                || (t.moving_feature() == g.moving_feature()
+                    && within(
+                        world.feature_vertices(g.fixed_feature()),
+                        world.feature_vertices(t.fixed_feature()),
+                    ))
+        }
         ContactKind::EdgeEdge => false,
     }
 }

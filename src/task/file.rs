@@ -89,6 +89,7 @@ pub struct ContactFile {
     pub applied_force: S<f64>,
     pub length_scale: S<f64>,
     pub friction: Option<S<f64>>,
+    pub crease_angle: Option<S<f64>>,
 }
 
 #[derive(Deserialize)]

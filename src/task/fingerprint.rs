@@ -120,6 +120,15 @@ pub(super) fn of(f: &TaskFile, meshes: &HashMap<String, u64>) -> String {
     if let Some(mu) = c.friction.as_ref().filter(|mu| *mu.get_ref() != 0.0) {
         h.f64("contact.friction", *mu.get_ref());
     }
+    // Likewise the crease angle, when given and not the default 20°.
+    let default_crease = crate::geometry::DEFAULT_CREASE_ANGLE.to_degrees();
+    if let Some(a) = c
+        .crease_angle
+        .as_ref()
+        .filter(|a| (*a.get_ref() - default_crease).abs() > 1e-12)
+    {
+        h.f64("contact.crease_angle", *a.get_ref());
+    }
     if let Some(g) = &f.goal {
         for (i, l) in g.contacts.iter().flat_map(|c| c.get_ref()).enumerate() {
             h.str(&format!("goal.contacts[{i}]"), l.get_ref());

@@ -193,6 +193,9 @@ pub struct ContactSettings {
     /// The Coulomb friction coefficient μ at every elementary contact (`contact.friction`,
     /// default 0: frictionless); docs/design.md §15.
     pub friction: f64,
+    /// The crease angle (rad; `contact.crease_angle` in degrees, default 20°): mesh facets that
+    /// meet at a smaller dihedral angle are one curved surface (docs/design.md §3).
+    pub crease_angle: f64,
 }
 
 /// The goal contact state and what to do there.

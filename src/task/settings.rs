@@ -114,6 +114,12 @@ impl Checker<'_> {
                 Some(mu) => self.number(mu, "contact.friction", 0.0, false, MAX_FRICTION)?,
                 None => 0.0,
             },
+            crease_angle: match &c.crease_angle {
+                Some(a) => self
+                    .number(a, "contact.crease_angle", 0.0, true, 90.0)?
+                    .to_radians(),
+                None => crate::geometry::DEFAULT_CREASE_ANGLE,
+            },
         })
     }
 

@@ -312,10 +312,17 @@ impl Checker<'_> {
         if name.is_empty() {
             return self.err(f.name.span(), "name", "must not be empty");
         }
-        let scene = self.scene(f)?;
+        let mut scene = self.scene(f)?;
         let motion = self.approach(&f.motion)?;
         let uncertainty = self.uncertainty(&f.uncertainty)?;
         let contact = self.contact(&f.contact)?;
+        if let Err(e) = scene.find_curved(contact.crease_angle) {
+            return self.err(
+                f.contact.tolerance.span(),
+                "contact",
+                format!("the parts' curved surfaces and edge chains do not fit: {e}"),
+            );
+        }
         for Decomposed {
             span,
             key,

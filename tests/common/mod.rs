@@ -204,6 +204,7 @@ pub fn map_state(s: &ContactState, moving: &FeatureMap, pieces: &[FeatureMap]) -
             FeatureKind::Vertex => m.vertices[f.index],
             FeatureKind::Edge => m.edges[f.index],
             FeatureKind::Face => m.faces[f.index],
+            FeatureKind::Curved => unreachable!("the mapped scenes have no curved surfaces"),
         };
         ContactId::principal(
             id.principal_kind(),

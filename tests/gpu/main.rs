@@ -36,6 +36,7 @@ fn main() -> std::process::ExitCode {
         mesh::a_decomposed_fixed_mesh_and_a_mesh_peg_sample_alike_on_both_backends,
         mesh::a_fixed_mesh_used_as_its_surface_samples_alike_on_both_backends,
         mesh::a_scene_too_heavy_for_lavapipe_is_refused_there_and_agrees_elsewhere,
+        mesh::curved_parts_sample_alike_on_both_backends,
         shards::a_gpu_shard_merges_with_a_cpu_shard_and_the_backends_are_listed,
     ])
 }

@@ -154,12 +154,17 @@ fn as_outcomes(outcomes: Vec<GpuOutcome>) -> Vec<(Outcome, Option<f64>)> {
 
 /// A 64-sided prism (a tessellated cylinder, 18 mm across, 50 mm long) as OBJ, in mm.
 fn cylinder_obj() -> Vec<u8> {
-    let n = 64;
+    prism_obj(64, 9.0, 25.0)
+}
+
+/// An `n`-sided prism of radius `r` about the z axis from `-half` to `half` as OBJ (units as
+/// given), its caps single faces.
+fn prism_obj(n: usize, r: f64, half: f64) -> Vec<u8> {
     let mut s = String::new();
-    for z in [-25.0, 25.0] {
+    for z in [-half, half] {
         for i in 0..n {
             let a = std::f64::consts::TAU * i as f64 / n as f64;
-            s += &format!("v {} {} {z}\n", 9.0 * a.cos(), 9.0 * a.sin());
+            s += &format!("v {} {} {z}\n", r * a.cos(), r * a.sin());
         }
     }
     for i in 0..n {
@@ -182,6 +187,63 @@ fn cylinder_obj() -> Vec<u8> {
             .join(" ")
     );
     s.into_bytes()
+}
+
+/// A 24-sided peg (12 mm across) dropped, tilted, onto a 24-sided boss (20 mm across): both
+/// sides are 15° facets, one curved surface each (docs/design.md §3), so the states name the
+/// rims and the sides (`CE`, `EC`, `FE` on a chain) and the GPU must lift them as the CPU does.
+pub fn curved_parts_sample_alike_on_both_backends(g: &Gpu) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("parts")).unwrap();
+    std::fs::write(dir.path().join("parts/peg.obj"), prism_obj(24, 6.0, 15.0)).unwrap();
+    std::fs::write(dir.path().join("parts/boss.obj"), prism_obj(24, 10.0, 10.0)).unwrap();
+    let text = r#"name = "round-peg-on-boss"
+[moving]
+name = "peg"
+shape = { mesh = "parts/peg.obj", units = "mm" }
+pose = { position = [0.004, 0.0, 0.030] }
+[[fixed]]
+name = "boss"
+shape = { mesh = "parts/boss.obj", units = "mm" }
+[motion]
+direction = [0.0, 0.0, -1.0]
+travel = 0.03
+[uncertainty]
+position = 0.006
+orientation = 0.3
+velocity = 0.05
+force = 0.5
+[contact]
+tolerance = 0.0002
+applied_force = 10.0
+length_scale = 0.02
+"#;
+    let t = comply::task::parse(&dir.path().join("boss.toml"), text).unwrap();
+    assert_eq!(t.scene.moving.shape.curved.surfaces.len(), 1);
+    assert_eq!(t.scene.pieces[0].world.curved.surfaces.len(), 1);
+    let range = SampleRange::first(20_000);
+    let got = gpu_outcomes(g, &t, range);
+    let want = cpu_outcomes(&t, range);
+    let lifted = want
+        .iter()
+        .filter(|(o, _)| match o {
+            Outcome::State(s) => s
+                .ids()
+                .any(|id| id.kind() == comply::contact::ContactKind::Lifted),
+            _ => false,
+        })
+        .count();
+    assert!(
+        lifted > range.len() as usize / 4,
+        "{lifted} samples on curved features"
+    );
+    assert!(!want.iter().any(|(o, _)| matches!(o, Outcome::Overflow)));
+    let d = disagreements(&t, &want, &got, range, "round peg on boss");
+    println!(
+        "round peg on boss: {d} of {} samples differ, {lifted} on curved features",
+        range.len()
+    );
+    assert!(d as f64 <= 1e-3 * range.len() as f64, "{d} disagreements");
 }
 
 pub fn a_scene_too_heavy_for_lavapipe_is_refused_there_and_agrees_elsewhere(g: &Gpu) {

@@ -214,6 +214,7 @@ pub fn surface(mesh: &TriangleMesh) -> Result<Polyhedron, MeshError> {
         face_labels: number("f", faces.len()),
         faces,
         vertex_labels: number("v", corners.len()),
+        curved: crate::geometry::Curved::default(),
     })
 }
 
