@@ -162,3 +162,38 @@ fn the_crease_angle_is_a_task_key() {
     let err = comply::task::parse(&path, &bad).unwrap_err().to_string();
     assert!(err.contains("contact.crease_angle"), "{err}");
 }
+
+#[test]
+fn a_contact_on_a_rim_is_drawn_where_it_touches() {
+    use comply::contact::Classifier;
+    use comply::picture::sketch::{Mark, mark};
+    let task = round();
+    let delta = task.contact.tolerance;
+    let sampler = CpuSampler::new(&task);
+    let h = sampler.run(SampleRange::first(500), 1 << 10, |_| {});
+    let (state, stats) = h
+        .states
+        .iter()
+        .filter(|(s, _)| s.ids().any(|id| id.kind() == ContactKind::Lifted))
+        .max_by_key(|(_, st)| st.count)
+        .expect("a state on curved features");
+    let draw = comply::sample::draw_sample(&task, task.sampling.seed, stats.representatives[0]);
+    let pose = sampler.touch_pose(&draw).expect("a representative touches");
+    let mut classifier = Classifier::new(&task.scene, delta);
+    let touching: Vec<_> = classifier.classify(&pose).iter().map(|c| c.point).collect();
+    for id in state.ids().filter(|id| id.kind() == ContactKind::Lifted) {
+        let Mark::Many(marks) = mark(&task.scene, id, &pose, delta) else {
+            panic!("a lifted contact is drawn as its points");
+        };
+        assert!(!marks.is_empty());
+        for m in marks {
+            let Mark::Point(p) = m else {
+                panic!("a rim's touch is a vertex or a crossing: {m:?}")
+            };
+            assert!(
+                touching.iter().any(|t| (t - p).norm() < 1e-9),
+                "{p:?} is not one of the pose's contact points"
+            );
+        }
+    }
+}

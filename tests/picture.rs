@@ -99,7 +99,7 @@ fn vertex_and_edge_contacts_are_highlighted_where_they_are() {
             other => panic!("{form}: a contact on {other:?}"),
         };
         assert!(matches!(
-            (form, mark(&task.scene, id, &pose)),
+            (form, mark(&task.scene, id, &pose, task.contact.tolerance)),
             ("(S,V)", Mark::Point(_)) | ("(S,E)", Mark::Segment(..))
         ));
         for (panel, px) in picture.pixels(&at).into_iter().enumerate() {

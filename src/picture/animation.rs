@@ -185,7 +185,7 @@ fn frames(task: &Task, trial: &TrialResult, index: u64, stride: usize) -> Vec<Fr
             let arrow = (f.norm() > 1e-9)
                 .then(|| (from, from + f * (1.2 * reach / task.sim.f_ref.max(1e-9))));
             let last = i + 1 == rows.len();
-            let marks = marks(&task.scene, &row.state, &pose);
+            let marks = marks(&task.scene, &row.state, &pose, task.contact.tolerance);
             // Centred on the contacts, or in free space on the part's corner that leads along
             // the approach.
             let touched = mark_points(&marks);

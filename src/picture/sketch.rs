@@ -165,8 +165,9 @@ fn face_patch(poly: &Polyhedron, face: usize, place: &impl Fn(usize) -> Pt3) -> 
 /// How principal contact `id` is drawn with the moving part at `pose`: its lower-dimensional
 /// feature (the moving vertex, edge or face on a fixed face; the fixed vertex or edge on a
 /// moving face); a face–face contact is the moving part's face, and an edge–edge contact the
-/// point where the edges come closest.
-pub fn mark(scene: &Scene, id: ContactId, pose: &Pose) -> Mark {
+/// point where the edges come closest; a contact on a curved surface or an edge chain, the marks
+/// of its elementary contacts within `delta` (m) at `pose`.
+pub fn mark(scene: &Scene, id: ContactId, pose: &Pose, delta: f64) -> Mark {
     let moving = &scene.moving.shape;
     let fixed = &scene.pieces[id.piece()].world;
     match id.kind() {
@@ -175,20 +176,14 @@ pub fn mark(scene: &Scene, id: ContactId, pose: &Pose) -> Mark {
             FeatureKind::Face => feature_mark(moving, id.moving_feature(), Some(pose)),
             _ => feature_mark(fixed, id.fixed_feature(), None),
         },
-        // The lower-dimensional side, the moving part's when both are alike.
-        ContactKind::Lifted => {
-            let (f, m) = (id.fixed_feature(), id.moving_feature());
-            let dim = |k: FeatureKind| match k {
-                FeatureKind::Vertex => 0,
-                FeatureKind::Edge => 1,
-                _ => 2,
-            };
-            if dim(m.kind) <= dim(f.kind) {
-                feature_mark(moving, m, Some(pose))
-            } else {
-                feature_mark(fixed, f, None)
-            }
-        }
+        // On a curved surface or an edge chain: where it touches, the pose's own elementary
+        // contacts that make it up (a whole rim drawn would hide which side of it is loaded).
+        ContactKind::Lifted => Mark::Many(
+            crate::contact::elementary_of(scene, id, pose, delta, crate::contact::Expansion::Own)
+                .into_iter()
+                .map(|e| mark(scene, e, pose, delta))
+                .collect(),
+        ),
         ContactKind::EdgeEdge => {
             let [a, b] = moving.edges[id.moving_feature().index].vertices;
             let [c, d] = fixed.edges[id.fixed_feature().index].vertices;
@@ -203,9 +198,9 @@ pub fn mark(scene: &Scene, id: ContactId, pose: &Pose) -> Mark {
     }
 }
 
-/// The marks of every principal contact of `state` at `pose`.
-pub fn marks(scene: &Scene, state: &ContactState, pose: &Pose) -> Vec<Mark> {
-    state.ids().map(|id| mark(scene, id, pose)).collect()
+/// The marks of every principal contact of `state` at `pose`, contact tolerance `delta` (m).
+pub fn marks(scene: &Scene, state: &ContactState, pose: &Pose, delta: f64) -> Vec<Mark> {
+    state.ids().map(|id| mark(scene, id, pose, delta)).collect()
 }
 
 /// The points a close-up of `marks` must show.

@@ -37,7 +37,7 @@ impl StatePicture {
         let mut polygons = fixed_polygons(&task.scene, &camera);
         polygons.extend(moving_polygons(&task.scene, pose, &camera));
         painter_order(&mut polygons, &camera);
-        let marks = marks(&task.scene, state, pose);
+        let marks = marks(&task.scene, state, pose, task.contact.tolerance);
         let panel = ((size.0 / 2).max(1), size.1.max(1));
         let part: Vec<Pt3> = task
             .scene
