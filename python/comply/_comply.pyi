@@ -78,7 +78,7 @@ class Task:
         """Trial `trial` of the campaign `simulate` runs with these arguments, animated (GIL
         released); the bytes `comply simulate --animate` writes."""
     def features(self) -> List[Dict[str, Any]]:
-        """Every vertex, edge and face of the parts by their contact labels (`comply features --json`)."""
+        """Every vertex, edge, face and curved surface of the parts by their contact labels (`comply features --json`)."""
 
 class Hit:
     """The answer to `Map.query`."""

@@ -9,7 +9,7 @@ use super::trial::MotionCommand;
 use crate::contact::{ContactState, StateId};
 use crate::map::ComplianceMap;
 use crate::math::{Twist, Vec3};
-use crate::solve::value::{Model, Next, Plan, TIE, expected_time, q, solve};
+use crate::solve::value::{Model, Next, Plan, choose, expected_time, q, solve};
 use crate::solve::{Command, Synthesis};
 use crate::task::Task;
 use nalgebra::Vector6;
@@ -419,24 +419,23 @@ impl<'a> Chosen<'a> {
         }
     }
 
-    /// Set `j`'s best action with a twist of its own (not `plan`), by the discounted value, ties
-    /// (within [`TIE`]) to the least expected time, as [`solve`] chooses.
+    /// Set `j`'s best action with a twist of its own (not `plan`), by the discounted value and
+    /// the expected time, as [`solve`] chooses ([`choose`]).
     fn best_with_twist(&self, j: usize) -> Option<usize> {
-        let mut best: Option<(usize, f64, f64)> = None;
-        for (a, action) in self.ex.actions[j].iter().enumerate() {
-            if action.command.is_none() {
-                continue;
-            }
-            let outcomes = &self.ex.outcomes[j][a];
-            let x = q(outcomes, &self.plan.value, DISCOUNT);
-            let t = expected_time(outcomes, &self.plan.time, self.ex.seconds[j][a]);
-            let better =
-                best.is_none_or(|(_, bx, bt)| x > bx + TIE || (x >= bx - TIE && t < bt - 1e-12));
-            if better {
-                best = Some((a, x, t));
-            }
-        }
-        best.map(|(a, _, _)| a)
+        let candidates = self.ex.actions[j]
+            .iter()
+            .enumerate()
+            .filter(|(_, action)| action.command.is_some())
+            .map(|(a, _)| {
+                let outcomes = &self.ex.outcomes[j][a];
+                let x = q(outcomes, &self.plan.value, DISCOUNT);
+                (
+                    a,
+                    x,
+                    expected_time(outcomes, &self.plan.time, self.ex.seconds[j][a]),
+                )
+            });
+        choose(candidates).map(|(a, _)| a)
     }
 
     /// Where the most rollouts of action `a` of set `j` went, as a report id: the goal, or the

@@ -132,6 +132,22 @@ fn iterate(n: usize, mut f: impl FnMut(usize, &[f64]) -> f64) -> Vec<f64> {
 /// time, and its times only grow.
 const MAX_TIME_SWEEPS: usize = 10_000;
 
+/// The choice among `candidates` `(action, value, expected time)`: the best value, ties in value
+/// (within [`TIE`]) to the least expected time (by more than 10⁻¹² s), then the first; the
+/// chosen action and its time. The rule of [`solve`], and of every caller that picks among a
+/// state's actions by a plan's values and times.
+pub fn choose(candidates: impl IntoIterator<Item = (usize, f64, f64)>) -> Option<(usize, f64)> {
+    let all: Vec<(usize, f64, f64)> = candidates.into_iter().collect();
+    let best = all.iter().map(|c| c.1).fold(f64::NEG_INFINITY, f64::max);
+    let mut chosen: Option<(usize, f64)> = None;
+    for &(k, x, t) in &all {
+        if x >= best - TIE && chosen.is_none_or(|(_, b)| t < b - 1e-12) {
+            chosen = Some((k, t));
+        }
+    }
+    chosen
+}
+
 /// Value iteration with per-transition discount `discount` in (0, 1] for the choice, ties in
 /// value (within [`TIE`]) to the least expected time and then to the lower action index; then
 /// the chosen policy's undiscounted success.
@@ -143,26 +159,22 @@ pub fn solve(model: &Model, discount: f64) -> Plan {
             .map(|a| q(a, v, discount))
             .fold(0.0, f64::max)
     });
-    // Each state's actions that tie the best value.
-    let tied: Vec<Vec<usize>> = (0..n)
+    let qs: Vec<Vec<f64>> = (0..n)
         .map(|s| {
-            let qs: Vec<f64> = model.actions[s]
+            model.actions[s]
                 .iter()
                 .map(|a| q(a, &value, discount))
-                .collect();
-            let best = qs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            (0..qs.len()).filter(|&k| qs[k] >= best - TIE).collect()
+                .collect()
         })
         .collect();
     let quickest = |s: usize, t: &[f64]| -> Option<(usize, f64)> {
-        let mut best: Option<(usize, f64)> = None;
-        for &k in &tied[s] {
-            let x = expected_time(&model.actions[s][k], t, model.seconds(s, k));
-            if best.is_none_or(|(_, b)| x < b - 1e-12) {
-                best = Some((k, x));
-            }
-        }
-        best
+        choose(qs[s].iter().enumerate().map(|(k, &x)| {
+            (
+                k,
+                x,
+                expected_time(&model.actions[s][k], t, model.seconds(s, k)),
+            )
+        }))
     };
     let mut time = vec![0.0; n];
     for _ in 0..MAX_TIME_SWEEPS {
