@@ -20,7 +20,7 @@ pub use each::GpuOutcome;
 pub use error::GpuError;
 pub use layout::{
     BOX_EDGES, GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, LLVMPIPE_LOOP_LIMIT,
-    RngParams,
+    NO_LIFT, RngParams,
 };
 pub use sampler::{GpuSampler, MAX_GPU_KEEP, RngDraw, rng_words};
 pub use table::TABLE_CAPACITY;
