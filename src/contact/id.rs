@@ -215,14 +215,8 @@ impl ContactId {
                 moving as u32,
             ),
             PrincipalKind::EE => (ContactKind::EdgeEdge, fixed as u32, moving as u32),
-            PrincipalKind::FC
-            | PrincipalKind::CV
-            | PrincipalKind::CE
-            | PrincipalKind::CF
-            | PrincipalKind::CC
-            | PrincipalKind::VC
-            | PrincipalKind::EC => {
-                let (f, m) = curved_sides(kind);
+            curved => {
+                let (f, m) = curved_sides(curved);
                 return Self::lifted(
                     piece,
                     Feature {

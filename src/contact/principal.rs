@@ -375,13 +375,6 @@ pub fn elementary_of(
     let world = &scene.pieces[piece].world;
     let shape = &scene.moving.shape;
     match id.principal_kind() {
-        PrincipalKind::FC
-        | PrincipalKind::CV
-        | PrincipalKind::CE
-        | PrincipalKind::CF
-        | PrincipalKind::CC
-        | PrincipalKind::VC
-        | PrincipalKind::EC => unreachable!("lifted contacts are expanded above"),
         PrincipalKind::FV | PrincipalKind::VF | PrincipalKind::EE => vec![id],
         PrincipalKind::FE => shape.edges[moving.index].vertices.map(fv).to_vec(),
         PrincipalKind::EF => world.edges[fixed.index].vertices.map(vf).to_vec(),
@@ -422,6 +415,7 @@ pub fn elementary_of(
             ids.sort_unstable();
             ids
         }
+        _ => unreachable!("lifted contacts are expanded above"),
     }
 }
 
@@ -520,13 +514,6 @@ pub fn points_of(scene: &Scene, id: ContactId) -> Vec<ContactId> {
     let (fixed, moving) = (id.fixed_feature(), id.moving_feature());
     let fv = |v| ContactId::new(ContactKind::FixedFaceMovingVertex, piece, fixed.index, v);
     match id.principal_kind() {
-        PrincipalKind::FC
-        | PrincipalKind::CV
-        | PrincipalKind::CE
-        | PrincipalKind::CF
-        | PrincipalKind::CC
-        | PrincipalKind::VC
-        | PrincipalKind::EC => unreachable!("lifted contacts are expanded above"),
         PrincipalKind::FV | PrincipalKind::VF | PrincipalKind::EE => vec![id],
         PrincipalKind::FE | PrincipalKind::FF => scene
             .moving
@@ -539,6 +526,7 @@ pub fn points_of(scene: &Scene, id: ContactId) -> Vec<ContactId> {
             .vertices
             .map(|u| ContactId::new(ContactKind::MovingFaceFixedVertex, piece, u, moving.index))
             .to_vec(),
+        _ => unreachable!("lifted contacts are expanded above"),
     }
 }
 
