@@ -53,6 +53,13 @@ fn lift_field(start: u32, poly: Poly, field: u32) -> u32 {
     return field;
 }
 
+// Whether face `fi` of piece `pi` lies inside the fixed solid (`FixedPiece::hidden`): it makes
+// no contact and holds no vertices (src/contact/principal.rs).
+fn face_hidden(pi: u32, fi: u32) -> bool {
+    let start = lifts[1u + pi];
+    return start != NO_LIFT && lifts[start + fi] == HIDDEN_FACE;
+}
+
 // Pushes the principal contact with both features lifted (twin of `Scene::lift_contact`): as
 // it is when neither changes, else as a KIND_LIFTED id carrying both features' dimensions.
 fn push_contact(kind: u32, piece: u32, fixed: u32, moving: u32) {
@@ -155,6 +162,9 @@ fn classify_piece(pi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>) {
         if abs(dot(face.plane.xyz, center) - face.plane.w) > dot(abs(face.plane.xyz), half) + delta {
             continue;
         }
+        if face_hidden(pi, fi) {
+            continue;
+        }
         // The plane in the moving part's local frame: gap = n_l·v − (offset − n·p).
         let local_normal = face.plane.xyz * mrot;
         let local_offset = face.plane.w - dot(face.plane.xyz, mpos);
@@ -255,7 +265,7 @@ fn classify_piece(pi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>) {
         var held = NONE;
         for (var fj = 0u; fj < poly.face_count; fj++) {
             let face = faces[poly.face_start + fj];
-            if !fixed_holds(face, x0, eps) || !fixed_holds(face, x1, eps) {
+            if face_hidden(pi, fj) || !fixed_holds(face, x0, eps) || !fixed_holds(face, x1, eps) {
                 continue;
             }
             var all = true;

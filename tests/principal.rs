@@ -196,3 +196,29 @@ fn fixed_vertices_on_a_moving_face_group_into_ef_and_ff() {
     assert_eq!(points_of(scene, id).len(), 4);
     assert_eq!(scene.label(Side::Moving, id.moving_feature()), "peg:-z");
 }
+
+/// A face inside the fixed solid — a wall's foot on the hole's floor, a wall's end against its
+/// neighbour — is no boundary: before it was left out of the grouping, 1 601 of peg_in_hole's
+/// 3 462 states at 10⁵ samples (22 % of the touching samples) named one, a peg corner at a wall's
+/// foot touching the wall's bottom face (whose normal points down into the floor) as well as the
+/// floor.
+#[test]
+fn no_state_names_a_face_inside_the_fixed_solid() {
+    use comply::sample::{CpuSampler, SampleRange};
+    let task = common::task("peg_in_hole");
+    let scene = &task.scene;
+    assert!(scene.pieces.iter().any(|p| p.hidden.contains(&true)));
+    let h = CpuSampler::new(&task).run(SampleRange::first(20_000), 1 << 14, |_| {});
+    assert!(h.states.len() > 100);
+    for state in h.states.keys() {
+        for id in state.ids() {
+            let f = id.fixed_feature();
+            assert!(
+                f.kind != comply::geometry::FeatureKind::Face
+                    || !scene.pieces[id.piece()].hidden[f.index],
+                "{}",
+                ContactLabel::of(scene, id)
+            );
+        }
+    }
+}

@@ -11,6 +11,8 @@
 //! - the fixed vertices `U` on one moving face `G`, likewise: `VF`, `EF` with a fixed edge, `FF`
 //!   with the first fixed face of the piece that holds `U`, else each `VF`;
 //! - `EE` contacts stay as they are;
+//! - a fixed face inside the fixed solid ([`mark_hidden_faces`](crate::geometry::mark_hidden_faces))
+//!   makes no contact and holds no vertices;
 //! - then each feature is lifted to the curved surface or edge chain it is part of
 //!   ([`Scene::contact`]): a rim's vertices on a bore's facets are one `CE` contact.
 //!
@@ -99,6 +101,11 @@ fn reduce_in(scene: &Scene, delta: f64, all: &mut [ContactId]) -> Option<Contact
     let (fv, rest) = all.split_at_mut(fv_end);
     for run in fv.chunk_by(|a, b| a.0 >> 12 == b.0 >> 12) {
         let (piece, face) = (run[0].piece(), run[0].fixed_feature().index);
+        // A face inside the fixed solid (a wall's foot on the floor) is no boundary: its
+        // vertices touch the faces around it.
+        if scene.pieces[piece].hidden[face] {
+            continue;
+        }
         let mut vertices = [0usize; 64];
         let n = fill(&mut vertices, run, elementary, |id| {
             id.moving_feature().index
@@ -230,10 +237,12 @@ fn group_on_moving_face(
             return push(ContactId::principal(PrincipalKind::EF, piece, e, face));
         }
     }
+    let hidden = &scene.pieces[piece].hidden;
     if let Some(f) = (0..fixed.faces.len()).find(|&f| {
-        vertices
-            .iter()
-            .all(|&u| fixed_holds(scene, piece, f, u, eps))
+        !hidden[f]
+            && vertices
+                .iter()
+                .all(|&u| fixed_holds(scene, piece, f, u, eps))
     }) {
         return push(ContactId::principal(PrincipalKind::FF, piece, f, face));
     }

@@ -253,18 +253,25 @@ pub struct GpuScene {
     /// WGSL `lifts` (binding `LIFTS`): what each primitive feature lifts to
     /// ([`Polyhedron::lift`](crate::geometry::Polyhedron::lift)). Word 0 is the moving part's
     /// table's start, word `1 + i` piece `i`'s, [`NO_LIFT`] for a polyhedron with no curved
-    /// features; a table holds the lifted feature field (`dimension << 10 | index`, as a contact
-    /// id's) of each face, then each edge, then each vertex.
+    /// features and no hidden face; a table holds the lifted feature field (`dimension << 10 | index`, as a contact
+    /// id's) of each face ([`HIDDEN_FACE`] for a hidden one), then each edge, then each
+    /// vertex.
     pub lifts: Vec<u32>,
 }
 
-/// A `lifts` header word: the polyhedron's features all lift to themselves.
+/// A `lifts` header word: the polyhedron's features all lift to themselves and none of its
+/// faces is hidden.
 pub const NO_LIFT: u32 = u32::MAX;
 
-/// Appends `poly`'s lift table to `lifts` and returns its start, or [`NO_LIFT`].
-fn push_lifts(lifts: &mut Vec<u32>, poly: &crate::geometry::Polyhedron) -> u32 {
+/// A `lifts` table entry for a face inside the fixed solid
+/// ([`FixedPiece::hidden`](crate::geometry::FixedPiece::hidden)): it makes no contact.
+pub const HIDDEN_FACE: u32 = u32::MAX - 1;
+
+/// Appends `poly`'s lift table to `lifts` (its faces flagged `hidden`, if any) and returns its
+/// start, or [`NO_LIFT`].
+fn push_lifts(lifts: &mut Vec<u32>, poly: &crate::geometry::Polyhedron, hidden: &[bool]) -> u32 {
     use crate::geometry::{Feature, FeatureKind};
-    if poly.curved.is_empty() {
+    if poly.curved.is_empty() && !hidden.contains(&true) {
         return NO_LIFT;
     }
     let start = lifts.len() as u32;
@@ -283,7 +290,13 @@ fn push_lifts(lifts: &mut Vec<u32>, poly: &crate::geometry::Polyhedron) -> u32 {
         (FeatureKind::Vertex, poly.vertices.len()),
     ];
     for (kind, n) in kinds {
-        lifts.extend((0..n).map(|index| field(poly.lift(Feature { kind, index }))));
+        lifts.extend((0..n).map(|index| {
+            if kind == FeatureKind::Face && hidden.get(index).copied().unwrap_or(false) {
+                HIDDEN_FACE
+            } else {
+                field(poly.lift(Feature { kind, index }))
+            }
+        }));
     }
     start
 }
@@ -402,7 +415,7 @@ impl GpuScene {
             } else {
                 piece_loop_bound(&s.moving, moving_box, &poly, piece.primitive.is_box())
             };
-            pieces_lifts.push(&piece.world);
+            pieces_lifts.push((&piece.world, &piece.hidden));
             s.pieces.push(GpuPiece {
                 aabb_min: v4(&piece.aabb.min.coords, 0.0),
                 aabb_max: v4(&piece.aabb.max.coords, 0.0),
@@ -414,9 +427,9 @@ impl GpuScene {
             });
         }
         s.lifts = vec![NO_LIFT; 1 + scene.pieces.len()];
-        s.lifts[0] = push_lifts(&mut s.lifts, &scene.moving.shape);
-        for (i, poly) in pieces_lifts.into_iter().enumerate() {
-            s.lifts[1 + i] = push_lifts(&mut s.lifts, poly);
+        s.lifts[0] = push_lifts(&mut s.lifts, &scene.moving.shape, &[]);
+        for (i, (poly, hidden)) in pieces_lifts.into_iter().enumerate() {
+            s.lifts[1 + i] = push_lifts(&mut s.lifts, poly, hidden);
         }
         Ok(s)
     }

@@ -19,8 +19,8 @@ pub use device::{AdapterChoice, Gpu, acquire};
 pub use each::GpuOutcome;
 pub use error::GpuError;
 pub use layout::{
-    BOX_EDGES, GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, LLVMPIPE_LOOP_LIMIT,
-    NO_LIFT, RngParams,
+    BOX_EDGES, GpuEdge, GpuFace, GpuParams, GpuPiece, GpuPoly, GpuScene, HIDDEN_FACE,
+    LLVMPIPE_LOOP_LIMIT, NO_LIFT, RngParams,
 };
 pub use sampler::{GpuSampler, MAX_GPU_KEEP, RngDraw, rng_words};
 pub use table::TABLE_CAPACITY;

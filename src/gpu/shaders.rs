@@ -122,6 +122,7 @@ pub fn constants() -> Vec<(&'static str, Value)> {
         ("BINDING_OUTPUT", U32(binding::OUTPUT)),
         ("BINDING_LIFTS", U32(binding::LIFTS)),
         ("NO_LIFT", U32(super::layout::NO_LIFT)),
+        ("HIDDEN_FACE", U32(super::layout::HIDDEN_FACE)),
         ("BINDING_RNG_PARAMS", U32(binding::RNG_PARAMS)),
         ("BINDING_RNG_OUTPUT", U32(binding::RNG_OUTPUT)),
         // The generator (src/random.rs) and its draw numbers.
