@@ -53,10 +53,10 @@ fn lift_field(start: u32, poly: Poly, field: u32) -> u32 {
     return field;
 }
 
-// Whether face `fi` of piece `pi` lies inside the fixed solid (`FixedPiece::hidden`): it makes
-// no contact and holds no vertices (src/contact/principal.rs).
-fn face_hidden(pi: u32, fi: u32) -> bool {
-    let start = lifts[1u + pi];
+// Whether face `fi` of the piece whose lift table starts at `start` (`lifts[1 + piece]`) lies
+// inside the fixed solid (`FixedPiece::hidden`): it makes no contact and holds no vertices
+// (src/contact/principal.rs).
+fn face_hidden(start: u32, fi: u32) -> bool {
     return start != NO_LIFT && lifts[start + fi] == HIDDEN_FACE;
 }
 
@@ -154,6 +154,7 @@ fn classify_piece(pi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>) {
     let eps = MEMBER_FRACTION * delta;
     let m = params.moving;
     let poly = pieces[pi].poly;
+    let piece_lifts = lifts[1u + pi];
     let center = 0.5 * (lo + hi);
     let half = 0.5 * (hi - lo);
     for (var fi = 0u; fi < poly.face_count; fi++) {
@@ -162,7 +163,7 @@ fn classify_piece(pi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>) {
         if abs(dot(face.plane.xyz, center) - face.plane.w) > dot(abs(face.plane.xyz), half) + delta {
             continue;
         }
-        if face_hidden(pi, fi) {
+        if face_hidden(piece_lifts, fi) {
             continue;
         }
         // The plane in the moving part's local frame: gap = n_l·v − (offset − n·p).
@@ -265,7 +266,7 @@ fn classify_piece(pi: u32, lo: vec3<f32>, hi: vec3<f32>, inv: mat3x3<f32>) {
         var held = NONE;
         for (var fj = 0u; fj < poly.face_count; fj++) {
             let face = faces[poly.face_start + fj];
-            if face_hidden(pi, fj) || !fixed_holds(face, x0, eps) || !fixed_holds(face, x1, eps) {
+            if face_hidden(piece_lifts, fj) || !fixed_holds(face, x0, eps) || !fixed_holds(face, x1, eps) {
                 continue;
             }
             var all = true;
