@@ -507,10 +507,45 @@ fn a_goal_no_state_can_reach_names_goal_contacts_and_writes_nothing() {
 
 #[test]
 fn states_that_cannot_reach_a_reachable_goal_are_a_warning() {
-    // box_in_corner: the box touches the corner's walls and floor in hundreds of ways, and some
-    // of them have no feasible path into the corner.
+    // A peg dropped over two blocks 10 mm apart, the goal flat on the first: a peg that lands
+    // wedged in the gap, a side on each block, has no feasible path to the goal. (box_in_corner
+    // served here until faces inside the solid left the states: 294 of its 575 states had no
+    // path then, none of its 478 has now.)
     let dir = tempfile::tempdir().unwrap();
-    let (out, written) = build(&tasks_dir().join("box_in_corner.toml"), dir.path());
+    let task = dir.path().join("two_blocks.toml");
+    std::fs::write(
+        &task,
+        r#"name = "two-blocks"
+[moving]
+name = "peg"
+shape = { box = [0.01, 0.01, 0.02] }
+pose = { position = [0.0, 0.0, 0.06] }
+[[fixed]]
+name = "a"
+shape = { box = [0.04, 0.04, 0.02] }
+pose = { position = [-0.025, 0.0, 0.0] }
+[[fixed]]
+name = "b"
+shape = { box = [0.04, 0.04, 0.02] }
+pose = { position = [0.025, 0.0, 0.0] }
+[motion]
+direction = [0.0, 0.0, -1.0]
+travel = 0.08
+[uncertainty]
+position = 0.02
+orientation = 0.02
+velocity = 0.02
+force = 0.5
+[contact]
+tolerance = 0.0005
+applied_force = 10.0
+length_scale = 0.02
+[goal]
+contacts = ["a:+z / peg:-z"]
+"#,
+    )
+    .unwrap();
+    let (out, written) = build(&task, dir.path());
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     let warnings: Vec<&str> = stderr
