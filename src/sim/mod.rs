@@ -3,6 +3,8 @@
 
 mod baseline;
 mod campaign;
+mod controller;
+mod monitor;
 mod physics;
 mod plan;
 mod policy;
@@ -11,6 +13,7 @@ mod trial;
 
 pub use baseline::{Baseline, SpiralSearch, TiltInsertion};
 pub use campaign::{FORMAT, LISTED_FAILURES, Quantiles, SimReport, run_campaign};
+pub use controller::{ControlLaw, Controller, PRESS_SETTLE, Phase, RAMP, Sensing};
 pub use physics::{
     ContactModel, Settled, SimError, StepLimit, Stiffness, displaced, displacement, settle,
 };
