@@ -124,11 +124,12 @@ pub(super) fn goal_command(
     }
 }
 
-/// Another state's command and the constraints it satisfies: the first arc of its route to the
-/// goal, or unrecoverable without a route.
+/// Another state's command and the constraints it satisfies (`rows` of the route's first arc,
+/// `from → next`): the first arc of its route to the goal, or unrecoverable without a route.
 pub(super) fn route_command(
     graph: &TransitionGraph,
     route: Option<Route>,
+    rows: impl FnOnce(StateId) -> MotionConstraints,
 ) -> (Command, Option<MotionConstraints>) {
     match route {
         Some(r) => {
@@ -139,7 +140,7 @@ pub(super) fn route_command(
                     velocity: arc.twist.into(),
                     margin: arc.margin,
                 },
-                Some(arc.constraints.clone()),
+                Some(rows(r.next)),
             )
         }
         None => (Command::Unrecoverable, None),

@@ -8,12 +8,14 @@
 //! (see `search::layered`) each state's transitions into the layer of states one arc closer
 //! to the goal — all that shortest routes can use.
 
-use super::transition::MotionConstraints;
 use crate::contact::StateId;
 use crate::math::Twist;
 use std::collections::VecDeque;
 
-/// A feasible transition `from → to`.
+/// A feasible transition `from → to`. Its rows are not kept (a large graph has hundreds of
+/// thousands of arcs, a few hundred bytes of rows each): [`MotionConstraints::transition`] at the
+/// source's representative pose gives them again, as the synthesis does for each route's first
+/// arc.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Arc {
     /// The source state (report id); its representative pose is where the rows were evaluated.
@@ -24,9 +26,6 @@ pub struct Arc {
     pub margin: f64,
     /// The transition's twist, `‖S v‖ = 1`.
     pub twist: Twist,
-    /// The rows the twist satisfies: `from ∩ to` maintained, `from \ to` lost, `to \ from`
-    /// acquired (docs/design.md §7).
-    pub constraints: MotionConstraints,
 }
 
 /// The graph over `nodes` nodes, node `i` the state of id `i`, with the goal at `goal`.
@@ -120,7 +119,6 @@ mod tests {
             to: StateId::from_index(to),
             margin,
             twist: Twist::zeros(),
-            constraints: MotionConstraints::default(),
         }
     }
 

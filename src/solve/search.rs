@@ -18,9 +18,62 @@ use std::time::Instant;
 /// layer from the goal.
 pub const COMPLETE_GRAPH_NODES: usize = 64;
 
-/// `(from, to, solution, constraints)` of solved transitions, `from` and `to` positions in the
-/// state list (equal to the states' ids).
-pub(super) type Solved = Vec<(usize, usize, MotionSolution, MotionConstraints)>;
+/// The solved transitions: the feasible ones as `(from, to, solution)`, `from` and `to`
+/// positions in the state list (equal to the states' ids), in the order solved; the others only
+/// counted. Neither rows nor infeasible solutions are kept: `peg_in_hole` at 2·10⁴ samples poses
+/// 961 619 SOCPs, whose rows were 0.95 GB of the build's 1.3 GB peak.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Solved {
+    pub feasible: Vec<(usize, usize, MotionSolution)>,
+    /// SOCPs posed.
+    pub posed: u64,
+    /// Of which proven infeasible by the screen, without clarabel.
+    pub screened: u64,
+    /// Of which answered at the screen's certified nearest point, without clarabel.
+    pub nearest: u64,
+    /// Of which failed ([`MotionStatus::Failed`]).
+    pub failed: u64,
+}
+
+impl Solved {
+    fn add(&mut self, i: usize, j: usize, s: MotionSolution) {
+        self.posed += 1;
+        self.screened += u64::from(s.screened);
+        self.nearest += u64::from(s.nearest);
+        self.failed += u64::from(matches!(s.status, MotionStatus::Failed(_)));
+        if s.is_feasible() {
+            self.feasible.push((i, j, s));
+        }
+    }
+
+    fn extend(&mut self, other: Solved) {
+        self.feasible.extend(other.feasible);
+        self.posed += other.posed;
+        self.screened += other.screened;
+        self.nearest += other.nearest;
+        self.failed += other.failed;
+    }
+}
+
+/// The rows of the transition `from → to` at `from`'s representative pose (`to`'s pose for the
+/// contacts it acquires): what [`solve_transitions`] solves, and what a route's first arc
+/// satisfies.
+pub(super) fn transition_rows(
+    task: &Task,
+    states: &[StateInput],
+    poses: &[(Pose, PoseSource)],
+    from: usize,
+    to: usize,
+) -> MotionConstraints {
+    MotionConstraints::transition(
+        &task.scene,
+        task.contact.tolerance,
+        &poses[from].0,
+        &states[from].state,
+        &states[to].state,
+        Some(&poses[to].0),
+    )
+}
 
 /// The transitions from each of `sources` to each of `targets` (itself excluded), in parallel
 /// over sources, with each source's wall time (indexed by node).
@@ -37,26 +90,16 @@ fn solve_from(
         .par_iter()
         .map(|&i| {
             let t = Instant::now();
-            let out = targets
-                .iter()
-                .filter(|&&j| j != i)
-                .map(|&j| {
-                    let c = MotionConstraints::transition(
-                        &task.scene,
-                        task.contact.tolerance,
-                        &poses[i].0,
-                        &states[i].state,
-                        &states[j].state,
-                        Some(&poses[j].0),
-                    );
-                    (i, j, solve_motion(&c, scale, settings.margin), c)
-                })
-                .collect();
+            let mut out = Solved::default();
+            for &j in targets.iter().filter(|&&j| j != i) {
+                let c = transition_rows(task, states, poses, i, j);
+                out.add(i, j, solve_motion(&c, scale, settings.margin));
+            }
             (i, out, t.elapsed().as_secs_f64())
         })
         .collect();
     let mut secs = vec![0.0; states.len()];
-    let mut solved = Vec::new();
+    let mut solved = Solved::default();
     for (i, out, s) in per_source {
         secs[i] += s;
         solved.extend(out);
@@ -79,7 +122,7 @@ fn layered(
     let n = states.len();
     let mut layer = vec![goal];
     let mut unplaced: Vec<usize> = (0..n).filter(|&i| i != goal).collect();
-    let mut solved = Vec::new();
+    let mut solved = Solved::default();
     let mut secs = vec![0.0; n];
     while !layer.is_empty() && !unplaced.is_empty() {
         let (s, t) = solve_from(task, states, poses, &unplaced, &layer, scale, settings);
@@ -87,8 +130,8 @@ fn layered(
             *a += b;
         }
         let mut reached = vec![false; n];
-        for (i, _, sol, _) in &s {
-            reached[*i] |= sol.is_feasible();
+        for (i, _, _) in &s.feasible {
+            reached[*i] = true;
         }
         layer = unplaced.iter().copied().filter(|&i| reached[i]).collect();
         unplaced.retain(|&i| !reached[i]);
@@ -137,14 +180,13 @@ pub(super) fn solve_tracking(
 /// The graph of the feasible transitions in `solved`: node `i` is state `i`.
 pub(super) fn transition_graph(nodes: usize, goal: usize, solved: Solved) -> TransitionGraph {
     let arcs = solved
+        .feasible
         .into_iter()
-        .filter(|(_, _, s, _)| s.is_feasible())
-        .map(|(from, to, s, constraints)| Arc {
+        .map(|(from, to, s)| Arc {
             from: StateId::from_index(from),
             to: StateId::from_index(to),
             margin: s.margin,
             twist: s.twist,
-            constraints,
         })
         .collect();
     TransitionGraph {
@@ -162,13 +204,11 @@ impl SolveCounts {
         solved: &Solved,
         track: Option<&(MotionSolution, MotionConstraints)>,
     ) {
-        self.socps = solved.len() as u64 + u64::from(track.is_some());
-        self.socp_screened = solved.iter().filter(|s| s.2.screened).count() as u64;
-        self.socp_failed = solved
-            .iter()
-            .map(|s| &s.2)
-            .chain(track.map(|t| &t.0))
-            .filter(|s| matches!(s.status, MotionStatus::Failed(_)))
-            .count() as u64;
+        let track = track.map(|t| &t.0);
+        self.socps = solved.posed + u64::from(track.is_some());
+        self.socp_screened = solved.screened;
+        self.socp_nearest = solved.nearest + u64::from(track.is_some_and(|s| s.nearest));
+        self.socp_failed = solved.failed
+            + u64::from(track.is_some_and(|s| matches!(s.status, MotionStatus::Failed(_))));
     }
 }

@@ -9,7 +9,9 @@ use super::command::{Command, goal_command, route_command};
 use super::force::ForceMethod;
 use super::graph::{Route, TransitionGraph};
 use super::scale::Scale;
-use super::search::{COMPLETE_GRAPH_NODES, solve_tracking, solve_transitions, transition_graph};
+use super::search::{
+    COMPLETE_GRAPH_NODES, solve_tracking, solve_transitions, transition_graph, transition_rows,
+};
 use super::signatures::{PoseSource, Signature, Signed, representative_poses, sign_state};
 use super::transition::{DEFAULT_MARGIN, MotionConstraints};
 use crate::contact::{ContactState, StateId};
@@ -109,6 +111,10 @@ pub struct SolveCounts {
     pub socps: u64,
     /// Of which proven infeasible by the screen, without clarabel.
     pub socp_screened: u64,
+    /// Of which answered at the screen's certified nearest point, without clarabel (absent in
+    /// reports written before it: 0).
+    #[serde(default)]
+    pub socp_nearest: u64,
     /// Of which [`Failed`](super::MotionStatus::Failed): clarabel did not solve it, a row was
     /// not finite, or nothing was pushed; treated as infeasible.
     pub socp_failed: u64,
@@ -185,36 +191,48 @@ pub fn synthesise(
     let graph = transition_graph(states.len(), goal_index, solved);
     counts.arcs = graph.arcs.len() as u64;
     let routes = graph.routes();
+    // Each state's command, with the rows of its route's first arc built again (the graph keeps
+    // no rows).
+    let commands: Vec<(Command, Option<MotionConstraints>)> = (0..states.len())
+        .into_par_iter()
+        .map(|i| {
+            if i == goal_index {
+                goal_command(task, goal, &poses[i].0, track.as_ref())
+            } else {
+                route_command(&graph, routes[i], |next| {
+                    transition_rows(task, &states, &poses, i, next.index())
+                })
+            }
+        })
+        .collect();
 
     let solutions = states
         .into_iter()
         .zip(signed)
         .zip(poses)
+        .zip(commands)
         .enumerate()
-        .map(|(i, ((input, signed), (pose, pose_source)))| {
-            counts.add_forces(&signed.counts);
-            let (command, constraints) = if i == goal_index {
-                goal_command(task, goal, &pose, track.as_ref())
-            } else {
-                route_command(&graph, routes[i])
-            };
-            StateSolution {
-                id: input.id,
-                state: input.state,
-                count: input.count,
-                goal: i == goal_index,
-                signatures: signed.signatures,
-                skipped: signed.skipped,
-                mismatched: signed.mismatched,
-                failed: signed.failed,
-                pose,
-                pose_source,
-                command,
-                constraints,
-                force_s: signed.force_s,
-                transition_s: transition_s_of[i],
-            }
-        })
+        .map(
+            |(i, (((input, signed), (pose, pose_source)), (command, constraints)))| {
+                counts.add_forces(&signed.counts);
+                StateSolution {
+                    id: input.id,
+                    state: input.state,
+                    count: input.count,
+                    goal: i == goal_index,
+                    signatures: signed.signatures,
+                    skipped: signed.skipped,
+                    mismatched: signed.mismatched,
+                    failed: signed.failed,
+                    pose,
+                    pose_source,
+                    command,
+                    constraints,
+                    force_s: signed.force_s,
+                    transition_s: transition_s_of[i],
+                }
+            },
+        )
         .collect();
     Synthesis {
         states: solutions,
