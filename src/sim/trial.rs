@@ -123,7 +123,8 @@ impl Policy for Nominal {
 pub enum Failure {
     /// The step limit `⌈sim.time_limit / sim.period⌉` passed with no outcome.
     Timeout,
-    /// The sensed force `‖f_s‖` exceeded `sim.max_force` (N).
+    /// The sensed force `‖f_s‖` exceeded `sim.max_force` (N), the controller's spring carrying
+    /// at least half of it.
     OverForce,
     /// Contact lost while tracking the goal before sliding past the goal face's edge.
     LostContact,
@@ -136,7 +137,8 @@ pub enum Failure {
     /// (once tracking, an unknown wrench keeps the last one).
     UnknownWrench,
     /// The contact QP failed, the part was held (no settle without penetration) in ten of
-    /// twenty periods, or a held part's wrench passed `sim.max_force`.
+    /// twenty periods, or the sensed force passed `sim.max_force` at a settle that did not
+    /// balance the spring (a held part, or a spring carrying less than half the limit).
     Physics,
     /// The time limit passed with the part jammed ([`jammed`]): it had not moved for the last
     /// [`jam_time`] while the contacts pushed back at the regulated force and friction carried
@@ -425,9 +427,7 @@ impl<'t> Stepper<'t> {
             true
         };
         if force > sim.max_force {
-            // A held part's wrench is the best balance of a spring the contact model could not
-            // settle, not a force the part felt: that is a failure of the physics.
-            let reason = if run.settled.held {
+            let reason = if run.settled.held || !self.spring_carries(&run.settled, sim.max_force) {
                 Failure::Physics
             } else {
                 Failure::OverForce
@@ -462,6 +462,18 @@ impl<'t> Stepper<'t> {
                 .push(row(t, &pose, sensed, state, v, recognised));
         }
         self.advance(run, &v, t)
+    }
+
+    /// Whether the spring of the stiffness controller carries at least half of `limit` (N) at
+    /// `settled`: its force `‖K_t δp‖`. A settled part's contact wrench balances the spring,
+    /// `Σ λᵢ hᵢ = K Δ`, so a sensed force over the limit that the spring does not carry is no
+    /// force the part felt but a contact set the settle could not balance — contacts pushing
+    /// hard against each other whose normals, evaluated again at the settled pose, no longer
+    /// cancel (a round peg wedged at a tray's rim sensed 514 N one period after 8 N, its spring
+    /// at a few newtons): a failure of the physics, like a held part's best balance.
+    fn spring_carries(&self, settled: &Settled, limit: f64) -> bool {
+        let spring = self.stiffness.0.component_mul(&settled.displacement);
+        spring.fixed_rows::<3>(0).norm() >= 0.5 * limit
     }
 
     /// The sensor noise of `run`'s coming period: `[e_f; L e_m]`, `e` drawn in the ball of
@@ -596,4 +608,31 @@ fn advance(pose: &Pose, v: &Twist, dt: f64) -> Pose {
         Translation3::from(pose.translation.vector + dp),
         UnitQuaternion::from_scaled_axis(dr) * pose.rotation,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_force_over_the_limit_that_the_spring_does_not_carry_is_physics() {
+        #[allow(clippy::unwrap_used, reason = "a shipped task")]
+        let task = crate::task::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tasks/peg_in_hole.toml"
+        )))
+        .unwrap();
+        let mut stepper = Stepper::new(&task);
+        let (limit, k) = (task.sim.max_force, task.sim.stiffness[0]);
+        // A contact wrench of 1.5 times the limit, with the spring displaced by `dx` (m).
+        let mut outcome = |dx: f64| {
+            let mut run = Trial::start(&task, 101, 0);
+            run.settled.wrench = Vector6::new(1.5 * limit, 0.0, 0.0, 0.0, 0.0, 0.0);
+            run.settled.displacement = Vector6::new(dx, 0.0, 0.0, 0.0, 0.0, 0.0);
+            assert!(stepper.period(&mut run, &Nominal::of(&task), false));
+            run.result.outcome
+        };
+        assert_eq!(outcome(2.0 / k), Err(Failure::Physics), "a spring at 2 N");
+        assert_eq!(outcome(1.5 * limit / k), Err(Failure::OverForce));
+    }
 }
