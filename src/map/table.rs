@@ -730,6 +730,11 @@ impl ComplianceMap {
             };
             for &p in &self.homes[a as usize..b as usize] {
                 let pt = &self.points[p as usize];
+                // The cheapest test first: a point no nearer than the best cannot win.
+                let d = (pt.w - q).norm();
+                if d >= best.0 {
+                    continue;
+                }
                 let to_block: f64 = (0..6)
                     .map(|k| {
                         let g = (block_lo[k] - pt.w[k]).max(pt.w[k] - block_hi[k]).max(0.0);
@@ -739,10 +744,7 @@ impl ComplianceMap {
                 if to_block > pt.reach * pt.reach || !admit(pt.state) {
                     continue;
                 }
-                let d = (pt.w - q).norm();
-                if d < best.0 {
-                    best = (d, pt.state, p);
-                }
+                best = (d, pt.state, p);
             }
         }
         (best.2 != u32::MAX).then(|| self.hit_of_state(best.1, best.0, best.2, false))
