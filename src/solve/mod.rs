@@ -29,7 +29,6 @@ pub use synthesis::{
     SolveCounts, SolveSettings, SolveTiming, StateInput, StateSolution, Synthesis, synthesise,
 };
 pub use transition::{
-    ConstraintCheck, DEFAULT_MARGIN, MotionConstraints, MotionSolution, MotionStatus,
-    NEAREST_TOLERANCE, Role, Row, infeasibility_certificate, nearest_point, solve_motion,
-    solve_motion_clarabel,
+    ConstraintCheck, DEFAULT_MARGIN, MotionConstraints, MotionSolution, MotionStatus, Role, Row,
+    infeasibility_certificate, solve_motion, solve_motion_clarabel,
 };
