@@ -70,7 +70,7 @@ pub struct Report {
     /// `comply build`: the map's size and ambiguity.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub map: Option<MapSummary>,
-    /// `comply build`: the overlap matrix of the states' sensed-wrench regions.
+    /// `comply build`: the overlap of the states' sensed-wrench regions, pair by pair.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub overlap: Option<crate::map::Overlap>,
     /// `comply build`: solver statistics.

@@ -88,15 +88,24 @@ fn the_build_report_has_every_key_of_the_design() {
     assert_eq!(states[goal]["command"], "track");
     assert!(r["timing"]["solve_s"].as_f64().unwrap() > 0.0);
     let n = states.len();
-    let overlap = &r["overlap"]["cells"];
-    assert_eq!(overlap.as_array().unwrap().len(), n);
+    assert_eq!(r["overlap"]["states"].as_array().unwrap().len(), n);
+    let pairs = r["overlap"]["pairs"].as_array().unwrap();
+    // Every state with itself (its own cells), then only pairs that meet, in order.
+    let at = |p: &serde_json::Value| (p["a"].as_u64().unwrap(), p["b"].as_u64().unwrap());
+    for i in 0..n as u64 {
+        assert!(
+            pairs.iter().any(|p| at(p) == (i, i)),
+            "state {i} with itself"
+        );
+    }
     assert!(
-        overlap
-            .as_array()
-            .unwrap()
-            .iter()
-            .all(|row| row.as_array().unwrap().len() == n)
+        pairs.windows(2).all(|w| at(&w[0]) < at(&w[1])),
+        "sorted, once each"
     );
+    assert!(pairs.iter().all(|p| {
+        let (a, b) = at(p);
+        a <= b && b < n as u64 && p["cells"].as_u64().unwrap() > 0
+    }));
     assert!(r["map"]["entries"].as_u64().unwrap() > 0);
 }
 

@@ -160,8 +160,13 @@ fn a_query_finds_its_state_reports_the_distance_and_says_when_it_extrapolates() 
         cloud(1, 10, b, Y, vec![row(Role::Lose, Some(2), Y)]),
     ]);
     assert_eq!(map.ambiguous_entries(), 0);
-    assert_eq!(overlap.cells[0][1], 0, "the clouds are 3 N apart");
-    assert!(overlap.cells[0][0] > 64 && overlap.cells[0][0] < 729);
+    assert_eq!(overlap.cells(0, 1), 0, "the clouds are 3 N apart");
+    assert!(overlap.cells(0, 0) > 64 && overlap.cells(0, 0) < 729);
+    assert_eq!(
+        overlap.pairs.len(),
+        2,
+        "only the states with themselves: {overlap:?}"
+    );
 
     let q = |w: [f64; 6]| map.query_scaled(&Vector6::from(w));
     let h = q(a).unwrap();
@@ -200,8 +205,9 @@ fn overlapping_states_are_resolved_jointly_where_one_twist_serves_both() {
         cloud(1, 20, at, Y, vec![row(Role::Track, None, Y)]),
     ]);
     assert!(map.ambiguous_entries() > 0);
-    assert_eq!(overlap.cells[0][1], overlap.cells[0][0], "the same cells");
-    assert_eq!(overlap.ambiguous[0][1], overlap.cells[0][1]);
+    assert_eq!(overlap.cells(0, 1), overlap.cells(0, 0), "the same cells");
+    assert_eq!(overlap.cells(1, 0), overlap.cells(0, 1), "symmetric");
+    assert_eq!(overlap.ambiguous(0, 1), overlap.cells(0, 1));
     let h = map.query_scaled(&Vector6::from(at)).unwrap();
     assert!(h.ambiguous && h.inside);
     assert_eq!(h.resolution, Some(ResolutionMethod::Joint));
@@ -269,7 +275,7 @@ fn states_with_the_same_command_do_not_make_a_cell_ambiguous() {
     b.constraints = None;
     let (map, overlap) = map_of(vec![a, b]);
     assert_eq!(map.ambiguous_entries(), 0);
-    assert!(overlap.cells[0][1] > 0 && overlap.ambiguous[0][1] == 0);
+    assert!(overlap.cells(0, 1) > 0 && overlap.ambiguous(0, 1) == 0);
     let h = map.query_scaled(&Vector6::from(at)).unwrap();
     assert!(!h.ambiguous && h.twist.is_none(), "unrecoverable: no twist");
 }

@@ -13,8 +13,9 @@
 //! states are resolved together: by a joint SOCP over all their motion constraints when one twist
 //! satisfies them all (`t* > margin`), else by the majority, flagged: the state with the most
 //! samples and, added greedily by descending count, every other overlapping state that one joint
-//! twist can still serve with it (with nobody to add, the majority's own command). The overlap matrix counts, for each pair of states, the cells both reach and the
-//! ambiguous ones among them.
+//! twist can still serve with it (with nobody to add, the majority's own command). The overlap
+//! lists, for each pair of states whose regions meet, the cells both reach and the ambiguous ones
+//! among them.
 
 use super::grid::{CellKey, Grid};
 use super::table::{Cell, ComplianceMap, MapBody, MapMeta, MapState, Resolution, ResolutionMethod};
@@ -138,15 +139,51 @@ fn merged(points: &[Vector6<f64>], tolerance: f64) -> Vec<Vector6<f64>> {
     kept
 }
 
-/// Pairwise overlap of the states' regions, indexed like `states`.
+/// Pairwise overlap of the states' regions, as a sparse symmetric matrix: only the pairs that
+/// share a cell are listed. (A dense `n × n` pair of `u64` matrices was 338 MB at the 4 594
+/// states, discovered ones included, of a 10⁵-sample `peg_in_hole` build; it is counted in one
+/// `u32` triangle, 84 MB there, and listed sparsely, 75 MB for its 4.67·10⁶ overlapping pairs.)
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Overlap {
-    /// State ids, the rows' and columns' order.
+    /// State ids: the indices `a`, `b` of `pairs` are positions in this list.
     pub states: Vec<StateId>,
-    /// `cells[i][j]`: cells reached by both `i` and `j`; the diagonal, the cells of `i`.
-    pub cells: Vec<Vec<u64>>,
-    /// `ambiguous[i][j]`: of those, cells where states with different commands meet.
-    pub ambiguous: Vec<Vec<u64>>,
+    /// Every pair `a ≤ b` whose regions share at least one cell, sorted by `(a, b)`; `a == b`
+    /// counts a state's own cells. (A report written with the dense matrices reads as none.)
+    #[serde(default)]
+    pub pairs: Vec<OverlapPair>,
+}
+
+/// The overlap of two states' regions ([`Overlap::pairs`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct OverlapPair {
+    /// The first state's position in [`Overlap::states`] (`a ≤ b`).
+    pub a: u32,
+    /// The second state's position.
+    pub b: u32,
+    /// Cells reached by both (by `a` alone when `a == b`).
+    pub cells: u32,
+    /// Of those, cells where states with different commands meet.
+    pub ambiguous: u32,
+}
+
+impl Overlap {
+    fn pair(&self, i: usize, j: usize) -> Option<&OverlapPair> {
+        let (a, b) = (i.min(j) as u32, i.max(j) as u32);
+        self.pairs
+            .binary_search_by(|p| (p.a, p.b).cmp(&(a, b)))
+            .ok()
+            .map(|k| &self.pairs[k])
+    }
+
+    /// Cells reached by both the states at positions `i` and `j` (by `i` alone when `i == j`).
+    pub fn cells(&self, i: usize, j: usize) -> u32 {
+        self.pair(i, j).map_or(0, |p| p.cells)
+    }
+
+    /// Of [`Overlap::cells`]`(i, j)`, the cells where states with different commands meet.
+    pub fn ambiguous(&self, i: usize, j: usize) -> u32 {
+        self.pair(i, j).map_or(0, |p| p.ambiguous)
+    }
 }
 
 /// The most a cloud gap may widen a state's reach: half the sensor radius (or, without sensor
@@ -308,8 +345,8 @@ pub fn build_map(
     let mut cell_points = Vec::with_capacity(pairs.len());
     let mut sets: FxHashMap<Vec<StateId>, u32> = FxHashMap::default();
     let mut set_list: Vec<Vec<StateId>> = Vec::new();
-    let mut overlap_cells = vec![vec![0u64; n]; n];
-    let mut overlap_ambiguous = vec![vec![0u64; n]; n];
+    // The upper triangle `a ≤ b` of the overlap counts, `(cells, ambiguous)` at `b(b+1)/2 + a`.
+    let mut triangle = vec![(0u32, 0u32); n * (n + 1) / 2];
     let mut present: Vec<StateId> = Vec::new();
     for group in pairs.chunk_by(|a, b| a.0 == b.0) {
         let start = cell_points.len() as u32;
@@ -323,12 +360,11 @@ pub fn build_map(
         let ambiguous = present
             .iter()
             .any(|&s| classes[s.index()] != classes[present[0].index()]);
-        for &a in &present {
-            for &b in &present {
-                overlap_cells[a.index()][b.index()] += 1;
-                if ambiguous {
-                    overlap_ambiguous[a.index()][b.index()] += 1;
-                }
+        for (k, &a) in present.iter().enumerate() {
+            for &b in &present[k..] {
+                let e = &mut triangle[b.index() * (b.index() + 1) / 2 + a.index()];
+                e.0 += 1;
+                e.1 += u32::from(ambiguous);
             }
         }
         let resolution = ambiguous.then(|| {
@@ -379,10 +415,24 @@ pub fn build_map(
         cell_points,
         resolutions,
     };
+    let mut pairs = Vec::new();
+    for a in 0..n {
+        for b in a..n {
+            let (cells, ambiguous) = triangle[b * (b + 1) / 2 + a];
+            if cells > 0 {
+                pairs.push(OverlapPair {
+                    a: a as u32,
+                    b: b as u32,
+                    cells,
+                    ambiguous,
+                });
+            }
+        }
+    }
+    drop(triangle);
     let overlap = Overlap {
         states: (0..n).map(StateId::from_index).collect(),
-        cells: overlap_cells,
-        ambiguous: overlap_ambiguous,
+        pairs,
     };
     Ok((ComplianceMap::new(body), overlap))
 }

@@ -9,7 +9,8 @@ mod grid;
 mod table;
 
 pub use build::{
-    MAX_LISTINGS, MapSettings, MapTooLarge, Overlap, StateCloud, build_map, merge_tolerance,
+    MAX_LISTINGS, MapSettings, MapTooLarge, Overlap, OverlapPair, StateCloud, build_map,
+    merge_tolerance,
 };
 pub use clouds::{MAX_CONES, state_clouds, state_cones};
 pub use file::{

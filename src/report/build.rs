@@ -1,5 +1,5 @@
 //! The keys `comply build` adds to a sampling report (docs/design.md §11): per state the contact wrench,
-//! next state, margin and velocity; the map's size, ambiguity and overlap matrix; solve timing.
+//! next state, margin and velocity; the map's size, ambiguity and overlap; solve timing.
 
 use super::Report;
 use crate::map::{ComplianceMap, Overlap, ResolutionMethod};
