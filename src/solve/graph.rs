@@ -13,9 +13,11 @@ use crate::math::Twist;
 use std::collections::VecDeque;
 
 /// A feasible transition `from → to`. Its rows are not kept (a large graph has hundreds of
-/// thousands of arcs, a few hundred bytes of rows each): [`MotionConstraints::transition`] at the
-/// source's representative pose gives them again, as the synthesis does for each route's first
-/// arc.
+/// thousands of arcs, a few hundred bytes of rows each): [`MotionConstraints::transition`] at
+/// the source's representative pose gives them again, as the synthesis does for each route's
+/// first arc.
+///
+/// [`MotionConstraints::transition`]: super::transition::MotionConstraints::transition
 #[derive(Clone, Debug, PartialEq)]
 pub struct Arc {
     /// The source state (report id); its representative pose is where the rows were evaluated.
