@@ -244,7 +244,7 @@ fn block_tracking_tracks_along_x_holding_both_line_contact_vertices_and_routes_e
 }
 
 #[test]
-fn the_infeasibility_screen_never_contradicts_clarabel() {
+fn the_screen_never_contradicts_clarabel() {
     // Every transition between the states of a small peg-in-hole run, screened and not.
     let task = common::shipped("peg_in_hole");
     let h = CpuSampler::new(&task).run(SampleRange::first(1_000), 1 << 16, |_| {});
@@ -260,7 +260,7 @@ fn the_infeasibility_screen_never_contradicts_clarabel() {
         })
         .collect();
     let scale = Scale::new(task.contact.length_scale);
-    let (mut screened, mut infeasible, mut feasible) = (0, 0, 0);
+    let (mut screened, mut infeasible, mut feasible, mut nearest) = (0, 0, 0, 0);
     for (i, from) in inputs.iter().enumerate().take(poses.len()).step_by(4) {
         for to in inputs.iter().step_by(3) {
             if to.id == from.id {
@@ -287,10 +287,35 @@ fn the_infeasibility_screen_never_contradicts_clarabel() {
                     to.id,
                     reference.margin
                 );
+            } else if fast.nearest {
+                // Answered at the screen's nearest point: the optimum clarabel approaches, to
+                // its tolerance (the feasibility verdict only differs within it of the margin).
+                nearest += 1;
+                let tol = 1e-6 * reference.margin.abs().max(1.0);
+                assert!(
+                    (fast.margin - reference.margin).abs() <= tol,
+                    "{} → {}: t* = {} at the nearest point, {} by clarabel",
+                    from.id,
+                    to.id,
+                    fast.margin,
+                    reference.margin
+                );
+                let gap = comply::solve::NEAREST_TOLERANCE * fast.margin.abs() + 1e-12;
+                assert!(
+                    fast.margin >= reference.margin - gap,
+                    "{} → {}: t* = {} at the nearest point, worse than clarabel's {} by more than its certificate",
+                    from.id,
+                    to.id,
+                    fast.margin,
+                    reference.margin
+                );
+                if (reference.margin - DEFAULT_MARGIN).abs() > tol {
+                    assert_eq!(fast.status, reference.status, "{} → {}", from.id, to.id);
+                }
             } else {
                 assert_eq!(
                     fast, reference,
-                    "unscreened problems go to clarabel unchanged"
+                    "problems neither screen decides go to clarabel unchanged"
                 );
             }
             match reference.status {
@@ -299,8 +324,14 @@ fn the_infeasibility_screen_never_contradicts_clarabel() {
             }
         }
     }
-    println!("{screened} of {infeasible} infeasible transitions screened; {feasible} feasible");
+    println!(
+        "{screened} of {infeasible} infeasible transitions screened; {feasible} feasible; {nearest} answered at the nearest point"
+    );
     assert!(feasible > 50 && infeasible > 50, "both kinds are covered");
+    assert!(
+        nearest * 2 > feasible,
+        "the nearest point answers most feasible ones"
+    );
     assert!(
         screened * 2 > infeasible,
         "the screen proves most infeasible ones"

@@ -311,7 +311,7 @@ fn print_summary(task: &Task, r: &Report) {
     let n = r.states.len().max(1) as f64;
     if let (Some(solver), Some(solve_s)) = (&r.solver, r.timing.solve_s) {
         say!(
-            "solved {} states in {:.3} s ({:.2} ms per state): {} force QPs ({} NNLS, {} clarabel, {} failed), {} SOCPs ({} proven infeasible without clarabel, {} failed), {} feasible transitions",
+            "solved {} states in {:.3} s ({:.2} ms per state): {} force QPs ({} NNLS, {} clarabel, {} failed), {} SOCPs ({} proven infeasible and {} solved without clarabel, {} failed), {} feasible transitions",
             r.states.len(),
             solve_s,
             solve_s / n * 1e3,
@@ -321,6 +321,7 @@ fn print_summary(task: &Task, r: &Report) {
             solver.force_failed,
             solver.socps,
             solver.socp_screened,
+            solver.socp_nearest,
             solver.socp_failed,
             solver.arcs
         );

@@ -1,7 +1,8 @@
 //! The transition graph (docs/design.md §7): nodes are the observed states and the goal, an arc is a
 //! feasible transition. Each state's next state is the first step of a shortest feasible path to
 //! the goal — fewest arcs, then the largest *bottleneck* margin (the smallest margin along the
-//! path, so that the chosen route is the most robust of the shortest ones), then the smaller id.
+//! path, so that the chosen route is the most robust of the shortest ones; bottlenecks within
+//! [`ROUTE_TIE`] of each other tie), then the smaller id.
 //! States with no path are unrecoverable.
 //!
 //! The graph holds the transitions that were solved: every ordered pair for small graphs, else
@@ -11,6 +12,12 @@
 use crate::contact::StateId;
 use crate::math::Twist;
 use std::collections::VecDeque;
+
+/// Bottlenecks within this fraction of the widest tie, and the smaller target id takes the
+/// route: a solver's rounding (clarabel's margins carry relative errors of up to a few 10⁻⁷)
+/// must not choose between routes that are equally robust. Symmetric parts make such ties
+/// common: a box peg's four rims give arcs of one margin to the letter.
+pub const ROUTE_TIE: f64 = 1e-5;
 
 /// A feasible transition `from → to`. Its rows are not kept (a large graph has hundreds of
 /// thousands of arcs, a few hundred bytes of rows each): [`MotionConstraints::transition`] at
@@ -88,16 +95,21 @@ impl TransitionGraph {
         bottleneck[goal] = f64::INFINITY;
         let mut routes: Vec<Option<Route>> = vec![None; self.nodes];
         for &i in order.iter().skip(1) {
-            #[allow(
-                clippy::expect_used,
-                reason = "breadth-first hops: a node at hop h > 0 was reached by an arc from a node at hop h − 1"
-            )]
-            let best = out[i]
+            let closer: Vec<(usize, StateId, f64)> = out[i]
                 .iter()
                 .map(|&k| (k, &self.arcs[k]))
                 .filter(|(_, a)| hops[a.to.index()] + 1 == hops[i])
                 .map(|(k, a)| (k, a.to, a.margin.min(bottleneck[a.to.index()])))
-                .max_by(|x, y| x.2.total_cmp(&y.2).then(y.1.cmp(&x.1)))
+                .collect();
+            let widest = closer.iter().map(|c| c.2).fold(f64::NEG_INFINITY, f64::max);
+            #[allow(
+                clippy::expect_used,
+                reason = "breadth-first hops: a node at hop h > 0 was reached by an arc from a node at hop h − 1"
+            )]
+            let best = closer
+                .into_iter()
+                .filter(|c| c.2 >= widest - ROUTE_TIE * widest.abs())
+                .min_by_key(|c| c.1)
                 .expect("a node reached by the search has an arc one hop closer");
             bottleneck[i] = best.2;
             routes[i] = Some(Route {
@@ -151,5 +163,24 @@ mod tests {
         assert_eq!(r[2].map(|r| r.next), Some(StateId(3)));
         assert!(r[3].is_none(), "the goal has no next state");
         assert!(r[5].is_none(), "5 has no way to the goal");
+    }
+
+    #[test]
+    fn bottlenecks_that_differ_by_rounding_tie_to_the_smaller_target() {
+        // 0 → 2 → 1 and 0 → 3 → 1: equal in exact arithmetic, one solver's rounding apart. The
+        // smaller target wins whichever rounding is larger; a real difference still decides.
+        let tied = |a: f64, b: f64| TransitionGraph {
+            nodes: 4,
+            goal: StateId(1),
+            arcs: vec![arc(0, 3, 0.7), arc(0, 2, 0.7), arc(2, 1, a), arc(3, 1, b)],
+        };
+        let eps = 0.5 * 3e-7;
+        for (a, b) in [(0.5, 0.5 + eps), (0.5 + eps, 0.5)] {
+            assert_eq!(tied(a, b).routes()[0].map(|r| r.next), Some(StateId(2)));
+        }
+        assert_eq!(
+            tied(0.5, 0.51).routes()[0].map(|r| r.next),
+            Some(StateId(3))
+        );
     }
 }

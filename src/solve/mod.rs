@@ -20,7 +20,7 @@ pub use force::{
     ContactFrame, ForceMethod, ForceSolution, ForceSolver, ForceStatus, friction_generators,
     solve_force, solve_force_clarabel, solve_force_friction,
 };
-pub use graph::{Arc, Route, TransitionGraph};
+pub use graph::{Arc, ROUTE_TIE, Route, TransitionGraph};
 pub use nnls::{kkt_certified, nearest_in_cone, nnls, nnls_dense};
 pub use scale::Scale;
 pub use search::COMPLETE_GRAPH_NODES;
@@ -29,6 +29,7 @@ pub use synthesis::{
     SolveCounts, SolveSettings, SolveTiming, StateInput, StateSolution, Synthesis, synthesise,
 };
 pub use transition::{
-    ConstraintCheck, DEFAULT_MARGIN, MotionConstraints, MotionSolution, MotionStatus, Role, Row,
-    infeasibility_certificate, solve_motion, solve_motion_clarabel,
+    ConstraintCheck, DEFAULT_MARGIN, MotionConstraints, MotionSolution, MotionStatus,
+    NEAREST_TOLERANCE, Role, Row, infeasibility_certificate, nearest_point, solve_motion,
+    solve_motion_clarabel,
 };

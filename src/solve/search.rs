@@ -29,6 +29,8 @@ pub(super) struct Solved {
     pub posed: u64,
     /// Of which proven infeasible by the screen, without clarabel.
     pub screened: u64,
+    /// Of which answered at the screen's certified nearest point, without clarabel.
+    pub nearest: u64,
     /// Of which failed ([`MotionStatus::Failed`]).
     pub failed: u64,
 }
@@ -37,6 +39,7 @@ impl Solved {
     fn add(&mut self, i: usize, j: usize, s: MotionSolution) {
         self.posed += 1;
         self.screened += u64::from(s.screened);
+        self.nearest += u64::from(s.nearest);
         self.failed += u64::from(matches!(s.status, MotionStatus::Failed(_)));
         if s.is_feasible() {
             self.feasible.push((i, j, s));
@@ -47,6 +50,7 @@ impl Solved {
         self.feasible.extend(other.feasible);
         self.posed += other.posed;
         self.screened += other.screened;
+        self.nearest += other.nearest;
         self.failed += other.failed;
     }
 }
@@ -203,6 +207,7 @@ impl SolveCounts {
         let track = track.map(|t| &t.0);
         self.socps = solved.posed + u64::from(track.is_some());
         self.socp_screened = solved.screened;
+        self.socp_nearest = solved.nearest + u64::from(track.is_some_and(|s| s.nearest));
         self.socp_failed = solved.failed
             + u64::from(track.is_some_and(|s| matches!(s.status, MotionStatus::Failed(_))));
     }

@@ -111,6 +111,10 @@ pub struct SolveCounts {
     pub socps: u64,
     /// Of which proven infeasible by the screen, without clarabel.
     pub socp_screened: u64,
+    /// Of which answered at the screen's certified nearest point, without clarabel (absent in
+    /// reports written before it: 0).
+    #[serde(default)]
+    pub socp_nearest: u64,
     /// Of which [`Failed`](super::MotionStatus::Failed): clarabel did not solve it, a row was
     /// not finite, or nothing was pushed; treated as infeasible.
     pub socp_failed: u64,

@@ -249,7 +249,14 @@ pub struct MotionSolution {
     /// Infeasibility was certified by the screen ([`infeasibility_certificate`]), without
     /// clarabel.
     pub screened: bool,
+    /// The screen's nearest point gave the optimum, certified ([`NEAREST_TOLERANCE`]), without
+    /// clarabel.
+    pub nearest: bool,
 }
+
+/// The relative gap `(‖p‖ − min_i q_iᵀ v) / ‖p‖` below which the screen's nearest point `p`
+/// answers the motion SOCP, `v = p / ‖p‖`: clarabel's own tolerances (1e-8).
+pub const NEAREST_TOLERANCE: f64 = 1e-8;
 
 impl MotionSolution {
     /// Whether the status is [`MotionStatus::Feasible`] (`t* > margin`).
@@ -277,13 +284,16 @@ fn orthonormal_rows(rows: &[Vector6<f64>]) -> Vec<Vector6<f64>> {
         .collect()
 }
 
-/// Solves the motion SOCP of `c`; feasible when `t* > margin`.
+/// Solves the motion SOCP of `c`; feasible when `t* > margin`. The screen's nearest point
+/// ([`nearest_point`]) decides most problems: infeasible when its norm is at most `margin`,
+/// solved when it is certified optimal; clarabel solves the rest.
 pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionSolution {
     let fail = |why: String| MotionSolution {
         status: MotionStatus::Failed(why),
         margin: 0.0,
         twist: Twist::zeros(),
         screened: false,
+        nearest: false,
     };
     if c.rows.iter().any(|r| r.h.iter().any(|v| !v.is_finite())) {
         return fail("a non-finite constraint row".into());
@@ -293,19 +303,33 @@ pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionS
         return fail("nothing to push: the margin is unbounded".into());
     }
     let maintain = orthonormal_rows(&c.maintained().map(|h| scale.wrench(&h)).collect::<Vec<_>>());
-    if infeasibility_certificate(&maintain, &push).is_some_and(|p| p <= margin) {
+    let nearest = nearest_point(&maintain, &push);
+    if nearest.is_some_and(|p| p.norm() <= margin) {
         return MotionSolution {
             status: MotionStatus::Infeasible,
             margin: 0.0,
             twist: Twist::zeros(),
             screened: true,
+            nearest: false,
         };
+    }
+    if let Some(solved) =
+        nearest.and_then(|p| at_nearest_point(&maintain, &push, &p, scale, margin))
+    {
+        return solved;
     }
     solve_socp(&maintain, &push, scale, margin)
 }
 
-/// A bound on the SOCP's optimum without solving it. With `P` the projector onto the maintained
-/// rows' null space (`maintain` orthonormal) and `q_i = P g_i` the pushed rows projected there,
+/// A bound on the SOCP's optimum without solving it: the norm of [`nearest_point`]. `None` when
+/// the NNLS proposes nothing usable.
+pub fn infeasibility_certificate(maintain: &[Vector6<f64>], push: &[Vector6<f64>]) -> Option<f64> {
+    nearest_point(maintain, push).map(|p| p.norm())
+}
+
+/// The point of `conv{q_i}` nearest the origin, as far as the NNLS finds it. With `P` the
+/// projector onto the maintained rows' null space (`maintain` orthonormal) and `q_i = P g_i` the
+/// pushed rows projected there,
 ///
 /// ```text
 /// t* = max_{‖z‖ ≤ 1, z ∈ range P} min_i q_iᵀ z = dist(0, conv{q_i})   when that is positive,
@@ -313,10 +337,12 @@ pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionS
 ///
 /// (minimax over the simplex; by Gordan's alternative, when the origin is in the hull no twist
 /// pushes every row and `t* ≤ 0`). So any convex combination `p = Σ λ_i q_i` bounds
-/// `t* ≤ ‖p‖`. NNLS on `min_{λ ≥ 0} ‖Σ λ_i q_i‖² + w² (Σ λ_i − 1)²` proposes the combination;
-/// its norm is then computed exactly, so the bound holds whatever the NNLS's accuracy. `None`
-/// when it proposes nothing usable.
-pub fn infeasibility_certificate(maintain: &[Vector6<f64>], push: &[Vector6<f64>]) -> Option<f64> {
+/// `t* ≤ ‖p‖`. NNLS on `min_{μ ≥ 0} ‖Σ μ_i q_i‖² + w² (Σ μ_i − 1)²` proposes the combination
+/// `λ = μ / Σ μ`: writing `μ = s λ`, the objective at the best `s` is
+/// `w² ‖Qλ‖² / (w² + ‖Qλ‖²)`, increasing in `‖Qλ‖`, so its exact minimiser is the nearest point
+/// for any `w`. The bound holds whatever the NNLS's accuracy, since `‖p‖` is computed from the
+/// combination itself; [`solve_motion`] certifies its optimality before answering with it.
+pub fn nearest_point(maintain: &[Vector6<f64>], push: &[Vector6<f64>]) -> Option<Vector6<f64>> {
     if push.is_empty() {
         return None;
     }
@@ -337,8 +363,45 @@ pub fn infeasibility_certificate(maintain: &[Vector6<f64>], push: &[Vector6<f64>
     if !(sum > 0.0 && sum.is_finite()) {
         return None;
     }
-    let p: Vector6<f64> = q.iter().zip(&lambda).map(|(v, l)| v * (l / sum)).sum();
-    Some(p.norm())
+    Some(q.iter().zip(&lambda).map(|(v, l)| v * (l / sum)).sum())
+}
+
+/// The SOCP's answer at the nearest point `p` (scaled, `‖p‖ > 0`) when it is certified: the
+/// twist `v = p / ‖p‖`, projected onto the maintained rows' null space and normalised, attains
+/// `t = min_i g_iᵀ v`, and `t* ≤ ‖p‖` since `p ∈ conv{q_i}`; so when
+/// `‖p‖ − t ≤ NEAREST_TOLERANCE · ‖p‖`, `v` is optimal to that tolerance (the optimum is unique:
+/// the ball is strictly convex). `None` otherwise, for clarabel.
+fn at_nearest_point(
+    maintain: &[Vector6<f64>],
+    push: &[Vector6<f64>],
+    p: &Vector6<f64>,
+    scale: Scale,
+    margin: f64,
+) -> Option<MotionSolution> {
+    let bound = p.norm();
+    let v = on_null_space(maintain, *p)?;
+    let t = push.iter().map(|g| g.dot(&v)).fold(f64::INFINITY, f64::min);
+    (bound - t <= NEAREST_TOLERANCE * bound).then(|| MotionSolution {
+        status: if t > margin {
+            MotionStatus::Feasible
+        } else {
+            MotionStatus::Infeasible
+        },
+        margin: t,
+        twist: scale.unscale_twist(&v),
+        screened: false,
+        nearest: true,
+    })
+}
+
+/// `v` projected exactly onto the maintained rows' null space (`maintain` orthonormal), then
+/// normalised; `None` when nothing of it is left.
+fn on_null_space(maintain: &[Vector6<f64>], mut v: Vector6<f64>) -> Option<Vector6<f64>> {
+    for h in maintain {
+        v -= h * h.dot(&v);
+    }
+    let norm = v.norm();
+    (norm > 1e-12).then(|| v / norm)
 }
 
 /// clarabel on the SOCP with orthonormal maintained rows and pushed rows, scaled.
@@ -353,6 +416,7 @@ fn solve_socp(
         margin: 0.0,
         twist: Twist::zeros(),
         screened: false,
+        nearest: false,
     };
     let (nm, np) = (maintain.len(), push.len());
     // Variables (v̂, t); minimise −t.
@@ -397,16 +461,7 @@ fn solve_socp(
     }
     let x = &solved.x;
     // Project exactly onto the maintained rows' null space, then onto ‖v̂‖ = 1.
-    let mut v = Vector6::from_fn(|j, _| x[j]);
-    for h in maintain {
-        v -= h * h.dot(&v);
-    }
-    let norm = v.norm();
-    if norm > 1e-12 {
-        v /= norm;
-    } else {
-        v = Vector6::zeros();
-    }
+    let v = on_null_space(maintain, Vector6::from_fn(|j, _| x[j])).unwrap_or_else(Vector6::zeros);
     let t = push.iter().map(|g| g.dot(&v)).fold(f64::INFINITY, f64::min);
     MotionSolution {
         status: if t > margin {
@@ -417,6 +472,7 @@ fn solve_socp(
         margin: t,
         twist: scale.unscale_twist(&v),
         screened: false,
+        nearest: false,
     }
 }
 
