@@ -4,6 +4,8 @@
 //! contact within reach, linearised and re-linearised until no contact penetrates by more than
 //! δ/10. The contact forces are the multipliers, and the contact wrench on the part is
 //! `Σ λᵢ hᵢ = KΔ` (docs/design.md §2 signs: `h` is the unit contact force on the moving part).
+//! The frictionless QP is a least-distance problem, solved exactly ([`crate::solve::ldp`]) and by
+//! clarabel where that declines (docs/design.md §9).
 //!
 //! With Coulomb friction μ (docs/design.md §15) each contact's constraint is Anitescu's
 //! relaxation, as in Pang & Tedrake's convex quasi-dynamic model: `gᵢ + hᵢᵀδΔ ≥ μ ‖Tᵢᵀ s‖`, `s`
@@ -17,7 +19,7 @@ use crate::contact::{Classifier, Contact, ContactKind};
 use crate::geometry::{Face, Scene, Side};
 use crate::math::{Pose, Pt3, Twist, Vec3, Wrench, force_wrench, tangents};
 use crate::solve::conic::{Cone, ConicProblem, ConicStatus, Sparse, Tolerances, solve_conic};
-use crate::solve::nnls;
+use crate::solve::{ldp, nnls};
 use nalgebra::{Translation3, UnitQuaternion, Vector6};
 
 /// The diagonal stiffness `K` of the controller: `[kx, ky, kz]` in N/m for the reference point's
@@ -477,7 +479,8 @@ struct CutForce {
 }
 
 /// `min ½ ΔᵀKΔ` s.t. every cut and Δ within `region`, component by component; returns Δ and the
-/// cuts' forces. Without friction each cut is one nonnegative row; with μ > 0 it is the cone
+/// cuts' forces. Without friction the exact least-distance solver answers ([`least_distance`])
+/// where it can, and clarabel otherwise, each cut one nonnegative row; with μ > 0 it is the cone
 /// `(g + hᵀ(Δ − Δ_lin), μ t₁ᵀ(Δ − Δ₀), μ t₂ᵀ(Δ − Δ₀)) ∈ Q³` (Δ₀ = `region.start`, the guess:
 /// the slip is measured from the previous period's pose), whose dual `(λ, z₁, z₂)` gives the
 /// friction force `μ (z₁ t₁ + z₂ t₂)`.
@@ -497,6 +500,11 @@ fn solve_qp(
         .collect();
     if m == 0 && intervals.is_empty() {
         return Ok((Vector6::zeros(), Vec::new()));
+    }
+    if friction == 0.0 {
+        if let Some(solved) = least_distance(k, cuts, &intervals) {
+            return Ok(solved);
+        }
     }
     let mut p = Sparse::new(6, 6);
     for (j, kj) in k.0.iter().enumerate() {
@@ -570,6 +578,41 @@ fn solve_qp(
         ConicStatus::Rejected(e) => Err(SimError::Solver(format!("setup: {e}"))),
         ConicStatus::Unsolved(other) => Err(SimError::Solver(format!("{other:?}"))),
     }
+}
+
+/// The frictionless stiffness QP by [`ldp::solve`], exactly: each cut `hᵀΔ ≥ hᵀΔ_lin − g`, each
+/// finite bound of `intervals` a row. `None` (clarabel decides) where it declines: more rows
+/// than it takes, rows it finds contradictory, or an answer that fails its KKT check.
+fn least_distance(
+    k: &Stiffness,
+    cuts: &[Cut],
+    intervals: &[(usize, f64, f64)],
+) -> Option<(Twist, Vec<CutForce>)> {
+    let mut rows: Vec<ldp::Row> = cuts
+        .iter()
+        .map(|cut| ldp::Row {
+            c: cut.h,
+            d: cut.h.dot(&cut.lin) - cut.contact.gap,
+        })
+        .collect();
+    for &(j, lo, hi) in intervals {
+        let e = Vector6::from_fn(|i, _| if i == j { 1.0 } else { 0.0 });
+        if hi.is_finite() {
+            rows.push(ldp::Row { c: -e, d: -hi });
+        }
+        if lo.is_finite() {
+            rows.push(ldp::Row { c: e, d: lo });
+        }
+    }
+    let solved = ldp::solve(&k.0, &rows).ok()?;
+    let forces = solved.multipliers[..cuts.len()]
+        .iter()
+        .map(|&normal| CutForce {
+            normal,
+            tangential: Vec3::zeros(),
+        })
+        .collect();
+    Some((solved.x, forces))
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ pub(crate) mod conic;
 mod dot;
 mod force;
 mod graph;
+pub(crate) mod ldp;
 mod nnls;
 mod scale;
 mod search;
@@ -21,7 +22,7 @@ pub use force::{
     solve_force, solve_force_clarabel, solve_force_friction,
 };
 pub use graph::{Arc, ROUTE_TIE, Route, TransitionGraph};
-pub use nnls::{kkt_certified, nearest_in_cone, nnls, nnls_dense};
+pub use nnls::{gram_nnls, kkt_certified, nearest_in_cone, nnls, nnls_dense};
 pub use scale::Scale;
 pub use search::COMPLETE_GRAPH_NODES;
 pub use signatures::{PoseSource, Signature, applied_wrench, contact_columns, contact_frames};

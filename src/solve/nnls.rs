@@ -99,11 +99,9 @@ pub fn nnls_dense(a: &DMatrix<f64>, b: &DVector<f64>) -> Option<Vec<f64>> {
 const INLINE_COLUMNS: usize = crate::contact::MAX_CONTACTS;
 
 /// The point of the cone `{Σ λ_i a_i : λ ≥ 0}` nearest `b`, with its distance: Lawson–Hanson as
-/// [`nnls_dense`], on the columns' Gram matrix in fixed arrays, so that it allocates nothing (the
-/// map's query runs in a robot's control loop). Each passive set's least squares is a Cholesky
-/// solve of its normal equations; a passive column that makes them singular (dependent on the
-/// others, which exact arithmetic never adds) ends the search at the last feasible point. `None`
-/// for more than `MAX_CONTACTS` columns or a search that does not finish within its budget.
+/// [`nnls_dense`], on the columns' Gram matrix in fixed arrays ([`gram_nnls`]), so that it
+/// allocates nothing (the map's query runs in a robot's control loop). `None` for more than
+/// `MAX_CONTACTS` columns or a search that does not finish within its budget.
 pub fn nearest_in_cone(a: &[Vector6<f64>], b: &Vector6<f64>) -> Option<(Vector6<f64>, f64)> {
     let k = a.len();
     if k > INLINE_COLUMNS {
@@ -119,9 +117,25 @@ pub fn nearest_in_cone(a: &[Vector6<f64>], b: &Vector6<f64>) -> Option<(Vector6<
     }
     let amax = a.iter().map(|c| c.norm()).fold(0.0, f64::max);
     let tol = REL_TOL * (amax * b.norm()).max(f64::MIN_POSITIVE);
-    let mut x = [0.0f64; INLINE_COLUMNS];
-    let mut passive = [false; INLINE_COLUMNS];
-    let point = |x: &[f64; INLINE_COLUMNS]| -> Vector6<f64> { (0..k).map(|i| a[i] * x[i]).sum() };
+    let x = gram_nnls(&gram, &atb, k, tol)?;
+    let p: Vector6<f64> = (0..k).map(|i| a[i] * x[i]).sum();
+    Some((p, (p - b).norm()))
+}
+
+/// Lawson–Hanson on the normal equations of `min_{x ≥ 0} ½‖A x − b‖²`, given the Gram matrix
+/// `G = AᵀA` and `Aᵀb` of its first `k ≤ N` columns in fixed arrays: a column enters while the
+/// negative gradient `Aᵀb − G x` exceeds `tol` on it. Each passive set's least squares is a
+/// Cholesky solve of its normal equations; a passive column that makes them singular (dependent
+/// on the others, which exact arithmetic never adds) ends the search at the last feasible point.
+/// `None` when the search does not finish within its budget.
+pub fn gram_nnls<const N: usize>(
+    gram: &[[f64; N]; N],
+    atb: &[f64; N],
+    k: usize,
+    tol: f64,
+) -> Option<[f64; N]> {
+    let mut x = [0.0f64; N];
+    let mut passive = [false; N];
     let budget = 3 * k + 10;
     'outer: for _ in 0..budget {
         // The negative gradient Aᵀ(b − A x).
@@ -131,12 +145,11 @@ pub fn nearest_in_cone(a: &[Vector6<f64>], b: &Vector6<f64>) -> Option<(Vector6<
             .max_by(|&p, &q| w(p).total_cmp(&w(q)))
             .filter(|&j| w(j) > tol)
         else {
-            let p = point(&x);
-            return Some((p, (p - b).norm()));
+            return Some(x);
         };
         passive[j] = true;
         for _ in 0..budget {
-            let Some(z) = passive_solve(&gram, &atb, &passive, k) else {
+            let Some(z) = passive_solve(gram, atb, &passive, k) else {
                 break 'outer;
             };
             if (0..k).filter(|&i| passive[i]).all(|i| z[i] > 0.0) {
@@ -163,25 +176,24 @@ pub fn nearest_in_cone(a: &[Vector6<f64>], b: &Vector6<f64>) -> Option<(Vector6<
         }
         return None;
     }
-    let p = point(&x);
-    Some((p, (p - b).norm()))
+    Some(x)
 }
 
 /// The least squares on the passive columns by Cholesky of their Gram submatrix; zero elsewhere.
 /// `None` when the submatrix is not numerically positive definite.
-fn passive_solve(
-    gram: &[[f64; INLINE_COLUMNS]; INLINE_COLUMNS],
-    atb: &[f64; INLINE_COLUMNS],
-    passive: &[bool; INLINE_COLUMNS],
+fn passive_solve<const N: usize>(
+    gram: &[[f64; N]; N],
+    atb: &[f64; N],
+    passive: &[bool; N],
     k: usize,
-) -> Option<[f64; INLINE_COLUMNS]> {
-    let mut idx = [0usize; INLINE_COLUMNS];
+) -> Option<[f64; N]> {
+    let mut idx = [0usize; N];
     let mut n = 0;
     for i in (0..k).filter(|&i| passive[i]) {
         idx[n] = i;
         n += 1;
     }
-    let mut l = [[0.0f64; INLINE_COLUMNS]; INLINE_COLUMNS];
+    let mut l = [[0.0f64; N]; N];
     let scale = (0..n).map(|t| gram[idx[t]][idx[t]]).fold(0.0, f64::max);
     for r in 0..n {
         for c in 0..=r {
@@ -199,7 +211,7 @@ fn passive_solve(
             }
         }
     }
-    let mut y = [0.0f64; INLINE_COLUMNS];
+    let mut y = [0.0f64; N];
     for r in 0..n {
         let mut v = atb[idx[r]];
         for t in 0..r {
@@ -207,7 +219,7 @@ fn passive_solve(
         }
         y[r] = v / l[r][r];
     }
-    let mut z_p = [0.0f64; INLINE_COLUMNS];
+    let mut z_p = [0.0f64; N];
     for r in (0..n).rev() {
         let mut v = y[r];
         for t in r + 1..n {
@@ -215,7 +227,7 @@ fn passive_solve(
         }
         z_p[r] = v / l[r][r];
     }
-    let mut z = [0.0f64; INLINE_COLUMNS];
+    let mut z = [0.0f64; N];
     for t in 0..n {
         z[idx[t]] = z_p[t];
     }
