@@ -119,11 +119,43 @@ pub fn solve(k: &Vector6<f64>, rows: &[Row]) -> Result<Solution, Unsolved> {
         let slack = row.c.dot(&x) - row.d;
         slack >= -tolerance && (l == 0.0 || slack <= tolerance)
     });
-    if verified {
-        Ok(Solution { x, multipliers })
-    } else {
-        Err(Unsolved::Inaccurate)
+    if !verified {
+        return Err(Unsolved::Inaccurate);
     }
+    let tight: Vec<usize> = (0..m)
+        .filter(|&i| rows[i].c.dot(&x) - rows[i].d <= tolerance)
+        .collect();
+    let multipliers = spread(rows, &tight, multipliers);
+    Ok(Solution { x, multipliers })
+}
+
+/// Of the multipliers on the `tight` rows that give the same `Σ λ_i c_i`, the least-norm ones
+/// when they are nonnegative; else `basic` itself. The NNLS answers with a basic solution — a
+/// box flat on a plane held by two diagonal corners of its four — where the multipliers are not
+/// unique; the least-norm ones share the load as an interior-point solver's answer does (all
+/// four corners), and are the same whatever the solver.
+fn spread(rows: &[Row], tight: &[usize], basic: Vec<f64>) -> Vec<f64> {
+    let loaded = tight.iter().filter(|&&i| basic[i] > 0.0).count();
+    if tight.len() <= loaded || tight.len() < 2 {
+        return basic;
+    }
+    let total: Vector6<f64> = tight.iter().map(|&i| rows[i].c * basic[i]).sum();
+    let c = nalgebra::DMatrix::from_fn(6, tight.len(), |r, j| rows[tight[j]].c[r]);
+    let svd = c.clone().svd(true, true);
+    let cutoff = 1e-10 * svd.singular_values.max();
+    let Ok(mu) = svd.solve(&total, cutoff) else {
+        return basic;
+    };
+    let largest = mu.iter().copied().fold(0.0, f64::max);
+    let exact = (&c * &mu - total).norm() <= 1e-9 * total.norm().max(f64::MIN_POSITIVE);
+    if !exact || mu.iter().any(|&v| v < -1e-12 * largest) {
+        return basic;
+    }
+    let mut out = vec![0.0; rows.len()];
+    for (j, &i) in tight.iter().enumerate() {
+        out[i] = mu[j].max(0.0);
+    }
+    out
 }
 
 #[cfg(test)]
@@ -153,6 +185,32 @@ mod tests {
         let slack = Row { d: -1.0, ..row };
         let s = solve(&k, &[slack]).unwrap();
         assert_eq!((s.x, s.multipliers), (Vector6::zeros(), vec![0.0]));
+    }
+
+    #[test]
+    fn a_flat_face_shares_its_load_among_its_corners() {
+        // Four corners of a 2 × 2 face at z = 0 pressed by x = [0, 0, −1 mm]: the 2 N along z is
+        // carried by all four alike, not by two diagonal ones.
+        let k = Vector6::new(2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0);
+        let rows: Vec<Row> = [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
+            .iter()
+            .map(|&(px, py)| {
+                // h = [n; ρ × n] with n = +z at ρ = (px, py, 0) cm: the row keeps the corner at
+                // or above the plane it would sink 1 mm under.
+                let rho = nalgebra::Vector3::new(0.01 * px, 0.01 * py, 0.0);
+                let n = nalgebra::Vector3::z();
+                let m = rho.cross(&n);
+                Row {
+                    c: Vector6::new(n.x, n.y, n.z, m.x, m.y, m.z),
+                    d: 0.001,
+                }
+            })
+            .collect();
+        let s = solve(&k, &rows).unwrap();
+        assert!((s.x - Vector6::new(0.0, 0.0, 0.001, 0.0, 0.0, 0.0)).norm() < 1e-15);
+        for l in &s.multipliers {
+            assert!((l - 0.5).abs() < 1e-12, "{:?}", s.multipliers);
+        }
     }
 
     #[test]
