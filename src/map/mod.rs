@@ -6,6 +6,7 @@ mod build;
 mod clouds;
 mod file;
 mod grid;
+mod kdtree;
 mod table;
 
 pub use build::{

@@ -5,11 +5,11 @@
 //! *reach* — the sensor radius plus its state's cloud gap (see [`super::build`]) — touches the
 //! cell's box. So a query needs one lookup to find every candidate within reach, and scans only
 //! those. Only when nothing is within reach does it widen the search to the `3⁶` neighbouring
-//! cells and return the nearest point listed there, marked as outside; an index of the points
-//! by home cell in coarse cells (rebuilt on load, not stored) finds them in at most `2⁶`
-//! lookups.
+//! cells and return the nearest point listed there, marked as outside; a k-d tree of the points
+//! with their reaches ([`super::kdtree`], rebuilt on load, not stored) finds it.
 
 use super::grid::{CellKey, Grid};
+use super::kdtree::{Block, KdTree};
 use crate::contact::StateId;
 use crate::math::{Twist, Wrench};
 use crate::solve::{Command, MotionConstraints, Scale};
@@ -156,11 +156,8 @@ struct Point {
     reach: f64,
 }
 
-/// A map ready to query: the body, its hash index, and for the rare wrench that no state
-/// explains, every point by its home cell in coarse cells of `2R + 1` cells a side, `R` the
-/// farthest (in cells) a point's reach extends beyond its home cell, plus one: the points that
-/// reach a cell's `3⁶` neighbourhood have their home within `R` cells of it, a window that
-/// overlaps at most `2⁶` coarse cells.
+/// A map ready to query: the body, its hash index, and for the wrench that no state explains, a
+/// k-d tree of every point with its reach.
 #[derive(Clone, Debug)]
 pub struct ComplianceMap {
     body: MapBody,
@@ -168,12 +165,8 @@ pub struct ComplianceMap {
     scale: Scale,
     index: FxHashMap<CellKey, u32>,
     points: Vec<Point>,
-    /// `R`: home cells within this many cells of a query's cell can reach its neighbourhood.
-    radius: i32,
-    /// Coarse cell → range of `homes`.
-    coarse: FxHashMap<CellKey, (u32, u32)>,
-    /// Points, grouped by coarse cell.
-    homes: Vec<u32>,
+    /// The points with their reaches, for the nearest point outside every reach.
+    tree: KdTree,
     /// Every state's wrench cones, state by state.
     cones: Vec<Cone>,
 }
@@ -255,10 +248,6 @@ impl Cone {
         }
         crate::solve::nearest_in_cone(&self.generators, q)
     }
-}
-
-fn coarse_of(key: &CellKey, side: i32) -> CellKey {
-    key.map(|k| k.div_euclid(side))
 }
 
 /// The answer to a query.
@@ -406,7 +395,7 @@ impl ComplianceMap {
             .enumerate()
             .map(|(i, c)| (c.key, i as u32))
             .collect();
-        let points = body
+        let points: Vec<Point> = body
             .points
             .iter()
             .zip(&body.point_states)
@@ -420,23 +409,11 @@ impl ComplianceMap {
                 }
             })
             .collect();
-        let reach = body.states.iter().map(|s| s.reach).fold(0.0, f64::max);
-        let radius = 2 + (reach / body.cell).ceil().min(1e6) as i32;
-        let side = 2 * radius + 1;
-        let mut keyed: Vec<(CellKey, u32)> = body
-            .points
-            .iter()
-            .enumerate()
-            .map(|(i, w)| (coarse_of(&grid.key(&Vector6::from(*w)), side), i as u32))
-            .collect();
-        keyed.sort_unstable();
-        let mut coarse = FxHashMap::default();
-        let mut start = 0;
-        for group in keyed.chunk_by(|a, b| a.0 == b.0) {
-            coarse.insert(group[0].0, (start, start + group.len() as u32));
-            start += group.len() as u32;
-        }
-        let homes = keyed.into_iter().map(|(_, i)| i).collect();
+        let tree = {
+            let w: Vec<Vector6<f64>> = points.iter().map(|p| p.w).collect();
+            let reach: Vec<f64> = points.iter().map(|p| p.reach).collect();
+            KdTree::new(&w, &reach)
+        };
         let cones = body
             .states
             .iter()
@@ -449,9 +426,7 @@ impl ComplianceMap {
             scale,
             index,
             points,
-            radius,
-            coarse,
-            homes,
+            tree,
         }
     }
 
@@ -694,7 +669,7 @@ impl ComplianceMap {
     }
 
     /// The nearest of the points whose reach touches the `3⁶` cells around scaled wrench `q`'s
-    /// (the points those cells list), found through the coarse cells, marked as outside: an
+    /// (the points those cells list), found through the k-d tree, marked as outside: an
     /// extrapolation; `None` when no point reaches the neighbourhood.
     pub fn nearest_hit_scaled(&self, q: &Vector6<f64>) -> Option<Hit> {
         self.nearest_hit_scaled_among(q, &|_| true)
@@ -707,47 +682,14 @@ impl ComplianceMap {
         admit: &dyn Fn(StateId) -> bool,
     ) -> Option<Hit> {
         let key = self.grid.key(q);
-        // Saturating: a wrench far beyond every cell (1e300 N from a faulty sensor) has a key
-        // at the end of the i32 range, where `key ± radius` would overflow.
-        let side = 2 * self.radius + 1;
-        let lo: [i32; 6] =
-            std::array::from_fn(|k| key[k].saturating_sub(self.radius).div_euclid(side));
-        let hi: [i32; 6] =
-            std::array::from_fn(|k| key[k].saturating_add(self.radius).div_euclid(side));
         let c = self.grid.cell;
-        let block_lo: [f64; 6] = std::array::from_fn(|k| (key[k] as f64 - 1.0) * c);
-        let block_hi: [f64; 6] = std::array::from_fn(|k| (key[k] as f64 + 2.0) * c);
-        // (distance, state, point); no point yet while the point is `u32::MAX`.
-        let mut best = (f64::INFINITY, StateId(u32::MAX), u32::MAX);
-        for n in 0..64u32 {
-            if (0..6).any(|k| n >> k & 1 == 1 && hi[k] == lo[k]) {
-                continue;
-            }
-            let coarse: CellKey =
-                std::array::from_fn(|k| if n >> k & 1 == 1 { hi[k] } else { lo[k] });
-            let Some(&(a, b)) = self.coarse.get(&coarse) else {
-                continue;
-            };
-            for &p in &self.homes[a as usize..b as usize] {
-                let pt = &self.points[p as usize];
-                // The cheapest test first: a point no nearer than the best cannot win.
-                let d = (pt.w - q).norm();
-                if d >= best.0 {
-                    continue;
-                }
-                let to_block: f64 = (0..6)
-                    .map(|k| {
-                        let g = (block_lo[k] - pt.w[k]).max(pt.w[k] - block_hi[k]).max(0.0);
-                        g * g
-                    })
-                    .sum();
-                if to_block > pt.reach * pt.reach || !admit(pt.state) {
-                    continue;
-                }
-                best = (d, pt.state, p);
-            }
-        }
-        (best.2 != u32::MAX).then(|| self.hit_of_state(best.1, best.0, best.2, false))
+        let block = Block {
+            lo: std::array::from_fn(|k| (key[k] as f64 - 1.0) * c),
+            hi: std::array::from_fn(|k| (key[k] as f64 + 2.0) * c),
+        };
+        let accept = |p: u32| admit(self.points[p as usize].state);
+        let (d, p) = self.tree.nearest(q, &block, &accept)?;
+        Some(self.hit_of_state(self.points[p as usize].state, d, p, false))
     }
 }
 
