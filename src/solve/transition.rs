@@ -321,6 +321,10 @@ pub fn solve_motion(c: &MotionConstraints, scale: Scale, margin: f64) -> MotionS
     solve_socp(&maintain, &push, scale, margin)
 }
 
+/// Pushed rows up to this many go to the Gram-form NNLS of [`nearest_point`]; more to the dense
+/// one.
+const GRAM_COLUMNS: usize = 48;
+
 /// A bound on the SOCP's optimum without solving it: the norm of [`nearest_point`]. `None` when
 /// the NNLS proposes nothing usable.
 pub fn infeasibility_certificate(maintain: &[Vector6<f64>], push: &[Vector6<f64>]) -> Option<f64> {
@@ -354,11 +358,32 @@ pub fn nearest_point(maintain: &[Vector6<f64>], push: &[Vector6<f64>]) -> Option
         q
     };
     let q: Vec<Vector6<f64>> = push.iter().map(project).collect();
-    let w = 10.0 * q.iter().map(|v| v.norm()).fold(1.0, f64::max);
-    let a = DMatrix::from_fn(7, q.len(), |i, j| if i < 6 { q[j][i] } else { w });
-    let mut b = nalgebra::DVector::zeros(7);
-    b[6] = w;
-    let lambda = super::nnls::nnls_dense(&a, &b)?;
+    let lambda = if q.len() <= GRAM_COLUMNS {
+        // On the Gram matrix `qᵢᵀqⱼ + w²` with `w` the largest `‖qᵢ‖`, so that neither part
+        // drowns the other; no allocation but `q`'s.
+        let w = q.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        if !(w > 0.0 && w.is_finite()) {
+            return None;
+        }
+        let mut gram = [[0.0f64; GRAM_COLUMNS]; GRAM_COLUMNS];
+        let mut atb = [0.0f64; GRAM_COLUMNS];
+        for i in 0..q.len() {
+            atb[i] = w * w;
+            for j in 0..=i {
+                let v = q[i].dot(&q[j]) + w * w;
+                gram[i][j] = v;
+                gram[j][i] = v;
+            }
+        }
+        let x = super::nnls::gram_nnls(&gram, &atb, q.len(), 1e-13 * w * w)?;
+        x[..q.len()].to_vec()
+    } else {
+        let w = 10.0 * q.iter().map(|v| v.norm()).fold(1.0, f64::max);
+        let a = DMatrix::from_fn(7, q.len(), |i, j| if i < 6 { q[j][i] } else { w });
+        let mut b = nalgebra::DVector::zeros(7);
+        b[6] = w;
+        super::nnls::nnls_dense(&a, &b)?
+    };
     let sum: f64 = lambda.iter().sum();
     if !(sum > 0.0 && sum.is_finite()) {
         return None;
