@@ -74,12 +74,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_all_atomic(&[(path, bytes)])
 }
 
-/// Writes `bytes` over the device or FIFO at `path`, in place.
-fn write_in_place(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+/// Writes `content` over the device or FIFO at `path`, in place.
+fn write_in_place(path: &Path, content: &Content) -> Result<(), OutputError> {
     std::fs::OpenOptions::new()
         .write(true)
         .open(path)
-        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.flush()))
+        .and_then(|mut f| content.write_to(&mut f).and_then(|()| f.flush()))
         .map_err(|error| OutputError {
             path: path.to_path_buf(),
             error,
@@ -91,14 +91,46 @@ fn write_in_place(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 /// that succeeded are the temporaries renamed into place. On failure no regular output is
 /// changed.
 pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
+    let contents: Vec<(&Path, Content)> = files
+        .iter()
+        .map(|&(path, bytes)| (path, Content::Bytes(bytes)))
+        .collect();
+    write_all_atomic_with(&contents)
+}
+
+/// What one output holds: bytes, or what a function writes (a large report serialised straight
+/// into its temporary file rather than into memory first).
+pub enum Content<'a> {
+    /// These bytes.
+    Bytes(&'a [u8]),
+    /// What this writes into a buffered writer.
+    Writer(&'a dyn Fn(&mut dyn Write) -> std::io::Result<()>),
+}
+
+impl Content<'_> {
+    fn write_to(&self, f: &mut std::fs::File) -> std::io::Result<()> {
+        match self {
+            Content::Bytes(bytes) => f.write_all(bytes),
+            Content::Writer(write) => {
+                let mut buffered = std::io::BufWriter::with_capacity(1 << 20, &mut *f);
+                write(&mut buffered)?;
+                buffered.flush()
+            }
+        }
+    }
+}
+
+/// [`write_all_atomic`] for contents given as bytes or as writers.
+pub fn write_all_atomic_with(files: &[(&Path, Content)]) -> Result<(), OutputError> {
     let mut staged: Vec<(PathBuf, PathBuf, &Path)> = Vec::new();
-    let mut in_place: Vec<(&Path, &[u8])> = Vec::new();
+    let mut in_place: Vec<(&Path, &Content)> = Vec::new();
     let cleanup = |staged: &[(PathBuf, PathBuf, &Path)]| {
         for (tmp, _, _) in staged {
             let _ = std::fs::remove_file(tmp);
         }
     };
-    for &(path, bytes) in files {
+    for (path, content) in files {
+        let path: &Path = path;
         let fail = |error| OutputError {
             path: path.to_path_buf(),
             error,
@@ -113,7 +145,7 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
         let dest = match target(path) {
             Ok(Target::Replace(dest)) => dest,
             Ok(Target::InPlace) => {
-                in_place.push((path, bytes));
+                in_place.push((path, content));
                 continue;
             }
             Err(e) => {
@@ -123,7 +155,7 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
         };
         let tmp = temporary_in(folder_of(&dest));
         let written = std::fs::File::create(&tmp).and_then(|mut f| {
-            f.write_all(bytes)?;
+            content.write_to(&mut f)?;
             f.sync_all()
         });
         staged.push((tmp, dest, path));
@@ -135,7 +167,7 @@ pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
     // Devices cannot be staged: written before any rename, so a full one changes no file.
     if let Err(e) = in_place
         .into_iter()
-        .try_for_each(|(path, bytes)| write_in_place(path, bytes))
+        .try_for_each(|(path, content)| write_in_place(path, content))
     {
         cleanup(&staged);
         return Err(e);

@@ -10,6 +10,7 @@
 use super::bad_flag;
 use super::progress::Bars;
 use super::sample::{SamplingArgs, name_backend, parse_shard, sample_and_report};
+use comply::output::Content;
 use comply::report::Report;
 use comply::sample::Shard;
 use comply::solve::{DEFAULT_MARGIN, ForceMethod};
@@ -172,21 +173,20 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
 
     // The map, the report and the graph are written all or none.
     let map_bytes = comply::map::encode(built.map.body());
-    let report_bytes = args
-        .report
-        .as_ref()
-        .map(|_| serde_json::to_vec_pretty(&built.report))
-        .transpose()
-        .map_err(|e| comply::Error::Internal(format!("serialising the report: {e}")))?;
+    // The report (half a gigabyte for peg_in_hole at 10⁵ samples) is serialised straight into
+    // its temporary file: in memory first, its growing buffer was the build's peak.
+    let write_report = |w: &mut dyn std::io::Write| {
+        serde_json::to_writer_pretty(w, &built.report).map_err(std::io::Error::other)
+    };
     let dot_text = args.dot.as_ref().map(|_| built.dot());
-    let mut files: Vec<(&Path, &[u8])> = vec![(&out, &map_bytes)];
-    files.extend(args.report.as_deref().zip(report_bytes.as_deref()));
-    files.extend(
-        args.dot
-            .as_deref()
-            .zip(dot_text.as_deref().map(str::as_bytes)),
-    );
-    comply::output::write_all_atomic(&files).map_err(comply::Error::from)?;
+    let mut files: Vec<(&Path, Content)> = vec![(&out, Content::Bytes(&map_bytes))];
+    if let Some(path) = args.report.as_deref() {
+        files.push((path, Content::Writer(&write_report)));
+    }
+    if let (Some(path), Some(text)) = (args.dot.as_deref(), dot_text.as_deref()) {
+        files.push((path, Content::Bytes(text.as_bytes())));
+    }
+    comply::output::write_all_atomic_with(&files).map_err(comply::Error::from)?;
     print_summary(&task, &built.report);
     say!("{}", stage_times(&built.report.timing, wall));
     say!("map: {} ({} bytes)", out.display(), map_bytes.len());

@@ -230,16 +230,14 @@ pub fn check_distinct(
     Ok(())
 }
 
-/// Writes `bytes` to `path` atomically.
-pub fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), comply::Error> {
-    Ok(comply::output::write_atomic(path, bytes)?)
-}
-
-/// Writes `value` as pretty JSON to `path` atomically.
+/// Writes `value` as pretty JSON to `path` atomically, serialised straight into the file.
 pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
-    let json = serde_json::to_vec_pretty(value)
-        .map_err(|e| comply::Error::Internal(format!("serialising the report: {e}")))?;
-    Ok(write_file(path, &json)?)
+    let write = |w: &mut dyn std::io::Write| {
+        serde_json::to_writer_pretty(w, value).map_err(std::io::Error::other)
+    };
+    comply::output::write_all_atomic_with(&[(path, comply::output::Content::Writer(&write))])
+        .map_err(comply::Error::from)?;
+    Ok(())
 }
 
 #[cfg(test)]
