@@ -107,6 +107,15 @@ pub fn ball6(u: [u32; 4], v: [u32; 4], radius: f64) -> Vector6<f64> {
     Vector6::from_fn(|i, _| g[i] / norm * radius)
 }
 
+/// xorshift64*, uniform in [−1, 1): the unit tests' random inputs (not the sampler's draws).
+#[cfg(test)]
+pub(crate) fn test_uniform(s: &mut u64) -> f64 {
+    *s ^= *s >> 12;
+    *s ^= *s << 25;
+    *s ^= *s >> 27;
+    (s.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

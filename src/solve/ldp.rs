@@ -162,13 +162,7 @@ fn spread(rows: &[Row], tight: &[usize], basic: Vec<f64>) -> Vec<f64> {
 mod tests {
     use super::*;
 
-    /// xorshift64*, uniform in [−1, 1).
-    fn uniform(s: &mut u64) -> f64 {
-        *s ^= *s >> 12;
-        *s ^= *s << 25;
-        *s ^= *s >> 27;
-        (s.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+    use crate::random::test_uniform as uniform;
 
     #[test]
     fn one_row_is_the_weighted_projection() {

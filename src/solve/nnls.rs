@@ -255,13 +255,7 @@ pub fn kkt_certified(a: &[Vector6<f64>], b: &Vector6<f64>, x: &[f64]) -> bool {
 mod tests {
     use super::*;
 
-    /// xorshift64*, uniform in [−1, 1).
-    fn uniform(s: &mut u64) -> f64 {
-        *s ^= *s >> 12;
-        *s ^= *s << 25;
-        *s ^= *s >> 27;
-        (s.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+    use crate::random::test_uniform as uniform;
 
     #[test]
     fn the_inline_cone_projection_agrees_with_the_dense_nnls() {

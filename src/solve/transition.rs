@@ -406,17 +406,22 @@ fn at_nearest_point(
     let bound = p.norm();
     let v = on_null_space(maintain, *p)?;
     let t = push.iter().map(|g| g.dot(&v)).fold(f64::INFINITY, f64::min);
-    (bound - t <= NEAREST_TOLERANCE * bound).then(|| MotionSolution {
+    (bound - t <= NEAREST_TOLERANCE * bound).then(|| answered(&v, t, scale, margin, true))
+}
+
+/// The answer with scaled twist `v` (`‖v‖ = 1` or zero) attaining `t = min_i g_iᵀ v`.
+fn answered(v: &Vector6<f64>, t: f64, scale: Scale, margin: f64, nearest: bool) -> MotionSolution {
+    MotionSolution {
         status: if t > margin {
             MotionStatus::Feasible
         } else {
             MotionStatus::Infeasible
         },
         margin: t,
-        twist: scale.unscale_twist(&v),
+        twist: scale.unscale_twist(v),
         screened: false,
-        nearest: true,
-    })
+        nearest,
+    }
 }
 
 /// `v` projected exactly onto the maintained rows' null space (`maintain` orthonormal), then
@@ -488,17 +493,7 @@ fn solve_socp(
     // Project exactly onto the maintained rows' null space, then onto ‖v̂‖ = 1.
     let v = on_null_space(maintain, Vector6::from_fn(|j, _| x[j])).unwrap_or_else(Vector6::zeros);
     let t = push.iter().map(|g| g.dot(&v)).fold(f64::INFINITY, f64::min);
-    MotionSolution {
-        status: if t > margin {
-            MotionStatus::Feasible
-        } else {
-            MotionStatus::Infeasible
-        },
-        margin: t,
-        twist: scale.unscale_twist(&v),
-        screened: false,
-        nearest: false,
-    }
+    answered(&v, t, scale, margin, false)
 }
 
 /// [`solve_motion`] without the screen: clarabel decides every problem (for tests and
