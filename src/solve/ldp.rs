@@ -20,8 +20,13 @@
 use super::nnls::gram_nnls;
 use nalgebra::Vector6;
 
-/// The most rows solved here; a problem with more goes to the caller's fallback.
-pub const MAX_ROWS: usize = 48;
+/// The most rows solved here; a problem with more goes to the caller's fallback. (A round peg's
+/// 72-vertex cap on a floor, with its rim on a chamfer, gives settles of up to 162 rows.)
+pub const MAX_ROWS: usize = 176;
+
+/// Problems of up to this many rows use arrays of this size (a peg's box, a few dozen rows);
+/// larger ones arrays of [`MAX_ROWS`].
+const SMALL_ROWS: usize = 48;
 
 /// A row may be violated, and an active row's slack may be, by this much relative to the
 /// problem's scale `max(max_i |d_i|, max_i ‖c_i‖ ‖x‖)` (the stiffness QP's clarabel tolerances
@@ -83,19 +88,11 @@ pub fn solve(k: &Vector6<f64>, rows: &[Row]) -> Result<Solution, Unsolved> {
             [g[0], g[1], g[2], g[3], g[4], g[5], r.d]
         })
         .collect();
-    let mut gram = [[0.0f64; MAX_ROWS]; MAX_ROWS];
-    let mut atf = [0.0f64; MAX_ROWS];
-    for i in 0..m {
-        atf[i] = columns[i][6];
-        for j in 0..=i {
-            let v: f64 = (0..7).map(|t| columns[i][t] * columns[j][t]).sum();
-            gram[i][j] = v;
-            gram[j][i] = v;
-        }
-    }
-    let largest = (0..m).map(|i| gram[i][i].sqrt()).fold(0.0, f64::max);
-    let u = gram_nnls(&gram, &atf, m, 1e-13 * largest.max(f64::MIN_POSITIVE))
-        .ok_or(Unsolved::Inaccurate)?;
+    let u = if m <= SMALL_ROWS {
+        least_squares::<SMALL_ROWS>(&columns)?.to_vec()
+    } else {
+        least_squares::<MAX_ROWS>(&columns)?.to_vec()
+    };
     let mut r = [0.0f64; 7];
     for (i, col) in columns.iter().enumerate() {
         for t in 0..7 {
@@ -127,6 +124,23 @@ pub fn solve(k: &Vector6<f64>, rows: &[Row]) -> Result<Solution, Unsolved> {
         .collect();
     let multipliers = spread(rows, &tight, multipliers);
     Ok(Solution { x, multipliers })
+}
+
+/// The NNLS `argmin_{u ≥ 0} ‖Σ u_i e_i − [0; 1]‖` of the columns `e_i`, in arrays of `N ≥ m`.
+fn least_squares<const N: usize>(columns: &[[f64; 7]]) -> Result<[f64; N], Unsolved> {
+    let m = columns.len();
+    let mut gram = [[0.0f64; N]; N];
+    let mut atf = [0.0f64; N];
+    for i in 0..m {
+        atf[i] = columns[i][6];
+        for j in 0..=i {
+            let v: f64 = (0..7).map(|t| columns[i][t] * columns[j][t]).sum();
+            gram[i][j] = v;
+            gram[j][i] = v;
+        }
+    }
+    let largest = (0..m).map(|i| gram[i][i].sqrt()).fold(0.0, f64::max);
+    gram_nnls(&gram, &atf, m, 1e-13 * largest.max(f64::MIN_POSITIVE)).ok_or(Unsolved::Inaccurate)
 }
 
 /// Of the multipliers on the `tight` rows that give the same `Σ λ_i c_i`, the least-norm ones
@@ -223,7 +237,12 @@ mod tests {
         let mut s = 0x2545_f491_4f6c_dd1du64;
         let mut solved = 0;
         for trial in 0..500 {
-            let m = 1 + trial % 30;
+            // Every tenth problem with 50 to 169 rows, as a round peg's settles have.
+            let m = if trial % 10 == 9 {
+                50 + trial % 120
+            } else {
+                1 + trial % 30
+            };
             let k = Vector6::from_fn(|i, _| {
                 let base = if i < 3 { 2000.0 } else { 20.0 };
                 base * (1.5 + uniform(&mut s))
