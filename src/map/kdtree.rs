@@ -140,9 +140,14 @@ impl KdTree {
         }
         // (squared distance, index)
         let mut best = (f64::INFINITY, u32::MAX);
-        let mut stack: Vec<(f64, u32)> = Vec::with_capacity(64);
-        stack.push((0.0, 0));
-        while let Some((bound, id)) = stack.pop() {
+        // A fixed stack, so that the query allocates nothing (the C API's promise): depth-first,
+        // each level leaves at most one sibling pending, and a median split's depth is at most
+        // ⌈log₂(n / LEAF)⌉ + 1, under 30 for any u32 count.
+        let mut stack = [(0.0f64, 0u32); 64];
+        let mut pending = 1;
+        while pending > 0 {
+            pending -= 1;
+            let (bound, id) = stack[pending];
             let node = &self.nodes[id as usize];
             if bound > best.0 || box_to_box(block, &node.lo, &node.hi) > node.reach * node.reach {
                 continue;
@@ -166,13 +171,14 @@ impl KdTree {
             let da = to_box(q, &self.nodes[a as usize].lo, &self.nodes[a as usize].hi);
             let db = to_box(q, &self.nodes[b as usize].lo, &self.nodes[b as usize].hi);
             // The nearer child is searched first: pushed last.
-            if da <= db {
-                stack.push((db, b));
-                stack.push((da, a));
+            let (near, far) = if da <= db {
+                ((da, a), (db, b))
             } else {
-                stack.push((da, a));
-                stack.push((db, b));
-            }
+                ((db, b), (da, a))
+            };
+            stack[pending] = far;
+            stack[pending + 1] = near;
+            pending += 2;
         }
         (best.1 != u32::MAX).then(|| (best.0.sqrt(), best.1))
     }
